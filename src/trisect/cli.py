@@ -1,0 +1,49 @@
+"""The `trisect` command line. Each subcommand lives in its own module, which exposes
+`register(subparsers)`; this file only wires them together."""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# Subcommand modules, in the order `trisect --help` lists them.
+COMMANDS = ("trisect.render", "trisect.bench")
+
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+
+
+class UserError(Exception):
+    """A problem with the user's input: printed as one clear line, exit code 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="trisect",
+        description="Open ray-triangle intersection hardware: render scenes with the "
+        "bit-accurate model, simulate the unit cycle by cycle, synthesize it.",
+        epilog="Exit codes: 0 success, 1 a check or benchmark target failed, 2 bad input.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return int(args.func(args) or EXIT_OK)
+    except UserError as exc:
+        print(f"trisect: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("trisect: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

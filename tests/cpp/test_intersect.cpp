@@ -1,0 +1,236 @@
+// Intersection and culling datapath: folded == unfolded bit for bit, reference == host
+// path, and agreement with a float64 Moller-Trumbore on random and degenerate cases.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "model/fp32_verify.hpp"
+#include "model/intersect.hpp"
+
+using namespace trisect;
+using namespace trisect::model;
+using fp::from_float;
+using fp::to_float;
+
+namespace {
+
+std::uint64_t seed_from_env() {
+  const char* v = std::getenv("TRISECT_SEED");
+  const std::uint64_t s = v ? std::strtoull(v, nullptr, 0) : 424242;
+  std::printf("seed %llu (TRISECT_SEED to change)\n", static_cast<unsigned long long>(s));
+  return s;
+}
+
+double uni(fp::SplitMix64& r) { return static_cast<double>(r.next() >> 11) * 0x1p-53; }
+
+Vec3 v3(double x, double y, double z) {
+  return {from_float(static_cast<float>(x)), from_float(static_cast<float>(y)),
+          from_float(static_cast<float>(z))};
+}
+
+struct F64Hit {
+  bool hit;
+  double t, u, v, det;
+};
+
+// Textbook Moller-Trumbore in float64 on the same binary32 inputs.
+F64Hit mt64(const Ray& r, const Tri& tr) {
+  auto g = [](const Vec3& a) {
+    return std::array<double, 3>{to_float(a[0]), to_float(a[1]), to_float(a[2])};
+  };
+  const auto o = g(r.o), d = g(r.d), a = g(tr.v0), b = g(tr.v1), c = g(tr.v2);
+  const std::array<double, 3> e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const std::array<double, 3> e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const std::array<double, 3> t{o[0] - a[0], o[1] - a[1], o[2] - a[2]};
+  auto cross = [](auto x, auto y) {
+    return std::array<double, 3>{x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]};
+  };
+  auto dot = [](auto x, auto y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  const auto p = cross(d, e2), q = cross(t, e1);
+  const double det = dot(p, e1);
+  if (det == 0) return {false, 0, 0, 0, 0};
+  const double u = dot(p, t) / det, v = dot(q, d) / det, tt = dot(q, e2) / det;
+  const bool hit = u >= 0 && v >= 0 && u + v <= 1 && tt >= to_float(r.tmin) && tt < to_float(r.tmax);
+  return {hit, tt, u, v, det};
+}
+
+void expect_same(const IuResult& a, const IuResult& b) {
+  EXPECT_EQ(a.hit, b.hit);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_EQ(a.u, b.u);
+  EXPECT_EQ(a.v, b.v);
+  EXPECT_EQ(a.det, b.det);
+}
+
+Ray random_ray_at(fp::SplitMix64& rng, const Tri& tri, double spread) {
+  // Aim at a random barycentric point of the triangle (slightly outside too) from a random origin.
+  const double bu = uni(rng) * (1 + 2 * spread) - spread, bv = uni(rng) * (1 + 2 * spread) - spread;
+  Vec3 target;
+  for (int i = 0; i < 3; ++i) {
+    const double a = to_float(tri.v0[i]), b = to_float(tri.v1[i]), c = to_float(tri.v2[i]);
+    target[i] = from_float(static_cast<float>(a + bu * (b - a) + bv * (c - a)));
+  }
+  const Vec3 o = v3(uni(rng) * 8 - 4, uni(rng) * 8 - 4, uni(rng) * 8 - 4);
+  Vec3 d;
+  for (int i = 0; i < 3; ++i) d[i] = from_float(to_float(target[i]) - to_float(o[i]));
+  return {o, d, 0u, fp::kPosInf};
+}
+
+Tri random_tri(fp::SplitMix64& rng, double scale) {
+  auto p = [&] { return v3((uni(rng) * 2 - 1) * scale, (uni(rng) * 2 - 1) * scale, (uni(rng) * 2 - 1) * scale); };
+  return {p(), p(), p()};
+}
+
+}  // namespace
+
+TEST(Intersect, FoldedEqualsUnfoldedAndHostEqualsReference) {
+  fp::SplitMix64 rng{seed_from_env()};
+  fp::FpEnvGuard guard;
+  for (int i = 0; i < 300000; ++i) {
+    Tri tri;
+    Ray ray;
+    if (i % 3 == 0) {  // raw random bit patterns: specials, NaN, Inf, subnormals
+      for (auto* v : {&tri.v0, &tri.v1, &tri.v2, &ray.o, &ray.d})
+        for (auto& c : *v) c = static_cast<fp::bits>(rng.next());
+      ray.tmin = static_cast<fp::bits>(rng.next());
+      ray.tmax = static_cast<fp::bits>(rng.next());
+    } else {
+      tri = random_tri(rng, 1.0);
+      ray = random_ray_at(rng, tri, 0.1);
+    }
+    const IuResult ref = intersect_ref(ray, tri);
+    expect_same(ref, intersect_folded_ref(ray, tri));
+    expect_same(ref, intersect<fp::HostArith>(ray, tri));
+    expect_same(ref, intersect_folded<fp::HostArith>(ray, tri));
+    if (HasFailure()) {
+      std::printf("failing vector %d\n", i);
+      return;
+    }
+  }
+}
+
+TEST(Intersect, AgreesWithFloat64MollerTrumbore) {
+  fp::SplitMix64 rng{seed_from_env()};
+  int n = 0, agree = 0, clear = 0, clear_agree = 0, hits = 0, t_close = 0;
+  double max_rel_t = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const Tri tri = random_tri(rng, i % 2 ? 1.0 : 1000.0);
+    const Ray ray = random_ray_at(rng, tri, 0.2);
+    const IuResult r = intersect_ref(ray, tri);
+    const F64Hit h = mt64(ray, tri);
+    ++n;
+    agree += (r.hit == h.hit);
+    // Away from the edges (barycentric margin 1e-4), the answers must agree exactly.
+    const double margin = std::min({std::abs(h.u), std::abs(h.v), std::abs(1 - h.u - h.v)});
+    if (margin > 1e-4 && std::abs(h.det) > 1e-6) {
+      ++clear;
+      clear_agree += (r.hit == h.hit);
+    }
+    if (r.hit && h.hit) {
+      ++hits;
+      const double rel = std::abs(to_float(r.t) - h.t) / std::abs(h.t);
+      max_rel_t = std::max(max_rel_t, rel);
+      t_close += rel <= 1e-4;
+    }
+  }
+  std::printf("hit agreement %d/%d (%.5f%%); away from edges %d/%d; %d common hits, %d with "
+              "|dt|/t <= 1e-4, max |dt|/t %.3g (origins close to the plane: cancellation in t')\n",
+              agree, n, 100.0 * agree / n, clear_agree, clear, hits, t_close, max_rel_t);
+  EXPECT_EQ(clear_agree, clear);
+  EXPECT_GE(static_cast<double>(agree) / n, 0.9995);
+  EXPECT_GE(static_cast<double>(t_close) / hits, 0.999);
+}
+
+TEST(Intersect, DegenerateCases) {
+  const Tri tri{v3(0, 0, 0), v3(1, 0, 0), v3(0, 1, 0)};
+  auto ray = [](Vec3 o, Vec3 d) { return Ray{o, d, 0u, fp::kPosInf}; };
+  // Straight hit in the interior.
+  IuResult r = intersect_ref(ray(v3(0.25, 0.25, 1), v3(0, 0, -1)), tri);
+  EXPECT_TRUE(r.hit);
+  EXPECT_EQ(to_float(r.t), 1.0f);
+  EXPECT_EQ(to_float(r.u), 0.25f);
+  EXPECT_EQ(to_float(r.v), 0.25f);
+  // Vertices and edges are inside (u >= 0, v >= 0, u + v <= 1 are closed).
+  EXPECT_TRUE(intersect_ref(ray(v3(0, 0, 1), v3(0, 0, -1)), tri).hit);
+  EXPECT_TRUE(intersect_ref(ray(v3(1, 0, 1), v3(0, 0, -1)), tri).hit);
+  EXPECT_TRUE(intersect_ref(ray(v3(0.5, 0, 1), v3(0, 0, -1)), tri).hit);
+  EXPECT_TRUE(intersect_ref(ray(v3(0.5, 0.5, 1), v3(0, 0, -1)), tri).hit);
+  EXPECT_FALSE(intersect_ref(ray(v3(0.6, 0.5, 1), v3(0, 0, -1)), tri).hit);
+  // Parallel ray in the triangle's plane: det = 0 exactly, never a hit.
+  r = intersect_ref(ray(v3(-1, 0.2, 0), v3(1, 0, 0)), tri);
+  EXPECT_FALSE(r.hit);
+  EXPECT_EQ(r.det & 0x7fffffffu, 0u);
+  // Zero-area triangles (repeated vertex, collinear) never hit.
+  EXPECT_FALSE(intersect_ref(ray(v3(0, 0, 1), v3(0, 0, -1)), Tri{v3(0, 0, 0), v3(0, 0, 0), v3(0, 1, 0)}).hit);
+  EXPECT_FALSE(intersect_ref(ray(v3(0.5, 0, 1), v3(0, 0, -1)), Tri{v3(0, 0, 0), v3(1, 0, 0), v3(2, 0, 0)}).hit);
+  // Behind the origin, and the half-open [tmin, tmax) interval.
+  EXPECT_FALSE(intersect_ref(ray(v3(0.25, 0.25, -1), v3(0, 0, -1)), tri).hit);
+  Ray limited = ray(v3(0.25, 0.25, 1), v3(0, 0, -1));
+  limited.tmax = fp::kOne;  // t == tmax is excluded
+  EXPECT_FALSE(intersect_ref(limited, tri).hit);
+  limited.tmax = fp::kPosInf;
+  limited.tmin = fp::kOne;  // t == tmin is included
+  EXPECT_TRUE(intersect_ref(limited, tri).hit);
+  // Huge coordinates overflow to Inf/NaN and tiny ones flush to zero: no hit, no crash.
+  const Tri huge{v3(0, 0, 0), v3(1e30, 0, 0), v3(0, 1e30, 0)};
+  EXPECT_FALSE(intersect_ref(ray(v3(1e29, 1e29, 1e30), v3(0, 0, -1e30)), huge).hit);
+  const Tri tiny{v3(0, 0, 0), v3(1e-30, 0, 0), v3(0, 1e-30, 0)};
+  EXPECT_FALSE(intersect_ref(ray(v3(1e-31, 1e-31, 1e-30), v3(0, 0, -1)), tiny).hit);
+  // Moderate scales work: 1e-6 and 1e6.
+  const Tri small{v3(0, 0, 0), v3(1e-6, 0, 0), v3(0, 1e-6, 0)};
+  EXPECT_TRUE(intersect_ref(ray(v3(2.5e-7, 2.5e-7, 1e-6), v3(0, 0, -1)), small).hit);
+  const Tri big{v3(0, 0, 0), v3(1e6, 0, 0), v3(0, 1e6, 0)};
+  EXPECT_TRUE(intersect_ref(ray(v3(2.5e5, 2.5e5, 1e6), v3(0, 0, -1)), big).hit);
+  // NaN in the ray: no hit.
+  Ray bad = ray(v3(0.25, 0.25, 1), v3(0, 0, -1));
+  bad.o[0] = fp::kCanonicalNaN;
+  EXPECT_FALSE(intersect_ref(bad, tri).hit);
+}
+
+TEST(Cull, BoxAgainstFrustum) {
+  // Frustum of the unit cube's neighbourhood: x in [-1, 1], y in [-1, 1] (4 planes).
+  Frustum f;
+  f.planes[0] = {v3(1, 0, 0), from_float(1.0f)};    // x >= -1
+  f.planes[1] = {v3(-1, 0, 0), from_float(1.0f)};   // x <= 1
+  f.planes[2] = {v3(0, 1, 0), from_float(1.0f)};    // y >= -1
+  f.planes[3] = {v3(0, -1, 0), from_float(1.0f)};   // y <= 1
+  auto box = [](double x0, double y0, double x1, double y1) {
+    return Box{v3(x0, y0, 0), v3(x1, y1, 1)};
+  };
+  EXPECT_FALSE(cull_ref(f, box(-0.5, -0.5, 0.5, 0.5)).outside);
+  EXPECT_FALSE(cull_ref(f, box(0.5, 0.5, 3, 3)).outside);    // overlaps a corner
+  EXPECT_TRUE(cull_ref(f, box(1.5, -0.5, 3, 0.5)).outside);
+  EXPECT_TRUE(cull_ref(f, box(-3, -3, -2, -2)).outside);
+  EXPECT_FALSE(cull_ref(f, box(1, 0, 2, 0.5)).outside);      // touching counts as inside
+  // Host path equals the reference on random boxes and planes.
+  fp::SplitMix64 rng{seed_from_env()};
+  fp::FpEnvGuard guard;
+  for (int i = 0; i < 100000; ++i) {
+    Frustum g;
+    for (auto& p : g.planes) {
+      p.n = v3(uni(rng) * 2 - 1, uni(rng) * 2 - 1, uni(rng) * 2 - 1);
+      p.d = from_float(static_cast<float>(uni(rng) * 2 - 1));
+    }
+    const Box b{v3(uni(rng) - 1, uni(rng) - 1, uni(rng) - 1), v3(uni(rng), uni(rng), uni(rng))};
+    const CullResult r = cull_ref(g, b), h = cull<fp::HostArith>(g, b);
+    ASSERT_EQ(r.outside, h.outside) << i;
+    ASSERT_EQ(r.dist, h.dist) << i;
+    // Sound: a box reported outside lies (up to rounding) behind one plane entirely.
+    if (r.outside) {
+      bool separated = false;
+      for (const auto& p : g.planes) {
+        bool all_behind = true;
+        for (int c = 0; c < 8; ++c) {
+          double s = to_float(p.d);
+          for (int k = 0; k < 3; ++k) s += to_float(p.n[k]) * to_float(((c >> k) & 1) ? b.hi[k] : b.lo[k]);
+          all_behind = all_behind && s < 1e-6;
+        }
+        separated = separated || all_behind;
+      }
+      const bool all_out = separated;
+      ASSERT_TRUE(all_out) << i;
+    }
+  }
+}
