@@ -1,0 +1,610 @@
+"""Triangle scenes: loading (OBJ / PLY, optionally gzipped), validation and the `Scene` API.
+
+A scene is the hardware's minimum-storage form: one shared float32 vertex array (n, 3) and
+uint32 index triples (m, 3), in file order. `Scene` builds the SAH BVH in C++
+(`trisect._core`) and traces rays with the bit-accurate arithmetic.
+
+Loading decisions (also in docs/scenes.md):
+* OBJ is parsed here, not by trimesh: trimesh splits an OBJ into one geometry per material,
+  each carrying the whole vertex array (office: 16,546 vertices become 463,288), which loses
+  both the shared vertex array and the group of each face. Our parser keeps file order,
+  supports `v`, `f` (with `v/vt/vn` forms and negative indices), `g`/`o`/`usemtl` as the
+  group of the following faces, and ignores other statements (`vt`, `vn`, `l`, `s`, ...).
+* PLY goes through trimesh with `process=False` (no welding, no reordering).
+* Polygons with more than three corners are fan-triangulated (v0, vi, vi+1), which is exact
+  for the convex, planar polygons these files contain; the count is reported.
+* Degenerate (zero-area) triangles are kept: the intersection test never hits them
+  (det = 0). They are counted in `Scene.degenerate_triangles`.
+"""
+from __future__ import annotations
+
+import gzip
+import io
+import math
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, NamedTuple, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from trisect._config import CONFIG
+
+__all__ = ["SceneError", "Mesh", "Hits", "Frame", "Camera", "Scene", "load_mesh"]
+
+SUPPORTED = (".obj", ".ply", ".obj.gz", ".ply.gz")
+# Indices are uint32 and leaf references keep 27 bits of triangle index (cpp/bvh/bvh.hpp).
+MAX_TRIANGLES = (1 << 27) - 1
+
+
+class SceneError(ValueError):
+    """A scene file or array that cannot be used; the message names the file and the problem."""
+
+
+@dataclass
+class Mesh:
+    """A loaded triangle mesh in file order.
+
+    vertices: float32 (n, 3); faces: uint32 (m, 3); groups: int32 (m,) index into
+    group_names (OBJ `g`/`o`/`usemtl`), or None when the file has no groups.
+    """
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    groups: np.ndarray | None = None
+    group_names: list[str] = field(default_factory=list)
+    name: str = ""
+    polygons_triangulated: int = 0
+
+
+# ----------------------------------------------------------------------------------------
+# file loading
+
+
+def _read_bytes(path: Path) -> bytes:
+    if not path.exists():
+        raise SceneError(f"{path}: file not found")
+    if path.is_dir():
+        raise SceneError(f"{path}: is a directory, not a mesh file")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if path.name.lower().endswith(".gz"):
+        try:
+            raw = gzip.decompress(raw)
+        except EOFError:
+            raise SceneError(f"{path}: truncated gzip file (ended before the end-of-stream marker)") from None
+        except (gzip.BadGzipFile, zlib.error, OSError) as exc:
+            raise SceneError(f"{path}: corrupt gzip file ({exc})") from None
+    return raw
+
+
+def _kind(path: Path) -> str:
+    name = path.name.lower()
+    for ext in SUPPORTED:
+        if name.endswith(ext):
+            return ext.split(".")[1]
+    raise SceneError(
+        f"{path}: unknown mesh format (supported: {', '.join(SUPPORTED)})"
+    )
+
+
+def _parse_obj(path: Path, raw: bytes) -> Mesh:
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")  # names in comments/groups only; numbers are ASCII
+    if "\x00" in text:
+        raise SceneError(f"{path}: not a text OBJ file (contains NUL bytes)")
+    v_chunks: list[str] = []
+    v_lines: list[int] = []
+    face_tokens: list[list[str]] = []
+    face_lines: list[int] = []
+    # Two group keys per face: the latest g/o name and the latest material. Colours follow
+    # the g/o groups when the file has any, else the materials.
+    face_groups: list[tuple[int, int]] = []
+    group_ids: dict[str, int] = {}
+    group_names: list[str] = []
+    current = [-1, -1]
+    for lineno, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s or s[0] == "#":
+            continue
+        parts = s.split(None, 1)
+        tag = parts[0]
+        if tag == "v":
+            v_chunks.append(parts[1] if len(parts) > 1 else "")
+            v_lines.append(lineno)
+        elif tag == "f":
+            face_tokens.append(parts[1].split() if len(parts) > 1 else [])
+            face_lines.append(lineno)
+            face_groups.append((current[0], current[1]))
+        elif tag in ("g", "o", "usemtl"):
+            gname = f"{tag} {parts[1].strip()}" if len(parts) > 1 else tag
+            if gname not in group_ids:
+                group_ids[gname] = len(group_names)
+                group_names.append(gname)
+            current[1 if tag == "usemtl" else 0] = group_ids[gname]
+    nv = len(v_chunks)
+    if not face_tokens:
+        what = "empty file" if not text.strip() else "no faces ('f' lines)"
+        raise SceneError(f"{path}: {what}: nothing to render")
+    # Vertices: x y z [w] [r g b]; only the first three numbers matter.
+    verts = np.empty((nv, 3), dtype=np.float64)
+    fast = None
+    try:
+        fast = np.array(" ".join(v_chunks).split(), dtype=np.float64)
+    except ValueError:
+        pass
+    if fast is not None and fast.size == 3 * nv:
+        verts[:] = fast.reshape(nv, 3)
+    else:
+        for i, chunk in enumerate(v_chunks):
+            nums = chunk.split()
+            try:
+                if len(nums) < 3:
+                    raise ValueError
+                verts[i] = [float(x) for x in nums[:3]]
+            except ValueError:
+                raise SceneError(
+                    f"{path}: line {v_lines[i]}: malformed vertex 'v {chunk.strip()}' "
+                    "(expected three numbers)"
+                ) from None
+    bad = ~np.isfinite(verts).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise SceneError(
+            f"{path}: line {v_lines[i]}: vertex {i + 1} has a non-finite coordinate "
+            f"({', '.join(repr(float(c)) for c in verts[i])})"
+        )
+    f32 = verts.astype(np.float32)
+    if not np.isfinite(f32).all():
+        i = int(np.argmax(~np.isfinite(f32).all(axis=1)))
+        raise SceneError(f"{path}: line {v_lines[i]}: vertex {i + 1} overflows float32")
+
+    # Faces: fast path when every face is a plain triangle "a b c" or "a/../.. ..".
+    counts = np.fromiter((len(t) for t in face_tokens), dtype=np.int64, count=len(face_tokens))
+    if (counts < 3).any():
+        k = int(np.argmax(counts < 3))
+        raise SceneError(
+            f"{path}: line {face_lines[k]}: face with {counts[k]} corner(s); a face needs at least 3"
+        )
+    flat = [tok.split("/", 1)[0] for toks in face_tokens for tok in toks]
+    try:
+        idx = np.array(flat, dtype=np.int64)
+    except (ValueError, OverflowError):
+        for k, toks in enumerate(face_tokens):
+            for tok in toks:
+                head = tok.split("/", 1)[0]
+                try:
+                    int(head)
+                except ValueError:
+                    raise SceneError(
+                        f"{path}: line {face_lines[k]}: malformed face index '{tok}'"
+                    ) from None
+        raise SceneError(f"{path}: malformed face indices") from None
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    line_of = np.repeat(np.arange(len(face_tokens)), counts)
+    # OBJ indices are 1-based; negative ones count back from the last vertex defined before
+    # the face's line.
+    neg = idx < 0
+    pos_idx = idx - 1
+    if neg.any():
+        v_before = np.searchsorted(np.asarray(v_lines), np.asarray(face_lines)[line_of[neg]])
+        pos_idx[neg] = v_before + idx[neg]
+    idx = pos_idx
+    oob = (idx < 0) | (idx >= nv)
+    if oob.any():
+        j = int(np.argmax(oob))
+        k = int(line_of[j])
+        raise SceneError(
+            f"{path}: line {face_lines[k]}: face {k + 1} refers to vertex "
+            f"{face_tokens[k][j - starts[k]].split('/', 1)[0]}, but the file has "
+            f"{nv} vertices (valid 1..{nv})"
+        )
+    # Fan triangulation: (c0, c_i, c_i+1) for i = 1 .. n-2.
+    ntri = counts - 2
+    tri_face = np.repeat(np.arange(len(face_tokens)), ntri)
+    local = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
+    base = starts[tri_face]
+    faces = np.stack([idx[base], idx[base + local + 1], idx[base + local + 2]], axis=1)
+    groups = None
+    if group_names:
+        fg = np.asarray(face_groups, dtype=np.int64)
+        col = 0 if (fg[:, 0] >= 0).any() else 1
+        used, g = np.unique(fg[tri_face, col], return_inverse=True)
+        # renumber to the groups actually used, keeping first-appearance order of names
+        group_names = [group_names[i] if i >= 0 else "(no group)" for i in used]
+        groups = g.astype(np.int32)
+    return Mesh(
+        vertices=np.ascontiguousarray(f32),
+        faces=np.ascontiguousarray(faces.astype(np.uint32)),
+        groups=groups,
+        group_names=group_names,
+        name=path.name,
+        polygons_triangulated=int((counts > 3).sum()),
+    )
+
+
+def _parse_ply(path: Path, raw: bytes) -> Mesh:
+    import trimesh  # imported lazily: it is slow to import and only PLY needs it
+
+    if not raw.strip():
+        raise SceneError(f"{path}: empty file: nothing to render")
+    if not raw.startswith(b"ply"):
+        raise SceneError(f"{path}: not a PLY file (missing 'ply' magic line)")
+    try:
+        m = trimesh.load(io.BytesIO(raw), file_type="ply", process=False, maintain_order=True)
+    except Exception as exc:  # trimesh raises many types for bad files; all mean "malformed"
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SceneError(f"{path}: malformed or truncated PLY file ({msg})") from None
+    faces = getattr(m, "faces", None)
+    if faces is None or len(faces) == 0:
+        raise SceneError(f"{path}: no faces: nothing to render")
+    verts = np.asarray(m.vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise SceneError(f"{path}: faces are not triangles (shape {faces.shape})")
+    bad = ~np.isfinite(verts).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise SceneError(f"{path}: vertex {i} has a non-finite coordinate")
+    oob = (faces < 0) | (faces >= len(verts))
+    if oob.any():
+        k = int(np.argmax(oob.any(axis=1)))
+        raise SceneError(
+            f"{path}: face {k} refers to vertex {int(faces[k][oob[k]][0])}, but the file has "
+            f"{len(verts)} vertices (valid 0..{len(verts) - 1})"
+        )
+    f32 = verts.astype(np.float32)
+    if not np.isfinite(f32).all():
+        raise SceneError(f"{path}: a vertex coordinate overflows float32")
+    return Mesh(
+        vertices=np.ascontiguousarray(f32),
+        faces=np.ascontiguousarray(faces.astype(np.uint32)),
+        name=path.name,
+    )
+
+
+def load_mesh(path: str | Path) -> Mesh:
+    """Read an OBJ or PLY file (optionally .gz) into a `Mesh`; raise `SceneError` on any problem."""
+    path = Path(path)
+    kind = _kind(path)
+    raw = _read_bytes(path)
+    mesh = _parse_obj(path, raw) if kind == "obj" else _parse_ply(path, raw)
+    if len(mesh.faces) > MAX_TRIANGLES:
+        raise SceneError(f"{path}: {len(mesh.faces)} triangles; the BVH format holds at most {MAX_TRIANGLES}")
+    return mesh
+
+
+# ----------------------------------------------------------------------------------------
+# camera
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Pinhole camera: eye position, look-at target, up vector, vertical field of view (degrees)."""
+
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    vfov: float = 60.0
+
+    def __post_init__(self) -> None:
+        for name in ("eye", "target", "up"):
+            v = getattr(self, name)
+            try:
+                t = tuple(float(x) for x in v)
+            except (TypeError, ValueError):
+                raise ValueError(f"camera {name} must be three numbers, got {v!r}") from None
+            if len(t) != 3 or not all(math.isfinite(x) for x in t):
+                raise ValueError(f"camera {name} must be three finite numbers, got {v!r}")
+            object.__setattr__(self, name, t)
+        vf = float(self.vfov)
+        if not (0.0 < vf < 180.0):
+            raise ValueError(f"camera vfov must be in (0, 180) degrees, got {self.vfov!r}")
+        object.__setattr__(self, "vfov", vf)
+        f = np.subtract(self.target, self.eye)
+        if not np.linalg.norm(f) > 0:
+            raise ValueError("camera eye and target coincide")
+        if not np.linalg.norm(np.cross(f, self.up)) > 1e-12 * np.linalg.norm(f) * np.linalg.norm(self.up):
+            raise ValueError("camera up vector is parallel to the viewing direction (or zero)")
+
+    @classmethod
+    def framing(cls, lo: Sequence[float], hi: Sequence[float], vfov: float = 45.0,
+                aspect: float = 4 / 3) -> "Camera":
+        """A camera looking at the box [lo, hi] from the +z / +y side so the whole box fits."""
+        lo = np.asarray(lo, dtype=np.float64)
+        hi = np.asarray(hi, dtype=np.float64)
+        centre = (lo + hi) / 2
+        radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
+        half = math.radians(vfov) / 2
+        # distance at which the bounding sphere fits the narrower (vertical) field of view
+        dist = radius / math.sin(min(half, math.atan(math.tan(half) * aspect)))
+        direction = np.array([0.35, 0.45, 1.0])
+        direction /= np.linalg.norm(direction)
+        eye = centre + direction * dist
+        return cls(tuple(eye), tuple(centre), (0.0, 1.0, 0.0), vfov)
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Orthonormal (right, up, forward) in float64."""
+        fwd = np.subtract(self.target, self.eye)
+        fwd = fwd / np.linalg.norm(fwd)
+        right = np.cross(fwd, self.up)
+        right /= np.linalg.norm(right)
+        up = np.cross(right, fwd)
+        return right, up, fwd
+
+    def rays(self, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+        """Primary rays through pixel centres, row-major from the top-left pixel.
+
+        Returns float32 origins (width*height, 3) and unnormalised directions, the same
+        convention as the renderer in `trisect._core`.
+        """
+        right, up, fwd = self.basis()
+        th = math.tan(math.radians(self.vfov) / 2)
+        tw = th * width / height
+        xs = ((np.arange(width) + 0.5) / width * 2 - 1) * tw
+        ys = (1 - (np.arange(height) + 0.5) / height * 2) * th
+        d = fwd[None, None, :] + xs[None, :, None] * right + ys[:, None, None] * up
+        d = d.reshape(-1, 3).astype(np.float32)
+        o = np.broadcast_to(np.asarray(self.eye, dtype=np.float32), d.shape).copy()
+        return o, d
+
+    def as_dict(self) -> dict:
+        return {"eye": list(self.eye), "target": list(self.target), "up": list(self.up), "vfov": self.vfov}
+
+
+# ----------------------------------------------------------------------------------------
+# results
+
+
+class Hits(NamedTuple):
+    """Per-ray results of `Scene.intersect`, shaped like embreex/trimesh.ray outputs.
+
+    hit: bool (n,); t, u, v: float32 (n,) (t = inf, u = v = 0 for misses);
+    triangle_id: int64 (n,), index into the scene's faces, -1 for a miss.
+    """
+
+    hit: np.ndarray
+    t: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    triangle_id: np.ndarray
+
+
+@dataclass
+class Frame:
+    """A rendered frame: per-pixel buffers of shape (height, width) plus statistics."""
+
+    hit: np.ndarray
+    t: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    triangle_id: np.ndarray
+    camera: Camera
+    width: int
+    height: int
+    stats: dict
+    seconds: float
+
+
+# ----------------------------------------------------------------------------------------
+# the Scene
+
+
+def _core():
+    try:
+        from trisect import _core  # the compiled extension (nanobind)
+    except ImportError as exc:  # a broken install, not bad input
+        raise RuntimeError(
+            "trisect._core (the C++ extension) is not built; run `pip install -e .` first"
+        ) from exc
+    return _core
+
+
+def _as_array(name: str, a, dtype, cols: int | None) -> np.ndarray:
+    try:
+        arr = np.asarray(a)
+    except Exception as exc:
+        raise ValueError(f"{name}: cannot convert to an array ({exc})") from None
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
+        raise ValueError(f"{name}: expected a numeric array, got dtype {arr.dtype}")
+    if cols is not None and (arr.ndim != 2 or arr.shape[1] != cols):
+        raise ValueError(f"{name}: expected shape (n, {cols}), got {arr.shape}")
+    return arr
+
+
+def _degenerate_mask(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    v = vertices.astype(np.float64)
+    a, b, c = v[faces[:, 0]], v[faces[:, 1]], v[faces[:, 2]]
+    return ~(np.linalg.norm(np.cross(b - a, c - a), axis=1) > 0)
+
+
+class Scene:
+    """A triangle scene with its BVH, traced with the bit-accurate arithmetic.
+
+    >>> import numpy as np, trisect
+    >>> s = trisect.Scene(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]]))
+    >>> h = s.intersect([[0.25, 0.25, 1]], [[0, 0, -1]])
+    >>> bool(h.hit[0]), float(h.t[0]), int(h.triangle_id[0])
+    (True, 1.0, 0)
+
+    vertices: (n, 3) numbers, converted to float32 (must be finite and representable);
+    faces: (m, 3) integers in [0, n), converted to uint32. Arrays are copied.
+    """
+
+    def __init__(self, vertices: npt.ArrayLike, faces: npt.ArrayLike, *,
+                 max_leaf_size: int | None = None, sah_bins: int | None = None,
+                 name: str = "", groups: np.ndarray | None = None,
+                 group_names: Sequence[str] = ()) -> None:
+        v = _as_array("vertices", vertices, np.float32, 3)
+        f = _as_array("faces", faces, np.uint32, 3)
+        if len(v) == 0:
+            raise ValueError("vertices: empty array")
+        if len(f) == 0:
+            raise ValueError("faces: empty array: a scene needs at least one triangle")
+        if len(f) > MAX_TRIANGLES:
+            raise ValueError(f"faces: {len(f)} triangles; at most {MAX_TRIANGLES} are supported")
+        if not np.issubdtype(f.dtype, np.integer):
+            if np.issubdtype(f.dtype, np.floating) and np.all(np.isfinite(f)) and np.all(f == np.round(f)):
+                f = f.astype(np.int64)
+            else:
+                raise ValueError(f"faces: expected integer indices, got dtype {f.dtype}")
+        if f.size and (f.min() < 0 or f.max() >= len(v)):
+            bad = int(f.min()) if f.min() < 0 else int(f.max())
+            raise ValueError(f"faces: index {bad} out of range for {len(v)} vertices")
+        if v.dtype == bool:
+            raise ValueError("vertices: expected numbers, got dtype bool")
+        with np.errstate(over="ignore", invalid="ignore"):
+            v32 = np.ascontiguousarray(v, dtype=np.float32)
+        if not np.isfinite(v32).all():
+            i = int(np.argmax(~np.isfinite(v32).all(axis=1)))
+            raise ValueError(f"vertices: vertex {i} is not finite in float32 ({v[i].tolist()})")
+        self.vertices: np.ndarray = v32
+        self.faces: np.ndarray = np.ascontiguousarray(f, dtype=np.uint32)
+        self.vertices.setflags(write=False)
+        self.faces.setflags(write=False)
+        self.name = name
+        self.groups = None if groups is None else np.asarray(groups, dtype=np.int32)
+        if self.groups is not None and self.groups.shape != (len(self.faces),):
+            raise ValueError(f"groups: expected shape ({len(self.faces)},), got {self.groups.shape}")
+        self.group_names = list(group_names)
+        self.degenerate_triangles = int(_degenerate_mask(self.vertices, self.faces).sum())
+        cfg = CONFIG["bvh"]
+        self._core = _core().CoreScene(
+            self.vertices, self.faces,
+            max_leaf_size=int(max_leaf_size if max_leaf_size is not None else cfg["max_leaf_size"]),
+            sah_bins=int(sah_bins if sah_bins is not None else cfg["sah_bins"]),
+        )
+
+    # -- construction helpers ---------------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | Path, **kwargs) -> "Scene":
+        """Load an OBJ/PLY file (optionally gzipped) and build its BVH; `SceneError` on bad files."""
+        mesh = load_mesh(path)
+        return cls.from_mesh(mesh, **kwargs)
+
+    @classmethod
+    def from_mesh(cls, mesh: Mesh, **kwargs) -> "Scene":
+        scene = cls(mesh.vertices, mesh.faces, name=mesh.name, groups=mesh.groups,
+                    group_names=mesh.group_names, **kwargs)
+        scene.polygons_triangulated = mesh.polygons_triangulated
+        return scene
+
+    polygons_triangulated: int = 0
+
+    # -- properties ---------------------------------------------------------------------------
+    @property
+    def num_triangles(self) -> int:
+        return int(self._core.num_triangles)
+
+    @property
+    def num_vertices(self) -> int:
+        return int(self._core.num_vertices)
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) of all vertices, float32."""
+        lo, hi = self._core.bounds
+        return np.asarray(lo, dtype=np.float32), np.asarray(hi, dtype=np.float32)
+
+    @property
+    def bvh_stats(self) -> dict:
+        """Nodes, depth, SAH cost, build time and the byte sizes of the memory image."""
+        c = self._core
+        return {
+            "bvh_nodes": int(c.num_nodes),
+            "bvh_depth": int(c.depth),
+            "sah_cost": float(c.sah_cost),
+            "build_seconds": float(c.build_seconds),
+            "node_bytes": int(c.num_nodes) * CONFIG["bvh"]["node_bytes"],
+            "index_bytes": int(c.num_triangles) * CONFIG["bvh"]["index_bytes"],
+            "vertex_bytes": int(c.num_vertices) * CONFIG["bvh"]["vertex_bytes"],
+        }
+
+    def memory_image(self) -> dict:
+        """The bytes the hardware reads: nodes, tri_indices (BVH order), vertices, and tri_id."""
+        return self._core.memory_image()
+
+    def __repr__(self) -> str:
+        return (f"Scene({self.name or 'arrays'}: {self.num_vertices} vertices, "
+                f"{self.num_triangles} triangles, {self._core.num_nodes} BVH nodes)")
+
+    # -- tracing ------------------------------------------------------------------------------
+    def intersect(self, origins: npt.ArrayLike, directions: npt.ArrayLike,
+                  tmin: npt.ArrayLike = 0.0, tmax: npt.ArrayLike = np.inf, *,
+                  threads: int = 0) -> Hits:
+        """Closest hit of each ray O + tD with tmin <= t < tmax (directions need not be unit).
+
+        origins, directions: (n, 3) (converted to float32); tmin, tmax: scalars or (n,).
+        threads: worker threads (0 = all cores). Statistics of the call are in `last_stats`.
+        """
+        o = _as_array("origins", origins, np.float32, 3)
+        d = _as_array("directions", directions, np.float32, 3)
+        if o.shape != d.shape:
+            raise ValueError(f"origins {o.shape} and directions {d.shape} must have the same shape")
+        n = len(o)
+        with np.errstate(over="ignore", invalid="ignore"):
+            o32 = np.ascontiguousarray(o, dtype=np.float32)
+            d32 = np.ascontiguousarray(d, dtype=np.float32)
+        lo = self._ray_param("tmin", tmin, n)
+        hi = self._ray_param("tmax", tmax, n)
+        if int(threads) < 0:
+            raise ValueError(f"threads must be >= 0, got {threads}")
+        r = self._core.intersect(o32, d32, lo, hi, threads=int(threads))
+        self.last_stats = dict(r["stats"])
+        return Hits(
+            np.asarray(r["hit"], dtype=bool),
+            np.asarray(r["t"], dtype=np.float32),
+            np.asarray(r["u"], dtype=np.float32),
+            np.asarray(r["v"], dtype=np.float32),
+            np.asarray(r["triangle_id"], dtype=np.int64),
+        )
+
+    last_stats: dict = {}
+
+    @staticmethod
+    def _ray_param(name: str, value, n: int) -> np.ndarray:
+        a = _as_array(name, value, np.float32, None)
+        if a.ndim == 0:
+            a = np.full(n, a, dtype=np.float32)
+        elif a.shape != (n,):
+            raise ValueError(f"{name}: expected a scalar or shape ({n},), got {a.shape}")
+        a = np.ascontiguousarray(a, dtype=np.float32)
+        if np.isnan(a).any():
+            raise ValueError(f"{name}: contains NaN")
+        return a
+
+    def render(self, camera: Camera, width: int = CONFIG["render"]["width"],
+               height: int = CONFIG["render"]["height"], *, threads: int = 0,
+               reference: bool = False,
+               progress: Callable[[int, int], None] | None = None) -> Frame:
+        """Render primary rays of `camera` at width x height (tiles of `render.tile` pixels).
+
+        reference=True uses the pure-integer arithmetic instead of the proven-equal host
+        path (same bits, slower). progress(done_rows, total_rows) is called as rows finish.
+        """
+        import time
+
+        if not isinstance(camera, Camera):
+            raise ValueError(f"camera: expected a trisect.Camera, got {type(camera).__name__}")
+        width, height = int(width), int(height)
+        if not (1 <= width <= 16384 and 1 <= height <= 16384):
+            raise ValueError(f"image size {width}x{height} out of range (1..16384 per side)")
+        start = time.perf_counter()
+        r = self._core.render(list(camera.eye), list(camera.target), list(camera.up),
+                              float(camera.vfov), width, height, threads=int(threads),
+                              reference=bool(reference), progress=progress)
+        seconds = time.perf_counter() - start
+        shape = (height, width)
+        return Frame(
+            hit=np.asarray(r["hit"], dtype=bool).reshape(shape),
+            t=np.asarray(r["t"], dtype=np.float32).reshape(shape),
+            u=np.asarray(r["u"], dtype=np.float32).reshape(shape),
+            v=np.asarray(r["v"], dtype=np.float32).reshape(shape),
+            triangle_id=np.asarray(r["triangle_id"], dtype=np.int64).reshape(shape),
+            camera=camera, width=width, height=height, stats=dict(r["stats"]), seconds=seconds,
+        )
