@@ -1,0 +1,160 @@
+// Floating-point adder/subtractor, docs/fp-semantics.md: y = a + b, or a - b when sub_i.
+// DAZ inputs, round to nearest even, flush to zero with tininess after rounding, canonical
+// NaN, x + (-x) = +0.
+//
+// Front half: classify, order by magnitude, align the smaller significand with guard,
+// round and sticky bits, add or subtract. Back half: count leading zeros, normalize, round,
+// pack. With Stages >= 1 the first register sits between the halves, the rest at the output.
+module fp_add #(
+  parameter int unsigned ExpBits = trisect_pkg::FpExpBits,
+  parameter int unsigned ManBits = trisect_pkg::FpManBits,
+  parameter int unsigned Stages  = trisect_pkg::IuAddStages,
+  parameter int unsigned TagBits = 1,
+  localparam int unsigned Width  = 1 + ExpBits + ManBits
+) (
+  input  logic               clk_i,
+  input  logic               rst_ni,
+  input  logic               valid_i,
+  input  logic               sub_i,
+  input  logic [Width-1:0]   a_i,
+  input  logic [Width-1:0]   b_i,
+  input  logic [TagBits-1:0] tag_i,
+  output logic               valid_o,
+  output logic [Width-1:0]   y_o,
+  output logic [TagBits-1:0] tag_o
+);
+
+  localparam int unsigned SigBits = ManBits + 1;
+  localparam int unsigned ExtBits = SigBits + 3;   // significand + guard, round, sticky
+  localparam int unsigned SumBits = ExtBits + 1;   // + carry
+  localparam int unsigned ExpW = ExpBits + 2;      // signed exponent after normalization
+  localparam int unsigned LzBits = $clog2(SumBits + 1);
+  localparam logic [ExpW-1:0] ExpMax = ExpW'((1 << ExpBits) - 1);
+  localparam logic [Width-1:0] CanonNan = {1'b0, {ExpBits{1'b1}}, 1'b1, {(ManBits-1){1'b0}}};
+  localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
+  localparam int unsigned OutStages = Stages - MidStages;
+
+  typedef struct packed {
+    logic                special;
+    logic [Width-1:0]    special_y;
+    logic                sign;       // sign of the larger magnitude operand
+    logic [ExpBits-1:0]  exp;        // its exponent
+    logic [SumBits-1:0]  sum;        // exact up to the sticky bit
+    logic [TagBits-1:0]  tag;
+  } mid_t;
+
+  mid_t mid_d, mid_q;
+
+  // Front half ---------------------------------------------------------------------------
+  logic               sa, sb;
+  logic [ExpBits-1:0] ea, eb, e_small, shift;
+  logic [ManBits-1:0] fa, fb;
+  logic a_zero, b_zero, a_inf, b_inf, a_nan, b_nan, a_big;
+  logic [ExtBits-1:0] m_big, m_small, m_aligned;
+  logic [2*ExtBits-1:0] shifted;
+
+  always_comb begin
+    sa = a_i[Width-1];
+    sb = b_i[Width-1] ^ sub_i;
+    ea = a_i[Width-2 -: ExpBits];
+    eb = b_i[Width-2 -: ExpBits];
+    fa = a_i[ManBits-1:0];
+    fb = b_i[ManBits-1:0];
+    a_zero = (ea == '0);
+    b_zero = (eb == '0);
+    a_inf  = (ea == '1) && (fa == '0);
+    b_inf  = (eb == '1) && (fb == '0);
+    a_nan  = (ea == '1) && (fa != '0);
+    b_nan  = (eb == '1) && (fb != '0);
+
+    a_big   = {ea, fa} >= {eb, fb};
+    m_big   = a_big ? {1'b1, fa, 3'b000} : {1'b1, fb, 3'b000};
+    m_small = a_big ? {1'b1, fb, 3'b000} : {1'b1, fa, 3'b000};
+    e_small = a_big ? eb : ea;
+
+    mid_d      = '0;
+    mid_d.tag  = tag_i;
+    mid_d.sign = a_big ? sa : sb;
+    mid_d.exp  = a_big ? ea : eb;
+    shift      = mid_d.exp - e_small;
+    // Shifting past every bit leaves only the sticky bit: clamp the distance.
+    shifted    = (shift >= ExpBits'(ExtBits)) ? {{ExtBits{1'b0}}, m_small}
+                                              : ({m_small, {ExtBits{1'b0}}} >> shift);
+    m_aligned  = shifted[2*ExtBits-1 -: ExtBits];
+    m_aligned[0] = m_aligned[0] | (|shifted[ExtBits-1:0]);
+    mid_d.sum  = (sa ^ sb) ? ({1'b0, m_big} - {1'b0, m_aligned})
+                           : ({1'b0, m_big} + {1'b0, m_aligned});
+
+    if (a_nan || b_nan || (a_inf && b_inf && (sa != sb))) begin
+      mid_d.special   = 1'b1;
+      mid_d.special_y = CanonNan;
+    end else if (a_inf) begin
+      mid_d.special   = 1'b1;
+      mid_d.special_y = {sa, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (b_inf) begin
+      mid_d.special   = 1'b1;
+      mid_d.special_y = {sb, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (a_zero && b_zero) begin
+      mid_d.special   = 1'b1;
+      mid_d.special_y = {sa && sb, {(Width-1){1'b0}}};
+    end else if (b_zero) begin
+      mid_d.special   = 1'b1;
+      mid_d.special_y = {sa, ea, fa};
+    end else if (a_zero) begin
+      mid_d.special   = 1'b1;
+      mid_d.special_y = {sb, eb, fb};
+    end
+  end
+
+  logic mid_valid;
+  trisect_pipe #(.Width($bits(mid_t)), .Depth(MidStages)) u_mid (
+    .clk_i, .rst_ni,
+    .valid_i(valid_i), .data_i(mid_d),
+    .valid_o(mid_valid), .data_o(mid_q)
+  );
+
+  // Back half ----------------------------------------------------------------------------
+  logic [LzBits-1:0]  lz;
+  logic [SumBits-1:0] norm;
+  logic [SigBits-1:0] sig;
+  logic               guard, sticky, round_up;
+  logic [SigBits:0]   sig_r;
+  logic [ExpW-1:0]    exp_n, exp_r;
+  logic [Width-1:0]   y_d;
+
+  always_comb begin
+    // Leading zero count of the sum (the carry bit is position SumBits-1).
+    lz = LzBits'(SumBits);
+    for (int i = 0; i < SumBits; i++) begin
+      if (mid_q.sum[i]) begin
+        lz = LzBits'(SumBits - 1 - i);
+      end
+    end
+    norm     = mid_q.sum << lz;
+    sig      = norm[SumBits-1 -: SigBits];
+    guard    = norm[SumBits-1-SigBits];
+    sticky   = |norm[SumBits-2-SigBits:0];
+    exp_n    = ExpW'(mid_q.exp) + ExpW'(1) - ExpW'(lz);
+    round_up = guard && (sticky || sig[0]);
+    sig_r    = {1'b0, sig} + (SigBits+1)'(round_up);
+    exp_r    = sig_r[SigBits] ? exp_n + ExpW'(1) : exp_n;
+
+    y_d = {mid_q.sign, exp_r[ExpBits-1:0], sig_r[ManBits-1:0]};
+    if (mid_q.special) begin
+      y_d = mid_q.special_y;
+    end else if (mid_q.sum == '0) begin
+      y_d = '0;                                                  // x + (-x) = +0
+    end else if (!exp_r[ExpW-1] && (exp_r >= ExpMax)) begin
+      y_d = {mid_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};      // overflow
+    end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
+      y_d = {mid_q.sign, {(Width-1){1'b0}}};                     // tiny after rounding
+    end
+  end
+
+  trisect_pipe #(.Width(Width + TagBits), .Depth(OutStages)) u_out (
+    .clk_i, .rst_ni,
+    .valid_i(mid_valid), .data_i({y_d, mid_q.tag}),
+    .valid_o(valid_o), .data_o({y_o, tag_o})
+  );
+
+endmodule

@@ -1,0 +1,146 @@
+// Reciprocal REC (docs/fp-semantics.md): lookup table of 2^RecIndexBits segments plus a
+// second-order Taylor correction, evaluated in integer fixed point exactly as the model
+// does. Not IEEE-rounded (within 1 ulp). Binary32 only: the table is generated for the
+// 23-bit significand from config/trisect.toml (trisect_pkg::rec_c0/rec_c1/rec_c2).
+//
+// Front half: table lookup, c1*dx and dx^2. Back half: c2*dx^2, sum, round, pack. With
+// Stages >= 1 the first register sits between the halves, the rest at the output.
+module fp_rec #(
+  parameter int unsigned Stages  = trisect_pkg::IuRecStages,
+  parameter int unsigned TagBits = 1,
+  localparam int unsigned ExpBits = trisect_pkg::FpExpBits,
+  localparam int unsigned ManBits = trisect_pkg::FpManBits,
+  localparam int unsigned Width   = 1 + ExpBits + ManBits
+) (
+  input  logic               clk_i,
+  input  logic               rst_ni,
+  input  logic               valid_i,
+  input  logic [Width-1:0]   a_i,
+  input  logic [TagBits-1:0] tag_i,
+  output logic               valid_o,
+  output logic [Width-1:0]   y_o,
+  output logic [TagBits-1:0] tag_o
+);
+
+  import trisect_pkg::*;
+
+  localparam int unsigned K  = RecIndexBits;
+  localparam int unsigned R  = ManBits - K;          // bits of the offset inside a segment
+  localparam int unsigned W0 = RecC0FracBits;
+  localparam int unsigned W1 = RecC1FracBits;
+  localparam int unsigned W2 = RecC2FracBits;
+  localparam int unsigned S  = RecSqDropBits;
+  localparam int unsigned Sh1 = W1 + ManBits - W0;     // t1 = (c1*dxi) >> Sh1
+  localparam int unsigned Sh2 = W2 + 2 * ManBits - S - W0;  // t2 = (c2*sq) >> Sh2
+  localparam int unsigned DxW = R + 1;                 // signed dxi
+  localparam int unsigned DxeW = 2 * DxW;              // dxi sign-extended for dxi^2
+  localparam int unsigned P1W = W1 + 1 + DxW;          // signed c1*dxi
+  localparam int unsigned SqW = 2 * R - S;             // dxi^2 <= 2^(2R), after >> S
+  localparam int unsigned P2W = W2 + SqW + 1;          // c2*sq
+  localparam int unsigned YW  = W0 + 2;                // signed y
+  localparam int unsigned ExpW = ExpBits + 2;
+  localparam logic [Width-1:0] CanonNan = {1'b0, {ExpBits{1'b1}}, 1'b1, {(ManBits-1){1'b0}}};
+  localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
+  localparam int unsigned OutStages = Stages - MidStages;
+
+  typedef struct packed {
+    logic                   special;
+    logic [Width-1:0]       special_y;
+    logic                   sign;
+    logic [ExpBits-1:0]     exp;
+    logic                   pow2;      // fraction zero: exact power of two
+    logic [W0-1:0]          c0;
+    logic [W2-1:0]          c2;
+    logic signed [P1W-1:0]  t1;        // already shifted
+    logic [SqW:0]           sq;
+    logic [TagBits-1:0]     tag;
+  } mid_t;
+
+  mid_t mid_d, mid_q;
+
+  // Front half ---------------------------------------------------------------------------
+  logic [ExpBits-1:0]    ea;
+  logic [ManBits-1:0]    fa;
+  logic [K-1:0]          idx;
+  logic signed [DxW-1:0] dxi;
+  logic [W1-1:0]         c1;
+  logic signed [P1W-1:0] p1;
+  logic signed [DxeW-1:0] dxe;
+  logic [DxeW-1:0]       dx2;
+
+  always_comb begin
+    ea  = a_i[Width-2 -: ExpBits];
+    fa  = a_i[ManBits-1:0];
+    idx = fa[ManBits-1 -: K];
+    // dxi = r - 2^(R-1): the offset from the segment midpoint, in [-2^(R-1), 2^(R-1)).
+    dxi = $signed({1'b0, fa[R-1:0]}) - $signed(DxW'(1 << (R - 1)));
+    c1  = rec_c1(idx);
+    p1  = $signed({1'b0, c1}) * $signed(dxi);
+    dxe = DxeW'(dxi);
+    dx2 = $unsigned(dxe * dxe);
+
+    mid_d      = '0;
+    mid_d.tag  = tag_i;
+    mid_d.sign = a_i[Width-1];
+    mid_d.exp  = ea;
+    mid_d.pow2 = (fa == '0);
+    mid_d.c0   = rec_c0(idx);
+    mid_d.c2   = rec_c2(idx);
+    mid_d.t1   = p1 >>> Sh1;
+    mid_d.sq   = (SqW+1)'(dx2 >> S);
+    if ((ea == '1) && (fa != '0)) begin
+      mid_d.special   = 1'b1;
+      mid_d.special_y = CanonNan;
+    end else if (ea == '0) begin                     // zero or subnormal: 1/0
+      mid_d.special   = 1'b1;
+      mid_d.special_y = {a_i[Width-1], {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (ea == '1) begin                     // infinity: 1/inf
+      mid_d.special   = 1'b1;
+      mid_d.special_y = {a_i[Width-1], {(Width-1){1'b0}}};
+    end
+  end
+
+  logic mid_valid;
+  trisect_pipe #(.Width($bits(mid_t)), .Depth(MidStages)) u_mid (
+    .clk_i, .rst_ni,
+    .valid_i(valid_i), .data_i(mid_d),
+    .valid_o(mid_valid), .data_o(mid_q)
+  );
+
+  // Back half ----------------------------------------------------------------------------
+  logic [P2W-1:0]       p2;
+  logic signed [YW-1:0] y;
+  logic [YW-1:0]        q;
+  logic [ManBits-1:0]   frac;
+  logic [ExpW-1:0]      exp_r;
+  logic [Width-1:0]     y_d;
+
+  always_comb begin
+    p2 = P2W'(mid_q.c2) * P2W'(mid_q.sq);
+    y  = $signed(YW'(mid_q.c0)) - YW'($signed(mid_q.t1)) + $signed(YW'(p2 >> Sh2));
+    // q = (y + 2^(W0-25)) >> (W0-24): 24-bit significand of 1/m, round half up.
+    q  = YW'($unsigned(y + $signed(YW'(1 << (W0 - ManBits - 2)))) >> (W0 - ManBits - 1));
+    if (mid_q.pow2 || q[ManBits+1]) begin
+      // exact power of two, or the rounded significand reached 2.0 (q = 2^24): 1.0 * 2^+1
+      frac  = '0;
+      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1)) - ExpW'(mid_q.exp);
+    end else begin
+      frac  = q[ManBits-1:0];
+      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1) - 1) - ExpW'(mid_q.exp);
+    end
+
+    y_d = {mid_q.sign, exp_r[ExpBits-1:0], frac};
+    if (mid_q.special) begin
+      y_d = mid_q.special_y;
+    end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
+      y_d = {mid_q.sign, {(Width-1){1'b0}}};        // 2^-127 and below flush to zero
+    end
+  end
+
+  trisect_pipe #(.Width(Width + TagBits), .Depth(OutStages)) u_out (
+    .clk_i, .rst_ni,
+    .valid_i(mid_valid), .data_i({y_d, mid_q.tag}),
+    .valid_o(valid_o), .data_o({y_o, tag_o})
+  );
+
+endmodule
