@@ -9,6 +9,7 @@ import importlib
 # name -> (module, one-line description)
 BENCHES = {
     "fp": ("trisect.fp_bench", "host FP path vs integer reference (>= 1e8 pairs), REC error"),
+    "embree": ("trisect.embree_bench", "agreement with Embree on the six scenes; build and render time ratios"),
 }
 
 

@@ -18,7 +18,8 @@ EPILOG = """examples:
   trisect render                          built-in default scene -> default.png
   trisect render office -o office.png --stats office.json
   trisect render mesh.ply.gz --width 256 --height 192
-  trisect render bunny --eye 0,0.1,0.3 --target 0,0.1,0    override the camera
+  trisect render bunny --eye=-0.02,0.12,0.3 --vfov 30     override the camera (use = before
+                                          a value starting with "-")
 
 exit codes: 0 ok, 1 failure (e.g. the C++ extension is missing), 2 bad input (unknown scene,
 unreadable or malformed mesh, missing data, bad option)."""

@@ -159,7 +159,8 @@ def _parse_obj(path: Path, raw: bytes) -> Mesh:
             f"{path}: line {v_lines[i]}: vertex {i + 1} has a non-finite coordinate "
             f"({', '.join(repr(float(c)) for c in verts[i])})"
         )
-    f32 = verts.astype(np.float32)
+    with np.errstate(over="ignore"):
+        f32 = verts.astype(np.float32)
     if not np.isfinite(f32).all():
         i = int(np.argmax(~np.isfinite(f32).all(axis=1)))
         raise SceneError(f"{path}: line {v_lines[i]}: vertex {i + 1} overflows float32")
@@ -258,7 +259,8 @@ def _parse_ply(path: Path, raw: bytes) -> Mesh:
             f"{path}: face {k} refers to vertex {int(faces[k][oob[k]][0])}, but the file has "
             f"{len(verts)} vertices (valid 0..{len(verts) - 1})"
         )
-    f32 = verts.astype(np.float32)
+    with np.errstate(over="ignore"):
+        f32 = verts.astype(np.float32)
     if not np.isfinite(f32).all():
         raise SceneError(f"{path}: a vertex coordinate overflows float32")
     return Mesh(
@@ -309,7 +311,7 @@ class Camera:
         f = np.subtract(self.target, self.eye)
         if not np.linalg.norm(f) > 0:
             raise ValueError("camera eye and target coincide")
-        if not np.linalg.norm(np.cross(f, self.up)) > 1e-12 * np.linalg.norm(f) * np.linalg.norm(self.up):
+        if not np.linalg.norm(np.cross(f, self.up)) > 1e-9 * np.linalg.norm(f) * np.linalg.norm(self.up):
             raise ValueError("camera up vector is parallel to the viewing direction (or zero)")
 
     @classmethod
@@ -329,29 +331,43 @@ class Camera:
         return cls(tuple(eye), tuple(centre), (0.0, 1.0, 0.0), vfov)
 
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Orthonormal (right, up, forward) in float64."""
-        fwd = np.subtract(self.target, self.eye)
-        fwd = fwd / np.linalg.norm(fwd)
-        right = np.cross(fwd, self.up)
-        right /= np.linalg.norm(right)
-        up = np.cross(right, fwd)
-        return right, up, fwd
+        """Orthonormal (right, up, forward) in float64, computed exactly as cpp/render/camera.hpp
+        does (same operations in the same order, so the rays below are bit-identical)."""
+        def length(a):
+            return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+        def cross(a, b):
+            return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+        f = [self.target[i] - self.eye[i] for i in range(3)]
+        s = 1.0 / length(f)
+        f = [c * s for c in f]
+        r = cross(f, self.up)
+        s = 1.0 / length(r)
+        r = [c * s for c in r]
+        return np.array(r), np.array(cross(r, f)), np.array(f)
 
     def rays(self, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
-        """Primary rays through pixel centres, row-major from the top-left pixel.
-
-        Returns float32 origins (width*height, 3) and unnormalised directions, the same
-        convention as the renderer in `trisect._core`.
-        """
+        """Primary rays through pixel centres, row-major from the top-left pixel: float32
+        origins and unit directions (width*height, 3), bit-identical to the rays that
+        `Scene.render` traces (so embreex and other tracers can be given the same rays)."""
         right, up, fwd = self.basis()
-        th = math.tan(math.radians(self.vfov) / 2)
-        tw = th * width / height
-        xs = ((np.arange(width) + 0.5) / width * 2 - 1) * tw
-        ys = (1 - (np.arange(height) + 0.5) / height * 2) * th
-        d = fwd[None, None, :] + xs[None, :, None] * right + ys[:, None, None] * up
-        d = d.reshape(-1, 3).astype(np.float32)
-        o = np.broadcast_to(np.asarray(self.eye, dtype=np.float32), d.shape).copy()
-        return o, d
+        th = math.tan(self.vfov * (math.pi / 360.0))
+        aspect = float(width) / float(height)
+        x = np.arange(width, dtype=np.float64)
+        y = np.arange(height, dtype=np.float64)
+        sx = ((2.0 * (x + 0.5) / width - 1.0) * th) * aspect
+        sy = (1.0 - 2.0 * (y + 0.5) / height) * th
+        sx, sy = np.broadcast_arrays(sx[None, :], sy[:, None])
+        d = [(fwd[i] + sx * right[i]) + sy * up[i] for i in range(3)]
+        inv = 1.0 / np.sqrt((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2])
+        d32 = np.stack([(c * inv).astype(np.float32) for c in d], -1).reshape(-1, 3)
+        # flush float32 subnormals to zero of their sign (the hardware reads them as zero)
+        tiny = np.abs(d32) < np.finfo(np.float32).tiny
+        d32[tiny] = np.copysign(np.float32(0), d32[tiny])
+        o = np.asarray(self.eye, dtype=np.float64).astype(np.float32)
+        o[np.abs(o) < np.finfo(np.float32).tiny] *= np.float32(0)
+        return np.broadcast_to(o, d32.shape).copy(), d32
 
     def as_dict(self) -> dict:
         return {"eye": list(self.eye), "target": list(self.target), "up": list(self.up), "vfov": self.vfov}

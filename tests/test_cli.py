@@ -1,0 +1,107 @@
+"""`trisect render` end to end: outputs, statistics, help, and exit code 2 with one clear line
+(never a traceback) on bad input."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from trisect import cli
+
+
+def run_cli(*args, cwd=None):
+    # not `-m trisect.cli`: that would run a second copy of the module as __main__
+    return subprocess.run([sys.executable, "-c", "import sys; from trisect.cli import main; sys.exit(main())",
+                           *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=300)
+
+
+def test_render_default_small(tmp_path):
+    png, js, npy = tmp_path / "d.png", tmp_path / "s.json", tmp_path / "raw"
+    r = run_cli("render", "--width", "96", "--height", "72", "-o", str(png), "--stats", str(js),
+                "--npy", str(npy), "--threads", "2")
+    assert r.returncode == 0, r.stderr
+    im = Image.open(png)
+    assert im.size == (96, 72) and im.mode == "RGB"
+    s = json.loads(js.read_text())
+    for key in ("rays", "hits", "node_steps", "tri_tests", "cull_tests", "build_seconds",
+                "render_seconds", "width", "height", "triangles", "bvh_nodes", "bvh_depth",
+                "node_bytes", "index_bytes", "vertex_bytes", "camera"):
+        assert key in s, key
+    assert s["rays"] == 96 * 72 and 0 < s["hits"] < s["rays"]
+    assert s["node_bytes"] == 64 * s["bvh_nodes"]
+    assert s["node_steps"] > s["rays"] and s["tri_tests"] >= s["hits"]
+    hit = np.load(npy / "hit.npy")
+    tid = np.load(npy / "triangle_id.npy")
+    assert hit.shape == (72, 96) and hit.sum() == s["hits"]
+    assert ((tid >= 0) == hit).all()
+    assert np.isinf(np.load(npy / "t.npy")[~hit]).all()
+
+
+def test_render_mesh_path_auto_camera(tmp_path):
+    obj = tmp_path / "quad.obj"
+    obj.write_text("v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n")
+    r = run_cli("render", str(obj), "--width", "32", "--height", "24", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "quad.png").exists()
+    # the automatic camera frames the bounding box: the quad is seen, not the whole frame
+    assert "rays hit" in r.stdout
+
+
+def test_deterministic_png(tmp_path):
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    for p, th in ((a, "1"), (b, "2")):
+        assert run_cli("render", "--width", "64", "--height", "48", "-o", str(p), "--threads", th).returncode == 0
+    assert a.read_bytes() == b.read_bytes()
+
+
+def test_help_and_list():
+    r = run_cli("render", "--help")
+    assert r.returncode == 0 and "--camera" in r.stdout and "exit codes" in r.stdout
+    r = run_cli("render", "--list")
+    assert r.returncode == 0 and "office" in r.stdout and "default" in r.stdout
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["nosuchscene"], "unknown scene 'nosuchscene'"),
+    (["MISSING.obj"], "file not found"),
+    (["default", "--camera", "nope"], "no camera 'nope'"),
+    (["--width", "0"], "between 1 and 16384"),
+    (["--eye", "1,2"], "three comma-separated numbers"),
+    (["--eye", "0,0.6,-5"], "coincide"),
+    (["--vfov", "200"], "vfov"),
+    (["-o", "/nonexistent-dir/x.png"], "does not exist"),
+    (["--threads", "-1"], ">= 0"),
+])
+def test_bad_input_exit_2(tmp_path, args, expect):
+    r = run_cli("render", *args, cwd=tmp_path)
+    assert r.returncode == cli.EXIT_USAGE, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr
+    assert expect in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("content, expect", [
+    ("", "empty file"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "refers to vertex 9"),
+    ("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "non-finite"),
+])
+def test_bad_mesh_exit_2(tmp_path, content, expect):
+    p = tmp_path / "bad.obj"
+    p.write_text(content)
+    r = run_cli("render", str(p), cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert str(p) in r.stderr and expect in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_truncated_gzip_exit_2(tmp_path):
+    import gzip
+    blob = gzip.compress(b"v 0 0 0\nv 1 0 0\nv 0 1 0\n" * 500 + b"f 1 2 3\n")
+    p = tmp_path / "cut.obj.gz"
+    p.write_bytes(blob[: len(blob) // 2])
+    r = run_cli("render", str(p), cwd=tmp_path)
+    assert r.returncode == 2 and "truncated gzip" in r.stderr and "Traceback" not in r.stderr

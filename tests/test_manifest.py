@@ -1,0 +1,68 @@
+"""The scene manifest: well-formed, one camera per scene, and (when ../shared is present) the
+mesh files exist with the expected triangle counts."""
+from __future__ import annotations
+
+import pytest
+
+from trisect import manifest
+from trisect.scene import SceneError
+
+SIX = ("office", "conference", "bunny", "sponza", "sibenik", "dragon")
+
+
+def test_manifest_lists_all_scenes():
+    m = manifest.load_manifest()
+    assert set(SIX) | {"default"} == set(m)
+    for name, e in m.items():
+        assert e.cameras, name
+        cam = e.camera()
+        assert 10 < cam.vfov < 120
+        assert e.triangles > 0
+
+
+@pytest.mark.parametrize("name", SIX)
+def test_mesh_files_match_manifest(name):
+    e = manifest.get_scene(name)
+    if not e.path.exists():
+        pytest.skip(f"mesh data missing: {e.path} (put ../shared beside the checkout or set TRISECT_DATA)")
+    mesh = e.load()          # checks the triangle count itself
+    assert len(mesh.faces) == e.triangles
+    lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
+    cam = e.camera()
+    if name in ("office", "conference", "sponza", "sibenik"):   # interiors: the eye is inside
+        assert all(lo[i] < cam.eye[i] < hi[i] for i in range(3)), (name, cam.eye, lo, hi)
+
+
+def test_missing_data_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setenv("TRISECT_DATA", str(tmp_path))
+    with pytest.raises(SceneError, match="not found.*TRISECT_DATA"):
+        manifest.get_scene("bunny").load()
+
+
+def test_wrong_triangle_count(tmp_path, monkeypatch):
+    (tmp_path / "bunny_stanford_bun_zipper_69k.ply.gz").write_bytes(b"")
+    import gzip
+    (tmp_path / "bunny_stanford_bun_zipper_69k.ply.gz").write_bytes(gzip.compress(
+        b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        b"property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"))
+    monkeypatch.setenv("TRISECT_DATA", str(tmp_path))
+    with pytest.raises(SceneError, match="has 1 triangles, the manifest expects 69451"):
+        manifest.get_scene("bunny").load()
+
+
+def test_unknown_scene_and_camera():
+    with pytest.raises(SceneError, match="unknown scene 'nope'"):
+        manifest.get_scene("nope")
+    with pytest.raises(SceneError, match="no camera 'x'"):
+        manifest.get_scene("default").camera("x")
+
+
+def test_bad_manifest(tmp_path):
+    p = tmp_path / "m.toml"
+    p.write_text("[scenes.a]\nfile = 'x.obj'\n[scenes.a.cameras.c]\neye = [0, 0]\ntarget = [1, 1, 1]\nup = [0, 1, 0]\n")
+    with pytest.raises(SceneError, match="'eye' must be a list of three numbers"):
+        manifest.load_manifest(p)
+    p.write_text("[scenes.a\n")
+    with pytest.raises(SceneError, match="invalid TOML"):
+        manifest.load_manifest(p)

@@ -1,0 +1,167 @@
+"""Mesh loading: good files in every supported form, and every kind of bad file giving a
+SceneError that names the file and the problem (small files generated in tmp_path)."""
+from __future__ import annotations
+
+import gzip
+
+import numpy as np
+import pytest
+
+from trisect.scene import SceneError, load_mesh
+
+TRI_OBJ = """# two triangles sharing an edge
+v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+f 1 2 3
+f 1 3 4
+"""
+
+
+def write(tmp_path, name, data):
+    p = tmp_path / name
+    p.write_bytes(data.encode() if isinstance(data, str) else data)
+    return p
+
+
+def test_obj_basic(tmp_path):
+    m = load_mesh(write(tmp_path, "a.obj", TRI_OBJ))
+    assert m.vertices.dtype == np.float32 and m.vertices.shape == (4, 3)
+    assert m.faces.dtype == np.uint32
+    np.testing.assert_array_equal(m.faces, [[0, 1, 2], [0, 2, 3]])
+    assert m.groups is None
+
+
+def test_obj_gz_equals_plain(tmp_path):
+    a = load_mesh(write(tmp_path, "a.obj", TRI_OBJ))
+    b = load_mesh(write(tmp_path, "a.obj.gz", gzip.compress(TRI_OBJ.encode())))
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+    np.testing.assert_array_equal(a.faces, b.faces)
+
+
+def test_obj_slash_forms_negative_indices_and_polygons(tmp_path):
+    text = """v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+vt 0 0
+vn 0 0 1
+g quad
+f 1/1/1 2/1/1 3/1/1 4/1/1
+g tri
+f -4//1 -3//1 -1//1
+usemtl ignored_when_groups_exist
+v 5 5 5
+f -1 1 2
+"""
+    m = load_mesh(write(tmp_path, "p.obj", text))
+    # the quad is fan-triangulated (0,1,2), (0,2,3); negatives count back from the vertices so far
+    np.testing.assert_array_equal(m.faces, [[0, 1, 2], [0, 2, 3], [0, 1, 3], [4, 0, 1]])
+    assert m.polygons_triangulated == 1
+    assert m.group_names == ["g quad", "g tri"]
+    np.testing.assert_array_equal(m.groups, [0, 0, 1, 1])
+
+
+def test_obj_materials_used_when_no_groups(tmp_path):
+    text = TRI_OBJ.replace("f 1 2 3", "usemtl red\nf 1 2 3").replace("f 1 3 4", "usemtl blue\nf 1 3 4")
+    m = load_mesh(write(tmp_path, "m.obj", text))
+    np.testing.assert_array_equal(m.groups, [0, 1])
+
+
+def ply_ascii(verts, faces):
+    head = (f"ply\nformat ascii 1.0\nelement vertex {len(verts)}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {len(faces)}\n"
+            "property list uchar int vertex_indices\nend_header\n")
+    body = "".join(" ".join(str(c) for c in v) + "\n" for v in verts)
+    body += "".join(f"{len(f)} " + " ".join(str(i) for i in f) + "\n" for f in faces)
+    return head + body
+
+
+def ply_binary(verts, faces):
+    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(verts)}\nproperty float x\n"
+            f"property float y\nproperty float z\nelement face {len(faces)}\n"
+            "property list uchar int vertex_indices\nend_header\n").encode()
+    body = np.asarray(verts, dtype="<f4").tobytes()
+    for f in faces:
+        body += bytes([len(f)]) + np.asarray(f, dtype="<i4").tobytes()
+    return head + body
+
+
+SQ_V = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+SQ_F = [(0, 1, 2), (0, 2, 3)]
+
+
+@pytest.mark.parametrize("binary", [False, True])
+@pytest.mark.parametrize("gz", [False, True])
+def test_ply(tmp_path, binary, gz):
+    data = ply_binary(SQ_V, SQ_F) if binary else ply_ascii(SQ_V, SQ_F).encode()
+    name = "s.ply"
+    if gz:
+        data, name = gzip.compress(data), "s.ply.gz"
+    m = load_mesh(write(tmp_path, name, data))
+    np.testing.assert_array_equal(m.vertices, np.asarray(SQ_V, dtype=np.float32))
+    np.testing.assert_array_equal(m.faces, SQ_F)  # file order kept (process=False)
+
+
+def test_degenerate_triangles_kept(tmp_path):
+    text = TRI_OBJ + "f 1 1 2\nf 1 2 2\n"  # zero-area triangles: kept in the mesh
+    m = load_mesh(write(tmp_path, "d.obj", text))
+    assert len(m.faces) == 4
+
+
+# ---- bad input: every case names the file and says what is wrong ------------------------
+
+BAD_CASES = {
+    "empty.obj": ("", "empty file"),
+    "comments.obj": ("# nothing\n\n", "no faces"),
+    "nan.obj": ("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "non-finite"),
+    "inf.obj": ("v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n", "non-finite"),
+    "big.obj": ("v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n", "overflows float32"),
+    "oob.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "refers to vertex 4"),
+    "zero.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "refers to vertex 0"),
+    "negoob.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n", "refers to vertex -4"),
+    "badv.obj": ("v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n", "line 2: malformed vertex"),
+    "shortv.obj": ("v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "line 1: malformed vertex"),
+    "badf.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 two 3\n", "malformed face index 'two'"),
+    "line.obj": ("v 0 0 0\nv 1 0 0\nf 1 2\n", "at least 3"),
+    "binary.obj": (b"\x00\x01\x02garbage", "not a text OBJ"),
+    "mesh.stl": ("solid x\nendsolid x\n", "unknown mesh format"),
+    "noext": ("v 0 0 0\n", "unknown mesh format"),
+    "empty.ply": ("", "empty file"),
+    "notply.ply": ("this is not ply\n", "not a PLY file"),
+    "points.ply": ("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                   "property float z\nend_header\n0 0 0\n", "no faces"),
+    "nan.ply": (ply_ascii([(0, 0, 0), (float("nan"), 0, 0), (0, 1, 0)], [(0, 1, 2)]), "non-finite"),
+    "oob.ply": (ply_ascii(SQ_V, [(0, 1, 7)]), "refers to vertex 7"),
+    "trunc.ply": (ply_binary(SQ_V, SQ_F)[:-10], "PLY"),
+    "notgz.obj.gz": ("v 0 0 0\n", "corrupt gzip"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CASES))
+def test_bad_files(tmp_path, name):
+    data, expect = BAD_CASES[name]
+    p = write(tmp_path, name, data)
+    with pytest.raises(SceneError) as ei:
+        load_mesh(p)
+    msg = str(ei.value)
+    assert str(p) in msg, msg
+    assert expect in msg, msg
+    assert isinstance(ei.value, ValueError)
+
+
+def test_truncated_gzip(tmp_path):
+    blob = gzip.compress((TRI_OBJ * 200).encode())
+    p = write(tmp_path, "cut.obj.gz", blob[: len(blob) // 2])
+    with pytest.raises(SceneError, match="truncated gzip"):
+        load_mesh(p)
+
+
+def test_missing_file_and_directory(tmp_path):
+    with pytest.raises(SceneError, match="file not found"):
+        load_mesh(tmp_path / "nope.obj")
+    d = tmp_path / "dir.obj"
+    d.mkdir()
+    with pytest.raises(SceneError, match="is a directory"):
+        load_mesh(d)
