@@ -20,7 +20,7 @@ file(GLOB MODEL_SRC CONFIGURE_DEPENDS cpp/model/*.cpp)
 add_library(trisect_model STATIC ${MODEL_SRC})
 target_include_directories(trisect_model PUBLIC cpp generated)
 
-file(GLOB CORE_SRC CONFIGURE_DEPENDS cpp/bvh/*.cpp cpp/render/*.cpp)
+file(GLOB CORE_SRC CONFIGURE_DEPENDS cpp/bvh/*.cpp cpp/render/*.cpp cpp/sim/*.cpp)
 find_package(Threads REQUIRED)
 add_library(trisect_core STATIC ${CORE_SRC})
 target_link_libraries(trisect_core PUBLIC trisect_model Threads::Threads)

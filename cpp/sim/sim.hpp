@@ -1,0 +1,42 @@
+// Cycle-level simulator of the ray tracing unit (docs/simulator.md).
+//
+// One frame of primary rays through `units` ray tracing units that share one DRAM bus. Each
+// unit: ray generator (tiles, packets, packet frustum), thread scheduler (`threads` packets
+// in flight, each with its stack), traversal unit, intersection unit (tests and culling),
+// node / triangle-index / vertex caches, result buffer. The arithmetic is H1's
+// (bvh/traverse.hpp, model/intersect.hpp, fp::HostArith inside FpEnvGuard), so the per-ray
+// results are those of the functional renderer, bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bvh/bvh.hpp"
+#include "bvh/traverse.hpp"
+#include "model/intersect.hpp"
+#include "render/camera.hpp"
+#include "sim/config.hpp"
+
+namespace trisect::sim {
+
+struct SimResult {
+  std::vector<bvh::HitRecord> hits;  // one per pixel, row-major; prim is the BVH-order index
+  std::uint64_t cycles = 0;          // cycles until the last ray's result is written
+  std::string stats_json;            // every registered counter (docs/simulator.md)
+};
+
+// Called now and then with (rays finished, rays total); may throw to abort.
+using Progress = std::function<void(std::uint64_t, std::uint64_t)>;
+
+// Primary rays of `camera` (pixel (x, y) = rays[y * width + x]).
+SimResult simulate(const bvh::Bvh& bvh, const render::Camera& camera, const SimConfig& cfg,
+                   const Progress& progress = {});
+
+// Arbitrary rays laid out as a width x height image (tiles and packets are formed over this
+// layout). A packet is frustum-culled only when all its rays share one origin.
+SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays, std::uint32_t width,
+                        std::uint32_t height, const SimConfig& cfg, const Progress& progress = {});
+
+}  // namespace trisect::sim

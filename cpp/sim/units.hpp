@@ -1,0 +1,70 @@
+// Pipelined datapath units of the ray tracing unit, as timing models with narrow
+// interfaces (can_accept / send): the traversal unit (one node step per cycle) and the
+// intersection unit (one test every Fold cycles, culling requests on the same multipliers).
+// The arithmetic they stand for is H1's pure functions (bvh/traverse.hpp,
+// model/intersect.hpp), evaluated by the simulator when the result is due.
+#pragma once
+
+#include <cstdint>
+
+#include "sim/config.hpp"
+#include "sim/stats.hpp"
+
+namespace trisect::sim {
+
+// Traversal unit: fully pipelined, accepts one (ray, node) step per cycle, result after
+// `latency` cycles.
+class TraversalUnit {
+ public:
+  explicit TraversalUnit(std::uint32_t latency) : latency_(latency) {}
+  bool can_accept(std::uint64_t now) const { return now >= next_; }
+  // Issues one step in cycle `now`; returns the cycle its result is available.
+  std::uint64_t send(std::uint64_t now) {
+    next_ = now + 1;
+    ++steps;
+    return now + latency_;
+  }
+  void register_stats(StatRegistry& reg, const std::string& prefix) { reg.add(prefix + ".steps", &steps); }
+  std::uint64_t steps = 0;
+
+ private:
+  std::uint32_t latency_;
+  std::uint64_t next_ = 0;
+};
+
+// Intersection unit: a ray-triangle test occupies the issue port for Fold cycles (the folded
+// core runs phase A then phase B on one cross and two dot modules), a culling request for
+// one cycle (12 multiplies = one pass of the folded core; half the unfolded core). Results
+// leave after the datapath latency of their kind; the pipeline never stalls downstream
+// (results go to the thread's result registers).
+class IntersectionUnit {
+ public:
+  explicit IntersectionUnit(const SimConfig& cfg)
+      : test_occ_(cfg.test_occupancy()), cull_occ_(cfg.cull_occupancy()),
+        test_lat_(cfg.iu_latency()), cull_lat_(cfg.cull_latency()) {}
+  bool can_accept(std::uint64_t now) const { return now >= next_; }
+  std::uint64_t send_test(std::uint64_t now) {
+    next_ = now + test_occ_;
+    busy_cycles += test_occ_;
+    ++tests;
+    return now + test_lat_;
+  }
+  std::uint64_t send_cull(std::uint64_t now) {
+    next_ = now + cull_occ_;
+    busy_cycles += cull_occ_;
+    ++culls;
+    return now + cull_lat_;
+  }
+  void register_stats(StatRegistry& reg, const std::string& prefix) {
+    reg.add(prefix + ".tests", &tests);
+    reg.add(prefix + ".culls", &culls);
+    reg.add(prefix + ".busy_cycles", &busy_cycles);
+  }
+  std::uint64_t tests = 0, culls = 0, busy_cycles = 0;
+
+ private:
+  std::uint32_t test_occ_, cull_occ_, test_lat_, cull_lat_;
+  std::uint64_t next_ = 0;
+};
+
+}  // namespace trisect::sim
