@@ -1,0 +1,66 @@
+// Cross product c = a x b = (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0): 6 multipliers,
+// 3 subtractors, the model's operation order (cpp/model/intersect.hpp VecOps::cross).
+// Latency MulStages + AddStages; the tag rides with the first lane.
+module cross3 #(
+  parameter int unsigned MulStages = trisect_pkg::IuMulStages,
+  parameter int unsigned AddStages = trisect_pkg::IuAddStages,
+  parameter int unsigned TagBits   = 1
+) (
+  input  logic               clk_i,
+  input  logic               rst_ni,
+  input  logic               valid_i,
+  input  logic [2:0][31:0]   a_i,
+  input  logic [2:0][31:0]   b_i,
+  input  logic [TagBits-1:0] tag_i,
+  output logic               valid_o,
+  output logic [2:0][31:0]   c_o,
+  output logic [TagBits-1:0] tag_o
+);
+
+  logic [5:0][31:0] prod;
+  logic [5:0]       prod_valid;
+  logic [2:0]       sub_valid;
+  logic [TagBits-1:0] prod_tag, sub_tag;
+  logic [5:0][31:0] op_x, op_y;
+
+  // Products in pairs: lane k computes op_x[2k]*op_y[2k] - op_x[2k+1]*op_y[2k+1].
+  assign op_x = {a_i[1], a_i[0], a_i[0], a_i[2], a_i[2], a_i[1]};
+  assign op_y = {b_i[0], b_i[1], b_i[2], b_i[0], b_i[1], b_i[2]};
+
+  for (genvar i = 0; i < 6; i++) begin : gen_mul
+    logic [TagBits-1:0] tag_q;
+    fp_mul #(.Stages(MulStages), .TagBits(TagBits)) u_mul (
+      .clk_i, .rst_ni, .valid_i,
+      .a_i(op_x[i]), .b_i(op_y[i]), .tag_i,
+      .valid_o(prod_valid[i]), .y_o(prod[i]), .tag_o(tag_q)
+    );
+    if (i == 0) begin : gen_tag
+      assign prod_tag = tag_q;
+    end else begin : gen_no_tag
+      logic unused_tag;
+      assign unused_tag = ^tag_q;
+    end
+  end
+
+  for (genvar k = 0; k < 3; k++) begin : gen_sub
+    logic [TagBits-1:0] tag_q;
+    fp_add #(.Stages(AddStages), .TagBits(TagBits)) u_sub (
+      .clk_i, .rst_ni, .valid_i(prod_valid[2*k]), .sub_i(1'b1),
+      .a_i(prod[2*k]), .b_i(prod[2*k+1]), .tag_i(prod_tag),
+      .valid_o(sub_valid[k]), .y_o(c_o[k]), .tag_o(tag_q)
+    );
+    if (k == 0) begin : gen_tag
+      assign sub_tag = tag_q;
+    end else begin : gen_no_tag
+      logic unused_tag;
+      assign unused_tag = ^tag_q;
+    end
+  end
+
+  // All lanes run in lockstep: the other valid bits equal lane 0's.
+  logic unused_valid;
+  assign unused_valid = ^{prod_valid[5:1], sub_valid[2:1]};
+  assign valid_o = sub_valid[0];
+  assign tag_o   = sub_tag;
+
+endmodule
