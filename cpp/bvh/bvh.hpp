@@ -10,6 +10,8 @@
 //     leaf:  bits 30..4 = first triangle (BVH order), bits 3..0 = triangle count;
 //            count 0 = empty child (never visited; its box is the empty box).
 //   triangle: 3 x uint32 vertex indices, 12 B; vertex: 3 x binary32, 12 B.
+//   A child box is the exact box of its triangles widened outwards by one ulp per side
+//   (padded_box below); an empty child stores lo = +inf, hi = -inf.
 #pragma once
 
 #include <cstdint>
@@ -55,6 +57,14 @@ struct Bvh {
   model::Box bounds;                       // of the whole scene
   std::uint32_t depth = 0;                 // edges on the longest root-to-leaf path
 };
+
+// Next binary32 towards -inf / +inf of a finite value, in the flushed format (no subnormals):
+// the 1-ulp outward padding of stored child boxes.
+constexpr bits pad_down(bits a) {
+  if ((a & 0x7f800000u) == 0) return 0x80800000u;  // +-0 (or subnormal) -> -min normal
+  return (a & 0x80000000u) ? a + 1 : (a == 0x00800000u ? 0u : a - 1);
+}
+constexpr bits pad_up(bits a) { return pad_down(a ^ 0x80000000u) ^ 0x80000000u; }
 
 // Deterministic: the same mesh and parameters give the same tree, byte for byte.
 // Throws std::invalid_argument for an empty mesh, an out-of-range index or a non-finite

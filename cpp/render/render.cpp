@@ -1,0 +1,142 @@
+#include "render/render.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <stdexcept>
+#include <thread>
+
+namespace trisect::render {
+
+void FrameStats::add(const FrameStats& o) {
+  rays += o.rays;
+  hits += o.hits;
+  node_steps += o.node_steps;
+  tri_tests += o.tri_tests;
+  cull_tests += o.cull_tests;
+  max_stack = std::max(max_stack, o.max_stack);
+}
+
+HitBuffers Frame::buffers() { return {hit.data(), t.data(), u.data(), v.data(), tri_id.data()}; }
+
+namespace {
+
+// One ray: trace and write its outputs; no allocation.
+template <class A>
+inline void trace_one(const bvh::Bvh& bvh, const model::Ray& ray, std::size_t i, const HitBuffers& out,
+                      bvh::TraceStats& ts, FrameStats& fs) {
+  const bvh::HitRecord h = bvh::trace<A>(bvh, ray, ts);
+  ++fs.rays;
+  if (h.hit) {
+    ++fs.hits;
+    out.hit[i] = 1;
+    out.t[i] = h.t;
+    out.u[i] = h.u;
+    out.v[i] = h.v;
+    out.tri_id[i] = bvh.tri_id[h.prim];
+  } else {
+    out.hit[i] = 0;
+    out.t[i] = fp::kPosInf;
+    out.u[i] = 0;
+    out.v[i] = 0;
+    out.tri_id[i] = -1;
+  }
+}
+
+// Runs work(item, stats) for items [0, n) on up to `threads` threads. Every thread traces
+// inside an FpEnvGuard (HostArith needs it; the reference ignores it), keeps its own
+// counters, and the counters are summed at the end.
+template <class Work>
+FrameStats parallel_items(std::size_t n, unsigned threads, const Work& work) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = unsigned(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
+  std::atomic<std::size_t> next{0};
+  std::vector<FrameStats> per(threads);
+  auto body = [&](unsigned k) {
+    fp::FpEnvGuard guard;
+    bvh::TraceStats ts;
+    FrameStats& fs = per[k];
+    for (;;) {
+      const std::size_t item = next.fetch_add(1, std::memory_order_relaxed);
+      if (item >= n) break;
+      work(item, ts, fs);
+    }
+    fs.node_steps = ts.node_steps;
+    fs.tri_tests = ts.tri_tests;
+    fs.cull_tests = ts.cull_tests;
+    fs.max_stack = ts.max_stack;
+  };
+  if (threads == 1) {
+    body(0);
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(threads - 1);
+    for (unsigned k = 1; k < threads; ++k) pool.emplace_back(body, k);
+    body(0);
+    for (auto& th : pool) th.join();
+  }
+  FrameStats total;
+  for (const auto& s : per) total.add(s);
+  return total;
+}
+
+constexpr std::size_t kRayChunk = 256;
+
+template <class A>
+FrameStats trace_rays_t(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,
+                        unsigned threads) {
+  const std::size_t chunks = (n + kRayChunk - 1) / kRayChunk;
+  return parallel_items(chunks, threads, [&](std::size_t c, bvh::TraceStats& ts, FrameStats& fs) {
+    const std::size_t end = std::min(n, (c + 1) * kRayChunk);
+    for (std::size_t i = c * kRayChunk; i < end; ++i) trace_one<A>(bvh, rays[i], i, out, ts, fs);
+  });
+}
+
+template <class A>
+FrameStats render_rows_t(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row_begin, std::uint32_t row_end,
+                         const HitBuffers& out, unsigned threads) {
+  constexpr std::uint32_t T = cfg::kRenderTile;
+  const std::uint32_t w = cam.width();
+  const std::uint32_t tiles_x = (w + T - 1) / T;
+  const std::uint32_t tiles_y = (row_end - row_begin + T - 1) / T;
+  return parallel_items(std::size_t(tiles_x) * tiles_y, threads,
+                        [&](std::size_t item, bvh::TraceStats& ts, FrameStats& fs) {
+                          const std::uint32_t x0 = std::uint32_t(item % tiles_x) * T;
+                          const std::uint32_t y0 = row_begin + std::uint32_t(item / tiles_x) * T;
+                          const std::uint32_t x1 = std::min(w, x0 + T), y1 = std::min(row_end, y0 + T);
+                          for (std::uint32_t y = y0; y < y1; ++y)
+                            for (std::uint32_t x = x0; x < x1; ++x)
+                              trace_one<A>(bvh, cam.ray(x, y), std::size_t(y) * w + x, out, ts, fs);
+                        });
+}
+
+}  // namespace
+
+FrameStats trace_rays(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,
+                      const TraceOptions& opt) {
+  return opt.reference ? trace_rays_t<fp::RefArith>(bvh, rays, n, out, opt.threads)
+                       : trace_rays_t<fp::HostArith>(bvh, rays, n, out, opt.threads);
+}
+
+FrameStats render_rows(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row_begin, std::uint32_t row_end,
+                       const HitBuffers& out, const TraceOptions& opt) {
+  if (row_begin > row_end || row_end > cam.height() || row_begin % cfg::kRenderTile != 0)
+    throw std::invalid_argument("render_rows: rows must be a tile-aligned range inside the image");
+  return opt.reference ? render_rows_t<fp::RefArith>(bvh, cam, row_begin, row_end, out, opt.threads)
+                       : render_rows_t<fp::HostArith>(bvh, cam, row_begin, row_end, out, opt.threads);
+}
+
+Frame render_frame(const bvh::Bvh& bvh, const Camera& cam, const TraceOptions& opt) {
+  Frame f;
+  f.width = cam.width();
+  f.height = cam.height();
+  const std::size_t n = std::size_t(f.width) * f.height;
+  f.hit.resize(n);
+  f.t.resize(n);
+  f.u.resize(n);
+  f.v.resize(n);
+  f.tri_id.resize(n);
+  f.stats = render_rows(bvh, cam, 0, f.height, f.buffers(), opt);
+  return f;
+}
+
+}  // namespace trisect::render

@@ -1,0 +1,64 @@
+// Functional renderer: traces rays through the BVH with the bit-accurate arithmetic.
+//
+// Work is split into items (8x8 pixel tiles for camera rays, chunks of rays otherwise) that
+// std::threads take from an atomic counter. Every pixel's result depends only on its ray and
+// the statistics are integer sums and maxima, so the output does not depend on the thread
+// count or on which thread traced what.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "bvh/bvh.hpp"
+#include "bvh/traverse.hpp"
+#include "render/camera.hpp"
+
+namespace trisect::render {
+
+// Caller-owned output arrays, one element per ray (camera images: index y * width + x).
+// A miss writes hit = 0, t = +inf, u = v = 0, tri_id = -1.
+struct HitBuffers {
+  std::uint8_t* hit;
+  fp::bits* t;
+  fp::bits* u;
+  fp::bits* v;
+  std::int64_t* tri_id;  // original face index
+};
+
+struct FrameStats {
+  std::uint64_t rays = 0;
+  std::uint64_t hits = 0;
+  std::uint64_t node_steps = 0;
+  std::uint64_t tri_tests = 0;
+  std::uint64_t cull_tests = 0;  // packet mode only (not implemented: always 0)
+  std::uint32_t max_stack = 0;   // deepest traversal stack of any ray
+  void add(const FrameStats& o);
+};
+
+struct TraceOptions {
+  unsigned threads = 0;    // 0 = std::thread::hardware_concurrency()
+  bool reference = false;  // fp::RefArith (integer reference) instead of fp::HostArith
+};
+
+// Arbitrary rays.
+FrameStats trace_rays(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,
+                      const TraceOptions& opt = {});
+
+// Image rows [row_begin, row_end) of the camera; row_begin must be a multiple of the tile
+// size (cfg::kRenderTile) so that bands of rows consist of whole tiles.
+FrameStats render_rows(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row_begin, std::uint32_t row_end,
+                       const HitBuffers& out, const TraceOptions& opt = {});
+
+// Whole image into owned buffers (C++ tests, benchmarks).
+struct Frame {
+  std::uint32_t width = 0, height = 0;
+  std::vector<std::uint8_t> hit;
+  std::vector<fp::bits> t, u, v;
+  std::vector<std::int64_t> tri_id;
+  FrameStats stats;
+  HitBuffers buffers();
+};
+Frame render_frame(const bvh::Bvh& bvh, const Camera& cam, const TraceOptions& opt = {});
+
+}  // namespace trisect::render

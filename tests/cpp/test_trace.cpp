@@ -1,0 +1,474 @@
+// Traversal and renderer: BVH result == brute force (same closest-hit rule) bit for bit,
+// RefArith == HostArith, degenerate rays, thread-count independence. Seeds are printed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "bvh/bvh.hpp"
+#include "bvh/exact_minmax.hpp"
+#include "bvh/traverse.hpp"
+#include "render/camera.hpp"
+#include "render/render.hpp"
+
+using namespace trisect;
+using bvh::Bvh;
+using bvh::HitRecord;
+using fp::bits;
+using model::Ray;
+
+namespace {
+
+struct Mesh {
+  std::vector<bits> v;
+  std::vector<std::uint32_t> f;
+  std::uint32_t add_vertex(float x, float y, float z) {
+    v.push_back(fp::from_float(x));
+    v.push_back(fp::from_float(y));
+    v.push_back(fp::from_float(z));
+    return std::uint32_t(v.size() / 3 - 1);
+  }
+  void add_tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) { f.insert(f.end(), {a, b, c}); }
+  float coord(std::uint32_t vi, int k) const { return fp::to_float(v[3 * vi + k]); }
+};
+
+Mesh random_soup(std::mt19937& rng, std::size_t n) {
+  std::uniform_real_distribution<float> pos(-1.0f, 1.0f), off(-0.15f, 0.15f);
+  Mesh m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float cx = pos(rng), cy = pos(rng), cz = pos(rng);
+    const auto a = m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
+    const auto b = m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
+    const auto c = i % 23 == 0 ? a : m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
+    m.add_tri(a, b, c);
+    if (i % 31 == 0) m.add_tri(a, b, c);  // exact duplicate: equal-t ties
+  }
+  return m;
+}
+
+Mesh grid(std::uint32_t n) {
+  Mesh m;
+  for (std::uint32_t j = 0; j < n; ++j)
+    for (std::uint32_t i = 0; i < n; ++i)
+      m.add_vertex(float(i), float(j), 2.0f * std::sin(0.3f * float(i)) * std::cos(0.2f * float(j)));
+  for (std::uint32_t j = 0; j + 1 < n; ++j)
+    for (std::uint32_t i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = j * n + i;
+      m.add_tri(a, a + 1, a + n + 1);
+      m.add_tri(a, a + n + 1, a + n);
+    }
+  return m;
+}
+
+// Unit cube [0,1]^3, each face split into k x k squares (2 triangles each).
+Mesh cube(std::uint32_t k) {
+  Mesh m;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side)
+      for (std::uint32_t j = 0; j < k; ++j)
+        for (std::uint32_t i = 0; i < k; ++i) {
+          std::uint32_t idx[4];
+          for (int c = 0; c < 4; ++c) {
+            float p[3];
+            p[axis] = float(side);
+            p[(axis + 1) % 3] = float(i + (c == 1 || c == 2)) / float(k);
+            p[(axis + 2) % 3] = float(j + (c >= 2)) / float(k);
+            idx[c] = m.add_vertex(p[0], p[1], p[2]);
+          }
+          m.add_tri(idx[0], idx[1], idx[2]);
+          m.add_tri(idx[0], idx[2], idx[3]);
+        }
+  return m;
+}
+
+Ray make_ray(float ox, float oy, float oz, float dx, float dy, float dz, float tmin = 0.0f,
+             float tmax = INFINITY) {
+  Ray r;
+  r.o = {fp::from_float(ox), fp::from_float(oy), fp::from_float(oz)};
+  r.d = {fp::from_float(dx), fp::from_float(dy), fp::from_float(dz)};
+  r.tmin = fp::from_float(tmin);
+  r.tmax = fp::from_float(tmax);
+  return r;
+}
+
+// Rays aimed at random points of random triangles (so most hit), plus random directions.
+std::vector<Ray> random_rays(std::mt19937& rng, const Mesh& m, std::size_t n, float spread) {
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f), pos(-spread, spread);
+  std::normal_distribution<float> nd(0.0f, 1.0f);
+  std::vector<Ray> rays;
+  const std::size_t tris = m.f.size() / 3;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float ox = pos(rng), oy = pos(rng), oz = pos(rng);
+    float d[3];
+    if (i % 4 != 3) {
+      const std::size_t t = std::uniform_int_distribution<std::size_t>(0, tris - 1)(rng);
+      float a = u01(rng), b = u01(rng);
+      if (a + b > 1) a = 1 - a, b = 1 - b;
+      for (int k = 0; k < 3; ++k) {
+        const float p0 = m.coord(m.f[3 * t], k), p1 = m.coord(m.f[3 * t + 1], k), p2 = m.coord(m.f[3 * t + 2], k);
+        const float target = p0 + a * (p1 - p0) + b * (p2 - p0);
+        d[k] = target - (k == 0 ? ox : k == 1 ? oy : oz);
+      }
+    } else {
+      for (float& x : d) x = nd(rng);
+    }
+    float tmin = 0.0f, tmax = INFINITY;
+    if (i % 7 == 5) tmin = 0.5f * u01(rng);
+    if (i % 5 == 4) tmax = 0.3f + u01(rng);
+    rays.push_back(make_ray(ox, oy, oz, d[0], d[1], d[2], tmin, tmax));
+  }
+  return rays;
+}
+
+::testing::AssertionResult same(const HitRecord& a, const HitRecord& b) {
+  if (a.hit != b.hit) return ::testing::AssertionFailure() << "hit " << a.hit << " vs " << b.hit;
+  if (!a.hit) return ::testing::AssertionSuccess();
+  if (a.t != b.t || a.u != b.u || a.v != b.v || a.prim != b.prim)
+    return ::testing::AssertionFailure() << std::hex << "t " << a.t << "/" << b.t << " u " << a.u << "/" << b.u
+                                         << " v " << a.v << "/" << b.v << std::dec << " prim " << a.prim << "/"
+                                         << b.prim;
+  return ::testing::AssertionSuccess();
+}
+
+// BVH traversal (host path) vs brute force (host path) on every ray; RefArith traversal and
+// brute force on every `ref_every`-th ray, which must agree in record and counters.
+void check_rays(const Bvh& b, const std::vector<Ray>& rays, std::size_t ref_every, std::size_t* hits_out = nullptr) {
+  fp::FpEnvGuard guard;
+  std::size_t hits = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    bvh::TraceStats sh, sr;
+    const HitRecord h = bvh::trace<fp::HostArith>(b, rays[i], sh);
+    ASSERT_TRUE(same(h, bvh::brute_force<fp::HostArith>(b, rays[i]))) << "ray " << i;
+    EXPECT_LE(sh.max_stack, b.depth);
+    hits += h.hit;
+    if (ref_every && i % ref_every == 0) {
+      const HitRecord r = bvh::trace<fp::RefArith>(b, rays[i], sr);
+      ASSERT_TRUE(same(h, r)) << "ref traversal, ray " << i;
+      EXPECT_EQ(sh.node_steps, sr.node_steps);
+      EXPECT_EQ(sh.tri_tests, sr.tri_tests);
+      ASSERT_TRUE(same(r, bvh::brute_force<fp::RefArith>(b, rays[i]))) << "ref brute force, ray " << i;
+    }
+  }
+  if (hits_out) *hits_out = hits;
+}
+
+}  // namespace
+
+TEST(ExactMinMax, MatchesReference) {
+  const std::vector<bits> specials = {
+      0x00000000u, 0x80000000u, 0x00800000u, 0x80800000u, 0x007fffffu, 0x807fffffu, 0x00000001u, 0x80000001u,
+      0x7f7fffffu, 0xff7fffffu, 0x7f800000u, 0xff800000u, 0x7fc00000u, 0xffc00000u, 0x7f800001u, 0xffffffffu,
+      0x7fa00000u, 0x3f800000u, 0xbf800000u, 0x3f800001u, 0x3f7fffffu, 0x40000000u, 0x3f000000u, 0x1f800000u};
+  for (bits a : specials)
+    for (bits b : specials) {
+      ASSERT_EQ(bvh::exact::min(a, b), fp::min(a, b)) << std::hex << a << " " << b;
+      ASSERT_EQ(bvh::exact::max(a, b), fp::max(a, b)) << std::hex << a << " " << b;
+    }
+  const std::uint32_t seed = 20261214;
+  std::printf("ExactMinMax seed=%u\n", seed);
+  std::mt19937 rng(seed);
+  for (int i = 0; i < 2000000; ++i) {
+    const bits a = rng();
+    // Half the pairs close in value (same sign and exponent region), half uniform.
+    const bits b = (i & 1) ? rng() : (a ^ (rng() & 0x000fffffu) ^ ((rng() & 7) == 0 ? 0x80000000u : 0u));
+    ASSERT_EQ(bvh::exact::min(a, b), fp::min(a, b)) << std::hex << a << " " << b;
+    ASSERT_EQ(bvh::exact::max(a, b), fp::max(a, b)) << std::hex << a << " " << b;
+  }
+}
+
+TEST(RaySetup, DirectionClamp) {
+  EXPECT_EQ(bvh::clamp_direction(0x00000000u), 0x1f800000u);
+  EXPECT_EQ(bvh::clamp_direction(0x80000000u), 0x9f800000u);
+  EXPECT_EQ(bvh::clamp_direction(0x00000001u), 0x1f800000u);  // subnormal
+  EXPECT_EQ(bvh::clamp_direction(0x1f7fffffu), 0x1f800000u);  // just below 2^-64
+  EXPECT_EQ(bvh::clamp_direction(0x9f000000u), 0x9f800000u);
+  EXPECT_EQ(bvh::clamp_direction(0x1f800000u), 0x1f800000u);  // 2^-64 itself is kept
+  EXPECT_EQ(bvh::clamp_direction(0x1f800001u), 0x1f800001u);
+  EXPECT_EQ(bvh::clamp_direction(0x3f800000u), 0x3f800000u);
+  EXPECT_EQ(bvh::clamp_direction(0x7fc00000u), 0x7fc00000u);
+  EXPECT_EQ(bvh::clamp_direction(0xff800000u), 0xff800000u);
+  // The reciprocal of the clamped direction is finite.
+  const auto rs = bvh::setup_ray<fp::RefArith>(make_ray(0, 0, 0, 0.0f, -0.0f, 1.0f));
+  EXPECT_EQ(rs.inv[0], 0x5f800000u);  // 2^64
+  EXPECT_EQ(rs.inv[1], 0xdf800000u);  // -2^64
+  EXPECT_EQ(rs.inv[2], fp::kOne);
+}
+
+TEST(NodeStep, NearChildFirstTieToChildZero) {
+  bvh::Node node{};
+  auto set_box = [&](int c, float x0, float x1) {
+    const float lo[3] = {x0, -1, -1}, hi[3] = {x1, 1, 1};
+    for (int i = 0; i < 3; ++i) {
+      node.box[c][i] = fp::from_float(lo[i]);
+      node.box[c][3 + i] = fp::from_float(hi[i]);
+    }
+  };
+  node.child[0] = bvh::make_leaf(0, 1);
+  node.child[1] = bvh::make_leaf(1, 1);
+  const auto rs = bvh::setup_ray<fp::RefArith>(make_ray(0, 0, 0, 1, 0, 0));
+  set_box(0, 5, 6);
+  set_box(1, 2, 3);
+  auto ns = bvh::node_step<fp::RefArith>(rs, node, fp::kPosInf);
+  EXPECT_EQ(ns.count, 2);
+  EXPECT_EQ(ns.first, node.child[1]);
+  EXPECT_EQ(ns.second, node.child[0]);
+  EXPECT_EQ(ns.tnear_second, fp::from_float(5.0f));
+  set_box(1, 5, 7);  // same tnear: child 0 first
+  ns = bvh::node_step<fp::RefArith>(rs, node, fp::kPosInf);
+  EXPECT_EQ(ns.first, node.child[0]);
+  // tbest in front of both boxes: nothing visited.
+  ns = bvh::node_step<fp::RefArith>(rs, node, fp::from_float(4.0f));
+  EXPECT_EQ(ns.count, 0);
+  // An empty child is never visited, even if its box bits would pass.
+  node.child[1] = bvh::make_leaf(0, 0);
+  ns = bvh::node_step<fp::RefArith>(rs, node, fp::kPosInf);
+  EXPECT_EQ(ns.count, 1);
+  EXPECT_EQ(ns.first, node.child[0]);
+}
+
+TEST(Trace, RandomSoupMatchesBruteForce) {
+  for (std::uint32_t seed : {11u, 12u}) {
+    std::printf("RandomSoup seed=%u\n", seed);
+    std::mt19937 rng(seed);
+    const Mesh m = random_soup(rng, 2500);
+    for (std::uint32_t leaf : {1u, 4u, 15u}) {
+      bvh::BuildParams p;
+      p.max_leaf_size = leaf;
+      const Bvh b = bvh::build(m.v, m.f, p);
+      const auto rays = random_rays(rng, m, 1500, 1.6f);
+      std::size_t hits = 0;
+      check_rays(b, rays, 50, &hits);
+      EXPECT_GT(hits, rays.size() / 3);  // the test must exercise hits
+    }
+  }
+}
+
+TEST(Trace, GridMatchesBruteForce) {
+  const std::uint32_t seed = 21;
+  std::printf("Grid seed=%u\n", seed);
+  std::mt19937 rng(seed);
+  const Mesh m = grid(60);
+  const Bvh b = bvh::build(m.v, m.f);
+  std::uniform_real_distribution<float> xy(-5.0f, 65.0f), tilt(-0.5f, 0.5f), h(-2.5f, 2.5f);
+  std::vector<Ray> rays;
+  for (int i = 0; i < 3000; ++i) {
+    if (i % 3 == 0)  // grazing: nearly horizontal through the height field
+      rays.push_back(make_ray(xy(rng), xy(rng), h(rng), tilt(rng), tilt(rng), 0.02f * tilt(rng)));
+    else
+      rays.push_back(make_ray(xy(rng), xy(rng), 8.0f, tilt(rng), tilt(rng), -1.0f));
+  }
+  std::size_t hits = 0;
+  check_rays(b, rays, 40, &hits);
+  EXPECT_GT(hits, rays.size() / 2);
+}
+
+TEST(Trace, AxisParallelAndTinyDirections) {
+  const Mesh m = grid(20);
+  const Bvh b = bvh::build(m.v, m.f);
+  std::vector<Ray> rays;
+  // Zero, clamped (|d| < 2^-64) and subnormal components: the parallel-axis slab rule.
+  const float tiny[] = {0.0f, -0.0f, 1e-30f, -1e-30f, 1e-40f /* subnormal */, 0x1p-65f};
+  for (float x = -0.5f; x < 20.0f; x += 0.75f)
+    for (float y = -0.5f; y < 20.0f; y += 1.25f)
+      for (float t : tiny) {
+        rays.push_back(make_ray(x, y, 5.0f, t, t, -1.0f));       // straight down
+        rays.push_back(make_ray(x, -1.0f, 0.1f, t, 1.0f, t));    // along +y, through the surface
+        rays.push_back(make_ray(-1.0f, y, -0.2f, 1.0f, -t, t));  // along +x
+        rays.push_back(make_ray(x, y, -5.0f, t, -t, 1.0f));      // from below
+      }
+  check_rays(b, rays, 25);
+}
+
+TEST(Trace, NearParallelRaysOnSharedEdges) {
+  // Rays with a tiny, unclamped (|d| >= 2^-64) component running along grid lines, i.e. within
+  // rounding distance of box faces, through edges shared by triangles on both sides of a
+  // face. With exact boxes, the intersection test of the triangle across the face accepts
+  // such rays while the slab test rejects its box (17% of these rays differed); the builder's
+  // 1-ulp outward padding of every stored box (docs/bvh.md) makes them agree.
+  const Mesh m = grid(20);
+  const Bvh b = bvh::build(m.v, m.f);
+  fp::FpEnvGuard guard;
+  for (float oz : {5.0f, 5000.0f})
+    for (float x = -0.5f; x < 20.0f; x += 0.75f)
+      for (float y = -0.5f; y < 20.0f; y += 1.25f)
+        for (float t : {1e-19f, -1e-19f, 1e-12f, 1e-9f}) {
+          const Ray r = make_ray(x, y, oz, t, t, -1.0f);
+          bvh::TraceStats st;
+          ASSERT_TRUE(same(bvh::trace<fp::HostArith>(b, r, st), bvh::brute_force<fp::HostArith>(b, r)))
+              << "ray at " << x << "," << y << "," << oz << " d " << t;
+        }
+}
+
+TEST(Trace, RaysAlongBoxFaces) {
+  // Rays in the planes of the cube's faces and its subdivision lines, where slab tests meet
+  // t0 = t1 = 0 and edge hits (u or v exactly 0) decide.
+  const Mesh m = cube(4);
+  for (std::uint32_t leaf : {1u, 4u}) {
+    bvh::BuildParams p;
+    p.max_leaf_size = leaf;
+    const Bvh b = bvh::build(m.v, m.f, p);
+    std::vector<Ray> rays;
+    for (int i = 0; i <= 8; ++i)
+      for (int j = 0; j <= 8; ++j) {
+        const float s = float(i) / 8.0f, q = float(j) / 8.0f;
+        for (float z : {0.0f, -0.0f}) {
+          rays.push_back(make_ray(0.0f, -1.0f, s, z, 1.0f, z));   // in the face x = 0
+          rays.push_back(make_ray(1.0f, s, -1.0f, z, z, 1.0f));   // in the face x = 1
+          rays.push_back(make_ray(s, q, 2.0f, z, z, -1.0f));      // down onto the grid lines
+          rays.push_back(make_ray(s, 0.0f, q, z, z, z));          // zero direction: never hits
+        }
+        rays.push_back(make_ray(0.0f, q, s, 1.0f, 0.0f, 0.0f));  // origin on the face, inward
+        rays.push_back(make_ray(0.0f, q, s, -1.0f, 0.0f, 0.0f)); // origin on the face, outward
+        rays.push_back(make_ray(s, q, 0.5f, 0.3f, -0.2f, 0.0f)); // from inside
+      }
+    check_rays(b, rays, 10);
+  }
+}
+
+TEST(Trace, SingleTriangleAndInterval) {
+  Mesh m;
+  m.add_tri(m.add_vertex(0, 0, 0), m.add_vertex(1, 0, 0), m.add_vertex(0, 1, 0));
+  const Bvh b = bvh::build(m.v, m.f);
+  fp::FpEnvGuard guard;
+  bvh::TraceStats st;
+  HitRecord h = bvh::trace<fp::HostArith>(b, make_ray(0.25f, 0.25f, 1.0f, 0, 0, -1), st);
+  ASSERT_TRUE(h.hit);
+  EXPECT_EQ(h.t, fp::kOne);
+  EXPECT_EQ(h.u, fp::from_float(0.25f));
+  EXPECT_EQ(h.v, fp::from_float(0.25f));
+  EXPECT_EQ(h.prim, 0u);
+  EXPECT_EQ(st.node_steps, 1u);
+  EXPECT_EQ(st.tri_tests, 1u);
+  EXPECT_FALSE(bvh::trace<fp::HostArith>(b, make_ray(0.75f, 0.75f, 1.0f, 0, 0, -1), st).hit);
+  // [tmin, tmax): t = 1 is outside [0, 1) and inside [1, 2).
+  EXPECT_FALSE(bvh::trace<fp::HostArith>(b, make_ray(0.25f, 0.25f, 1.0f, 0, 0, -1, 0.0f, 1.0f), st).hit);
+  EXPECT_TRUE(bvh::trace<fp::HostArith>(b, make_ray(0.25f, 0.25f, 1.0f, 0, 0, -1, 1.0f, 2.0f), st).hit);
+  EXPECT_FALSE(bvh::trace<fp::HostArith>(b, make_ray(0.25f, 0.25f, 1.0f, 0, 0, -1, 1.5f, 2.0f), st).hit);
+}
+
+TEST(Trace, EqualDistanceTieTakesSmallestPrim) {
+  Mesh m;
+  for (int k = 0; k < 40; ++k) {  // 40 copies of the same triangle
+    m.add_tri(m.add_vertex(0, 0, 0), m.add_vertex(1, 0, 0), m.add_vertex(0, 1, 0));
+  }
+  bvh::BuildParams p;
+  p.max_leaf_size = 1;
+  const Bvh b = bvh::build(m.v, m.f, p);
+  fp::FpEnvGuard guard;
+  bvh::TraceStats st;
+  const HitRecord h = bvh::trace<fp::HostArith>(b, make_ray(0.2f, 0.3f, 1.0f, 0, 0, -1), st);
+  ASSERT_TRUE(h.hit);
+  EXPECT_EQ(h.prim, 0u);
+  EXPECT_EQ(st.tri_tests, 40u);  // every copy has to be tested (t == tbest is still visited)
+}
+
+TEST(Camera, Validation) {
+  using D3 = render::Camera::D3;
+  const D3 e{0, 0, 0}, t{0, 0, -1}, u{0, 1, 0};
+  EXPECT_NO_THROW(render::Camera(e, t, u, 60, 8, 8));
+  EXPECT_THROW(render::Camera(e, e, u, 60, 8, 8), std::invalid_argument);
+  EXPECT_THROW(render::Camera(e, t, D3{0, 0, 2}, 60, 8, 8), std::invalid_argument);
+  EXPECT_THROW(render::Camera(e, t, D3{0, 0, 0}, 60, 8, 8), std::invalid_argument);
+  EXPECT_THROW(render::Camera(e, t, u, 0, 8, 8), std::invalid_argument);
+  EXPECT_THROW(render::Camera(e, t, u, 180, 8, 8), std::invalid_argument);
+  EXPECT_THROW(render::Camera(e, t, u, 60, 0, 8), std::invalid_argument);
+  EXPECT_THROW(render::Camera(e, t, u, 60, 8, 0), std::invalid_argument);
+  EXPECT_THROW(render::Camera(D3{NAN, 0, 0}, t, u, 60, 8, 8), std::invalid_argument);
+  // Centre pixel of an odd image looks straight at the target; y = 0 is the top row.
+  const render::Camera c(e, t, u, 90, 3, 3);
+  const Ray r = c.ray(1, 1);
+  EXPECT_EQ(r.d[0], 0u);
+  EXPECT_EQ(r.d[2], fp::from_float(-1.0f));
+  EXPECT_GT(fp::to_float(c.ray(1, 0).d[1]), 0.0f);
+  EXPECT_LT(fp::to_float(c.ray(0, 1).d[0]), 0.0f);
+}
+
+TEST(Render, ThreadsAndArithmeticDoNotChangeTheFrame) {
+  const std::uint32_t seed = 31;
+  std::printf("Render seed=%u\n", seed);
+  std::mt19937 rng(seed);
+  Mesh m = grid(40);
+  const Mesh soup = random_soup(rng, 800);
+  // Soup floating above the terrain, scaled up, for occlusion.
+  const std::uint32_t base = std::uint32_t(m.v.size() / 3);
+  for (std::size_t i = 0; i < soup.v.size(); i += 3)
+    m.add_vertex(20 + 10 * fp::to_float(soup.v[i]), 20 + 10 * fp::to_float(soup.v[i + 1]),
+                 4 + 2 * fp::to_float(soup.v[i + 2]));
+  for (std::uint32_t idx : soup.f) m.f.push_back(base + idx);
+  const Bvh b = bvh::build(m.v, m.f);
+  // 37 x 29: partial tiles on both edges.
+  const render::Camera cam({-10, -10, 15}, {20, 20, 0}, {0, 0, 1}, 50, 37, 29);
+  render::TraceOptions opt;
+  opt.threads = 1;
+  const render::Frame f1 = render::render_frame(b, cam, opt);
+  for (unsigned th : {2u, 3u, 0u}) {
+    opt.threads = th;
+    const render::Frame f = render::render_frame(b, cam, opt);
+    EXPECT_EQ(f.hit, f1.hit);
+    EXPECT_EQ(f.t, f1.t);
+    EXPECT_EQ(f.u, f1.u);
+    EXPECT_EQ(f.v, f1.v);
+    EXPECT_EQ(f.tri_id, f1.tri_id);
+    EXPECT_EQ(f.stats.node_steps, f1.stats.node_steps);
+    EXPECT_EQ(f.stats.tri_tests, f1.stats.tri_tests);
+    EXPECT_EQ(f.stats.max_stack, f1.stats.max_stack);
+  }
+  opt.threads = 2;
+  opt.reference = true;
+  const render::Frame fr = render::render_frame(b, cam, opt);
+  EXPECT_EQ(fr.hit, f1.hit);
+  EXPECT_EQ(fr.t, f1.t);
+  EXPECT_EQ(fr.u, f1.u);
+  EXPECT_EQ(fr.v, f1.v);
+  EXPECT_EQ(fr.tri_id, f1.tri_id);
+  EXPECT_EQ(fr.stats.node_steps, f1.stats.node_steps);
+  EXPECT_EQ(fr.stats.tri_tests, f1.stats.tri_tests);
+  EXPECT_EQ(f1.stats.rays, 37u * 29u);
+  EXPECT_EQ(f1.stats.cull_tests, 0u);
+  std::uint64_t hits = 0;
+  fp::FpEnvGuard guard;
+  for (std::uint32_t y = 0; y < 29; ++y)
+    for (std::uint32_t x = 0; x < 37; ++x) {
+      const std::size_t i = std::size_t(y) * 37 + x;
+      const HitRecord h = bvh::brute_force<fp::HostArith>(b, cam.ray(x, y));
+      ASSERT_EQ(bool(f1.hit[i]), h.hit) << x << "," << y;
+      hits += h.hit;
+      if (h.hit) {
+        EXPECT_EQ(f1.t[i], h.t);
+        EXPECT_EQ(f1.tri_id[i], std::int64_t(b.tri_id[h.prim]));
+      } else {
+        EXPECT_EQ(f1.tri_id[i], -1);
+      }
+    }
+  EXPECT_EQ(f1.stats.hits, hits);
+  EXPECT_GT(hits, 37u * 29u / 3);
+}
+
+TEST(Render, TraceRaysMatchesPerRayTrace) {
+  std::mt19937 rng(41);
+  std::printf("TraceRays seed=41\n");
+  const Mesh m = random_soup(rng, 1000);
+  const Bvh b = bvh::build(m.v, m.f);
+  const auto rays = random_rays(rng, m, 1000, 1.5f);
+  const std::size_t n = rays.size();
+  std::vector<std::uint8_t> hit(n);
+  std::vector<bits> t(n), u(n), v(n);
+  std::vector<std::int64_t> id(n);
+  render::TraceOptions opt;
+  opt.threads = 2;
+  const auto st = render::trace_rays(b, rays.data(), n, {hit.data(), t.data(), u.data(), v.data(), id.data()}, opt);
+  EXPECT_EQ(st.rays, n);
+  fp::FpEnvGuard guard;
+  bvh::TraceStats ts;
+  for (std::size_t i = 0; i < n; ++i) {
+    const HitRecord h = bvh::trace<fp::HostArith>(b, rays[i], ts);
+    ASSERT_EQ(bool(hit[i]), h.hit);
+    EXPECT_EQ(id[i], h.hit ? std::int64_t(b.tri_id[h.prim]) : -1);
+    EXPECT_EQ(t[i], h.hit ? h.t : fp::kPosInf);
+  }
+  EXPECT_EQ(st.node_steps, ts.node_steps);
+  EXPECT_EQ(st.tri_tests, ts.tri_tests);
+}
