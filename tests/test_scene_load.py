@@ -165,3 +165,27 @@ def test_missing_file_and_directory(tmp_path):
     d.mkdir()
     with pytest.raises(SceneError, match="is a directory"):
         load_mesh(d)
+
+
+def test_obj_whitespace_variants_and_extra_numbers(tmp_path):
+    text = ("  v 0 0 0 1\r\nv\t1 0 0 0.5 0.5 0.5\r\n v 1 1 0\r\n\r\nf  1 2 3 \r\n"
+            "  f 1/1 3/1 2/1\r\nvt 0 0\r\ns off\r\nl 1 2\r\n")
+    m = load_mesh(write(tmp_path, "w.obj", text))
+    np.testing.assert_array_equal(m.vertices, [[0, 0, 0], [1, 0, 0], [1, 1, 0]])
+    np.testing.assert_array_equal(m.faces, [[0, 1, 2], [0, 2, 1]])
+
+
+def test_obj_matches_trimesh_on_shared_data():
+    """Our OBJ parser reads the same vertices and faces as trimesh on a file without groups."""
+    import trimesh
+
+    from trisect import manifest
+
+    p = manifest.data_dir() / "sibenik_mcguire_75k.obj.gz"
+    if not p.exists():
+        pytest.skip(f"mesh data missing: {p}")
+    ours = load_mesh(p)
+    with gzip.open(p, "rb") as fh:
+        ref = trimesh.load(fh, file_type="obj", process=False, maintain_order=True, force="mesh")
+    np.testing.assert_array_equal(ours.vertices, np.asarray(ref.vertices, dtype=np.float32))
+    np.testing.assert_array_equal(ours.faces, np.asarray(ref.faces))

@@ -21,6 +21,7 @@ from __future__ import annotations
 import gzip
 import io
 import math
+import re
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,67 +92,77 @@ def _kind(path: Path) -> str:
     )
 
 
+_V_RE = re.compile(rb"^v +(\S+) +(\S+) +(\S+)", re.M)
+# A plain triangle line; the captured heads are the vertex indices of "a", "a/b", "a//c", "a/b/c".
+_F3_RE = re.compile(rb"^f +(-?\d+)(?:/\S*)? +(-?\d+)(?:/\S*)? +(-?\d+)(?:/\S*)? *$", re.M)
+
+
 def _parse_obj(path: Path, raw: bytes) -> Mesh:
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        text = raw.decode("latin-1")  # names in comments/groups only; numbers are ASCII
-    if "\x00" in text:
+    if b"\x00" in raw:
         raise SceneError(f"{path}: not a text OBJ file (contains NUL bytes)")
-    v_chunks: list[str] = []
-    v_lines: list[int] = []
-    face_tokens: list[list[str]] = []
-    face_lines: list[int] = []
-    # Two group keys per face: the latest g/o name and the latest material. Colours follow
-    # the g/o groups when the file has any, else the materials.
-    face_groups: list[tuple[int, int]] = []
+    raw = raw.replace(b"\t", b" ").replace(b"\r", b" ").replace(b"\f", b" ").replace(b"\v", b" ")
+    if raw.startswith(b" ") or b"\n " in raw:           # leading blanks are legal, and rare
+        raw = b"\n".join(ln.lstrip() for ln in raw.split(b"\n"))
+    if not raw.endswith(b"\n"):
+        raw += b"\n"
+    # Line classification on the raw bytes with numpy, the numbers with compiled regular
+    # expressions: no Python loop per line (conference has 525k lines).
+    buf = np.frombuffer(raw, dtype=np.uint8)
+    ends = np.flatnonzero(buf == 10)                     # every line ends at a newline
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    pad = np.concatenate([buf, [10, 10]])
+    c0, c1 = pad[starts], pad[starts + 1]
+    is_v = (c0 == ord("v")) & (c1 == 32)
+    is_f = (c0 == ord("f")) & (c1 == 32)
+    bare = ((c0 == ord("v")) | (c0 == ord("f"))) & (c1 == 10)
+    if bare.any():
+        k = int(np.argmax(bare))
+        raise SceneError(f"{path}: line {k + 1}: '{chr(c0[k])}' without numbers")
+    v_lines = np.flatnonzero(is_v) + 1                   # 1-based line numbers
+    face_lines = np.flatnonzero(is_f) + 1
+    nv, nf = len(v_lines), len(face_lines)
+    if nf == 0:
+        what = "empty file" if not raw.strip() else "no faces ('f' lines)"
+        raise SceneError(f"{path}: {what}: nothing to render")
+
+    def line(k: int) -> bytes:                          # k: 1-based line number
+        return raw[starts[k - 1]:ends[k - 1]]
+
+    # Groups: few lines, plain Python. Two keys per face: the latest g/o name and the latest
+    # material; colours follow g/o when the file has any, else the materials.
     group_ids: dict[str, int] = {}
     group_names: list[str] = []
-    current = [-1, -1]
-    for lineno, line in enumerate(text.splitlines(), 1):
-        s = line.strip()
-        if not s or s[0] == "#":
+    marks: tuple[list[int], list[int]] = ([], [])
+    mark_ids: tuple[list[int], list[int]] = ([], [])
+    for k in np.flatnonzero(((c0 == ord("g")) | (c0 == ord("o")) | (c0 == ord("u"))) & (c1 != 10)):
+        tag, _, rest = line(int(k) + 1).decode("utf-8", "replace").partition(" ")
+        if tag not in ("g", "o", "usemtl"):
             continue
-        parts = s.split(None, 1)
-        tag = parts[0]
-        if tag == "v":
-            v_chunks.append(parts[1] if len(parts) > 1 else "")
-            v_lines.append(lineno)
-        elif tag == "f":
-            face_tokens.append(parts[1].split() if len(parts) > 1 else [])
-            face_lines.append(lineno)
-            face_groups.append((current[0], current[1]))
-        elif tag in ("g", "o", "usemtl"):
-            gname = f"{tag} {parts[1].strip()}" if len(parts) > 1 else tag
-            if gname not in group_ids:
-                group_ids[gname] = len(group_names)
-                group_names.append(gname)
-            current[1 if tag == "usemtl" else 0] = group_ids[gname]
-    nv = len(v_chunks)
-    if not face_tokens:
-        what = "empty file" if not text.strip() else "no faces ('f' lines)"
-        raise SceneError(f"{path}: {what}: nothing to render")
+        gname = f"{tag} {rest.strip()}"
+        if gname not in group_ids:
+            group_ids[gname] = len(group_names)
+            group_names.append(gname)
+        kind = 1 if tag == "usemtl" else 0
+        marks[kind].append(int(k))
+        mark_ids[kind].append(group_ids[gname])
+
     # Vertices: x y z [w] [r g b]; only the first three numbers matter.
-    verts = np.empty((nv, 3), dtype=np.float64)
-    fast = None
+    vt = _V_RE.findall(raw)
+    if len(vt) != nv:
+        for k in v_lines:
+            if len(line(k).split()) < 4:
+                raise SceneError(f"{path}: line {k}: malformed vertex '{line(k).decode('utf-8', 'replace')}' "
+                                 "(expected three numbers)")
     try:
-        fast = np.array(" ".join(v_chunks).split(), dtype=np.float64)
+        verts = np.array(vt, dtype=bytes).reshape(nv, 3).astype(np.float64)
     except ValueError:
-        pass
-    if fast is not None and fast.size == 3 * nv:
-        verts[:] = fast.reshape(nv, 3)
-    else:
-        for i, chunk in enumerate(v_chunks):
-            nums = chunk.split()
+        for i, xyz in enumerate(vt):
             try:
-                if len(nums) < 3:
-                    raise ValueError
-                verts[i] = [float(x) for x in nums[:3]]
+                [float(c) for c in xyz]
             except ValueError:
-                raise SceneError(
-                    f"{path}: line {v_lines[i]}: malformed vertex 'v {chunk.strip()}' "
-                    "(expected three numbers)"
-                ) from None
+                raise SceneError(f"{path}: line {v_lines[i]}: malformed vertex "
+                                 f"'{line(v_lines[i]).decode('utf-8', 'replace')}' (expected three numbers)") from None
+        raise
     bad = ~np.isfinite(verts).all(axis=1)
     if bad.any():
         i = int(np.argmax(bad))
@@ -165,58 +176,67 @@ def _parse_obj(path: Path, raw: bytes) -> Mesh:
         i = int(np.argmax(~np.isfinite(f32).all(axis=1)))
         raise SceneError(f"{path}: line {v_lines[i]}: vertex {i + 1} overflows float32")
 
-    # Faces: fast path when every face is a plain triangle "a b c" or "a/../.. ..".
-    counts = np.fromiter((len(t) for t in face_tokens), dtype=np.int64, count=len(face_tokens))
-    if (counts < 3).any():
-        k = int(np.argmax(counts < 3))
-        raise SceneError(
-            f"{path}: line {face_lines[k]}: face with {counts[k]} corner(s); a face needs at least 3"
-        )
-    flat = [tok.split("/", 1)[0] for toks in face_tokens for tok in toks]
+    # Faces: fast path when every face line is a plain triangle, else line by line (polygons,
+    # errors). Only the vertex index of each corner matters.
+    ft = _F3_RE.findall(raw)
+    if len(ft) == nf:
+        heads = np.array(ft, dtype=bytes).ravel()
+        counts = np.full(nf, 3, dtype=np.int64)
+    else:
+        toks = [line(k).split()[1:] for k in face_lines]
+        counts = np.array([len(t) for t in toks], dtype=np.int64)
+        if (counts < 3).any():
+            k = int(np.argmax(counts < 3))
+            raise SceneError(
+                f"{path}: line {face_lines[k]}: face with {counts[k]} corner(s); a face needs at least 3"
+            )
+        for k, t in enumerate(toks):
+            for tok in t:
+                h = tok.split(b"/", 1)[0]
+                if not (h.lstrip(b"-").isdigit() and h.count(b"-") <= 1):
+                    raise SceneError(f"{path}: line {face_lines[k]}: malformed face index "
+                                     f"'{tok.decode('utf-8', 'replace')}'")
+        heads = np.array([tok.split(b"/", 1)[0] for t in toks for tok in t], dtype=bytes)
     try:
-        idx = np.array(flat, dtype=np.int64)
+        idx = heads.astype(np.int64)
     except (ValueError, OverflowError):
-        for k, toks in enumerate(face_tokens):
-            for tok in toks:
-                head = tok.split("/", 1)[0]
-                try:
-                    int(head)
-                except ValueError:
-                    raise SceneError(
-                        f"{path}: line {face_lines[k]}: malformed face index '{tok}'"
-                    ) from None
-        raise SceneError(f"{path}: malformed face indices") from None
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    line_of = np.repeat(np.arange(len(face_tokens)), counts)
+        raise SceneError(f"{path}: a face index does not fit 64 bits") from None
+    starts_f = np.cumsum(counts) - counts
+    line_of = np.repeat(np.arange(nf), counts)
     # OBJ indices are 1-based; negative ones count back from the last vertex defined before
     # the face's line.
     neg = idx < 0
     pos_idx = idx - 1
     if neg.any():
-        v_before = np.searchsorted(np.asarray(v_lines), np.asarray(face_lines)[line_of[neg]])
+        v_before = np.searchsorted(v_lines, face_lines[line_of[neg]])
         pos_idx[neg] = v_before + idx[neg]
-    idx = pos_idx
-    oob = (idx < 0) | (idx >= nv)
+    oob = (pos_idx < 0) | (pos_idx >= nv)
     if oob.any():
         j = int(np.argmax(oob))
         k = int(line_of[j])
         raise SceneError(
             f"{path}: line {face_lines[k]}: face {k + 1} refers to vertex "
-            f"{face_tokens[k][j - starts[k]].split('/', 1)[0]}, but the file has "
-            f"{nv} vertices (valid 1..{nv})"
+            f"{heads[j].decode()}, but the file has {nv} vertices (valid 1..{nv})"
         )
+    idx = pos_idx
     # Fan triangulation: (c0, c_i, c_i+1) for i = 1 .. n-2.
     ntri = counts - 2
-    tri_face = np.repeat(np.arange(len(face_tokens)), ntri)
+    tri_face = np.repeat(np.arange(nf), ntri)
     local = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
-    base = starts[tri_face]
+    base = starts_f[tri_face]
     faces = np.stack([idx[base], idx[base + local + 1], idx[base + local + 2]], axis=1)
     groups = None
     if group_names:
-        fg = np.asarray(face_groups, dtype=np.int64)
+        fpos = face_lines - 1
+        fg = np.full((nf, 2), -1, dtype=np.int64)
+        for kind in (0, 1):
+            if marks[kind]:
+                j = np.searchsorted(np.asarray(marks[kind]), fpos) - 1
+                ids = np.asarray(mark_ids[kind], dtype=np.int64)
+                fg[:, kind] = np.where(j >= 0, ids[np.maximum(j, 0)], -1)
         col = 0 if (fg[:, 0] >= 0).any() else 1
         used, g = np.unique(fg[tri_face, col], return_inverse=True)
-        # renumber to the groups actually used, keeping first-appearance order of names
+        # renumber to the groups actually used (ids follow first appearance in the file)
         group_names = [group_names[i] if i >= 0 else "(no group)" for i in used]
         groups = g.astype(np.int32)
     return Mesh(
