@@ -7,7 +7,7 @@ import importlib
 import sys
 
 # Subcommand modules, in the order `trisect --help` lists them.
-COMMANDS = ("trisect.render", "trisect.bench")
+COMMANDS = ("trisect.render", "trisect.sim", "trisect.bench", "trisect.synth", "trisect.rtl")
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 

@@ -1,0 +1,387 @@
+"""`trisect rtl`: lint, co-simulation and resource report of the SystemVerilog intersection
+unit (rtl/), driving Verilator. Needs a checkout (the RTL and harness sources) and
+`verilator` on PATH.
+
+    trisect rtl lint                    # verilator --lint-only -Wall, every configuration
+    trisect rtl cosim [--full]          # FP-unit and IU harnesses against the C++ model
+    trisect rtl resources               # FP units instantiated per configuration vs paper
+    trisect rtl capture SCENE -o FILE   # ray/triangle pairs from a rendered scene
+
+Harness builds are cached in build/h3-rtl/<name> (rebuilt when a source or flag changes).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from trisect._config import CONFIG
+
+# Every IU configuration the project ships: (Fold, Cull).
+CONFIGS = ((1, 1), (1, 0), (2, 1), (2, 0))
+PAPER = {"multipliers": 24, "adders": 23, "dividers": 6}
+RTL_FILES = ("trisect_pipe.sv", "trisect_fifo.sv", "fp_add.sv", "fp_mul.sv", "fp_rec.sv",
+             "fp_cmp.sv", "cross3.sv", "dot3.sv", "iu.sv")
+MODEL_CPP = ("fp32.cpp", "fp32_verify.cpp", "intersect.cpp")
+STREAM_WORDS = 18  # ray o,d,tmin,tmax; v0,v1,v2; id (little-endian uint32 each)
+
+# Full counts (docs/rtl.md) and the fast subset of the default test suite.
+FULL = {"fp_random": 10_000_000, "rec_exps": "1,2,64,126,127,128,200,253,254",
+        "iu_random": 10_000_000, "iu_perf": 10_000, "stream_rays": 40_000}
+FAST = {"fp_random": 300_000, "rec_exps": "127", "iu_random": 100_000, "iu_perf": 2_000,
+        "stream_rays": 2_000}
+
+
+def repo_root() -> Path:
+    root = Path(__file__).resolve().parents[2]
+    if not (root / "rtl" / "iu.sv").exists():
+        from trisect.cli import UserError
+        raise UserError(f"the RTL sources are not beside this package ({root}/rtl): "
+                        "run from a source checkout")
+    return root
+
+
+def build_root() -> Path:
+    return repo_root() / "build" / "h3-rtl"
+
+
+def verilator() -> str:
+    exe = shutil.which("verilator")
+    if exe is None:
+        from trisect.cli import UserError
+        raise UserError("verilator not found on PATH (Debian: apt-get install verilator)")
+    return exe
+
+
+def rtl_sources(root: Path | None = None) -> list[Path]:
+    root = root or repo_root()
+    return ([root / "rtl" / "lint.vlt", root / "generated" / "trisect_pkg.sv"]
+            + [root / "rtl" / f for f in RTL_FILES])
+
+
+def iu_latency(fold: int, cfg: dict = CONFIG) -> int:
+    """Cycles from acceptance (in_valid_i && in_ready_o) to out_valid_o with an empty output
+    FIFO; the formula of rtl/iu.sv (TNorm + RecWait + Mul + Add + Cmp, + 1 for the FIFO)."""
+    iu = cfg["iu"]
+    a, m, r, c = iu["add_stages"], iu["mul_stages"], iu["rec_stages"], iu["cmp_stages"]
+    t_norm = (a) + (m + a) + (m + 2 * a)
+    rec_wait = 1 if (fold == 2 and r == 0) else r
+    return t_norm + rec_wait + m + a + c + 1
+
+
+def _gparams(fold: int, cull: int) -> list[str]:
+    return [f"-GFold={fold}", f"-GCull={cull}"]
+
+
+def lint(fold: int, cull: int) -> tuple[bool, str]:
+    root = repo_root()
+    cmd = [verilator(), "--lint-only", "-Wall", *_gparams(fold, cull), "--top-module", "iu",
+           *map(str, rtl_sources(root))]
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=root)
+    return p.returncode == 0 and not p.stderr.strip(), p.stderr
+
+
+def _build(name: str, top: str, sv: list[Path], cpp: list[Path], defines: list[str],
+           gparams: list[str], log=print) -> Path:
+    """Verilator --cc --exe --build into build/h3-rtl/<name>; cached by a hash of inputs."""
+    root = repo_root()
+    out = build_root() / name
+    exe = out / f"{name}"
+    cflags = (f"-std=c++20 -O2 -ffp-contract=off -fno-fast-math -I{root / 'cpp'} "
+              f"-I{root / 'generated'} " + " ".join(f"-D{d}" for d in defines))
+    cmd = [verilator(), "--cc", "--exe", "--build", "-O1", "--x-assign", "unique",
+           "--x-initial", "unique", "--assert", "-Wno-fatal", "-j", "2", *gparams,
+           "--Mdir", str(out), "--top-module", top, "-o", name,
+           *map(str, sv), *map(str, cpp), "-CFLAGS", cflags, "-LDFLAGS", "-pthread"]
+    h = hashlib.sha256(" ".join(cmd).encode())
+    for f in [*sv, *cpp, *sorted((root / "cpp" / "model").glob("*.hpp")),
+              root / "generated" / "trisect_config.hpp"]:
+        h.update(f.read_bytes())
+    stamp = out / "inputs.sha256"
+    if exe.exists() and stamp.exists() and stamp.read_text() == h.hexdigest():
+        return exe
+    out.mkdir(parents=True, exist_ok=True)
+    log(f"  building {name} (verilator, cached in {out.relative_to(root)})")
+    t0 = time.perf_counter()
+    p = subprocess.run(["nice", "-n", "10", *cmd], capture_output=True, text=True, cwd=root)
+    if p.returncode != 0:
+        raise RuntimeError(f"verilator build of {name} failed:\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}")
+    stamp.write_text(h.hexdigest())
+    log(f"  built {name} in {time.perf_counter() - t0:.0f} s")
+    return exe
+
+
+def build_fp(log=print) -> Path:
+    root = repo_root()
+    sv = rtl_sources(root) + [root / "verif" / "fp" / "fp_cosim_top.sv"]
+    cpp = [root / "verif" / "fp" / "fp_cosim.cpp"] + [root / "cpp" / "model" / f for f in MODEL_CPP]
+    return _build("fp_cosim", "fp_cosim_top", sv, cpp, [], [], log)
+
+
+def build_iu(fold: int, cull: int, log=print) -> Path:
+    root = repo_root()
+    cpp = [root / "verif" / "iu" / "iu_cosim.cpp"] + [root / "cpp" / "model" / f for f in MODEL_CPP]
+    defines = [f"IU_FOLD={fold}", f"IU_CULL={cull}", f"IU_TAG_BITS={CONFIG['iu']['tag_bits']}"]
+    return _build(f"iu_cosim_f{fold}c{cull}", "iu", rtl_sources(root), cpp, defines,
+                  _gparams(fold, cull), log)
+
+
+# ---- resource report ------------------------------------------------------------------------
+def resources(fold: int, cull: int) -> dict:
+    """FP units instantiated in the elaborated IU (Verilator --xml-only cell tree), by stage."""
+    root = repo_root()
+    out = build_root() / f"xml_f{fold}c{cull}"
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = [verilator(), "--xml-only", *_gparams(fold, cull), "--Mdir", str(out),
+           "--top-module", "iu", *map(str, rtl_sources(root))]
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=root)
+    if p.returncode != 0:
+        raise RuntimeError(f"verilator --xml-only failed:\n{p.stderr}")
+    tree = ET.parse(out / "Viu.xml")
+    cells = tree.getroot().find(".//cells")
+    counts: dict[str, dict[str, int]] = {}
+
+    def walk(cell, ancestors):
+        sub = cell.get("submodname", "")
+        kind = next((k for k in ("fp_mul", "fp_add", "fp_rec", "fp_cmp") if sub.startswith(k)), None)
+        if kind:
+            if any(a.startswith(("cross3", "dot3")) for a in ancestors):
+                stage = "core"
+            elif cell.get("name") in ("u_e1", "u_e2", "u_t"):
+                stage = "preprocess"
+            elif cell.get("name") in ("u_add_d", "u_lt0"):
+                stage = "cull"
+            else:
+                stage = "normalize"
+            counts.setdefault(kind, {}).setdefault(stage, 0)
+            counts[kind][stage] += 1
+            return  # the units' own sub-cells are pipeline registers
+        for child in cell.findall("cell"):
+            walk(child, ancestors + [sub])
+
+    for top in cells.findall("cell"):
+        walk(top, [])
+    tot = {k: sum(v.values()) for k, v in counts.items()}
+    return {"fold": fold, "cull": cull, "by_stage": counts,
+            "multipliers": tot.get("fp_mul", 0), "adders": tot.get("fp_add", 0),
+            "rec": tot.get("fp_rec", 0), "comparators": tot.get("fp_cmp", 0),
+            "core_multipliers": counts.get("fp_mul", {}).get("core", 0),
+            "pre_core_adders": counts.get("fp_add", {}).get("core", 0)
+            + counts.get("fp_add", {}).get("preprocess", 0)}
+
+
+def resources_table(rows: list[dict]) -> str:
+    lines = ["| config | multipliers (core / total) | adders+subtractors (pre+core / total) "
+             "| REC | comparators | cull extra adders |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| Fold {r['fold']}, Cull {'on' if r['cull'] else 'off'} | "
+                     f"{r['core_multipliers']} / {r['multipliers']} | "
+                     f"{r['pre_core_adders']} / {r['adders']} | {r['rec']} | {r['comparators']} | "
+                     f"{r['by_stage'].get('fp_add', {}).get('cull', 0)} |")
+    lines.append(f"| paper (unfolded pre+core) | {PAPER['multipliers']} | {PAPER['adders']} | "
+                 f"{PAPER['dividers']} dividers | - | - |")
+    return "\n".join(lines)
+
+
+# ---- ray/triangle streams from real scenes ---------------------------------------------------
+def capture_stream(scene: str, rays: int, out: Path, seed: int = 1) -> int:
+    """Pairs a traversal would test on `scene`'s primary rays: the hit triangle (embreex) and
+    the triangles sharing a vertex with it, with tmax = +inf or the closest hit's t; missing
+    rays against random triangles. Writes STREAM_WORDS uint32 per pair; returns the count."""
+    import numpy as np
+    from embreex.mesh_construction import TriangleMesh
+    from embreex.rtcore_scene import EmbreeScene
+
+    from trisect.manifest import get_scene
+
+    ms = get_scene(scene)
+    mesh = ms.load()
+    v = np.ascontiguousarray(mesh.vertices, np.float32)
+    f = np.ascontiguousarray(mesh.faces, np.int64)
+    w, h = CONFIG["render"]["width"], CONFIG["render"]["height"]
+    o, d = ms.camera().rays(w, h)
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(len(o), size=min(rays, len(o)), replace=False)
+    o, d = o[pick], d[pick]
+    es = EmbreeScene()
+    TriangleMesh(es, v, f.astype(np.int32))
+    r = es.run(o, d, output=1)
+    prim, tfar = np.asarray(r["primID"]), np.asarray(r["tfar"], np.float32)
+    # faces incident to each vertex (CSR)
+    order = np.argsort(f.ravel(), kind="stable")
+    face_of = order // 3
+    starts = np.concatenate([[0], np.cumsum(np.bincount(f.ravel(), minlength=len(v)))])
+    recs = []
+    for i in range(len(o)):
+        if prim[i] < 0:
+            tris = rng.integers(0, len(f), 2)
+            tmaxs = [np.float32(np.inf)] * 2
+        else:
+            near = np.unique(np.concatenate([face_of[starts[x]:starts[x + 1]] for x in f[prim[i]]]))
+            near = near[near != prim[i]][:7]
+            tris = np.concatenate([[prim[i]], near])
+            tmaxs = [np.float32(np.inf) if (k + i) % 2 else tfar[i] for k in range(len(tris))]
+        for tri, tmax in zip(tris, tmaxs):
+            rec = np.empty(STREAM_WORDS, np.float32)
+            rec[0:3], rec[3:6], rec[6], rec[7] = o[i], d[i], 0.0, tmax
+            rec[8:17] = v[f[tri]].ravel()
+            recs.append((rec.view(np.uint32), int(tri)))
+    arr = np.empty((len(recs), STREAM_WORDS), np.uint32)
+    for k, (rec, tri) in enumerate(recs):
+        arr[k] = rec
+        arr[k, 17] = tri
+    out.parent.mkdir(parents=True, exist_ok=True)
+    arr.astype("<u4").tofile(out)
+    return len(arr)
+
+
+# ---- co-simulation driver -------------------------------------------------------------------
+def _run(cmd: list[str], log) -> tuple[int, str]:
+    log("  $ " + " ".join(cmd))
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    text = p.stdout + p.stderr
+    for line in text.strip().splitlines():
+        log("    " + line)
+    log(f"    ({time.perf_counter() - t0:.1f} s, exit {p.returncode})")
+    return p.returncode, text
+
+
+def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True, log=print) -> int:
+    """Builds and runs every harness; returns 0 when all pass with zero mismatches."""
+    counts = FULL if full else FAST
+    configs = configs or (CONFIGS if full else ((1, 1), (2, 1)))
+    rc = 0
+    log(f"== FP units ({'full' if full else 'fast'} counts, seed {seed})")
+    fp = build_fp(log)
+    code, _ = _run([str(fp), "--seed", str(seed), "--special", "--random", str(counts["fp_random"]),
+                    "--rec-exp", counts["rec_exps"]], log)
+    rc |= code
+    stream_files = []
+    if streams:
+        for scene in ("bunny", "conference"):
+            path = build_root() / "streams" / f"{scene}_{counts['stream_rays']}_s{seed}.bin"
+            if not path.exists():
+                try:
+                    n = capture_stream(scene, counts["stream_rays"], path, seed)
+                    log(f"  captured {n} ray/triangle pairs from {scene} -> {path}")
+                except Exception as exc:  # data missing: say so, never pretend it ran
+                    log(f"  SKIPPED stream {scene}: {exc}")
+                    continue
+            stream_files.append(path)
+    for fold, cull in configs:
+        log(f"== IU Fold {fold} Cull {cull} (latency formula {iu_latency(fold)} cycles)")
+        exe = build_iu(fold, cull, log)
+        cmd = [str(exe), "--seed", str(seed), "--perf", str(counts["iu_perf"]),
+               "--random", str(counts["iu_random"])]
+        for s in stream_files:
+            cmd += ["--stream", str(s)]
+        code, text = _run(cmd, log)
+        if f"latency: {iu_latency(fold)} cycles" not in text:
+            log(f"  FAIL: measured latency differs from iu_latency({fold}) = {iu_latency(fold)}")
+            code = 1
+        rc |= code
+    log("== " + ("PASS" if rc == 0 else "FAIL"))
+    return 1 if rc else 0
+
+
+# ---- CLI ---------------------------------------------------------------------------------------
+def register(subparsers) -> None:
+    p = subparsers.add_parser("rtl", help="lint, co-simulate and count the RTL intersection unit",
+                              description=__doc__, formatter_class=_raw())
+    sub = p.add_subparsers(dest="rtl_command", metavar="ACTION")
+    c = sub.add_parser("cosim", help="run the Verilator harnesses against the C++ model")
+    c.add_argument("--full", action="store_true", help="full vector counts (docs/rtl.md)")
+    c.add_argument("--seed", type=int, default=1)
+    c.add_argument("--config", action="append", metavar="FOLD,CULL",
+                   help="only this configuration, e.g. 2,1 (repeatable)")
+    c.add_argument("--no-streams", action="store_true", help="skip the bunny/conference streams")
+    c.set_defaults(func=_cmd_cosim)
+    r = sub.add_parser("resources", help="FP units per configuration beside the paper's counts")
+    r.add_argument("--json", metavar="FILE", help="also write the counts as JSON")
+    r.set_defaults(func=_cmd_resources)
+    li = sub.add_parser("lint", help="verilator --lint-only -Wall on every configuration")
+    li.set_defaults(func=_cmd_lint)
+    ca = sub.add_parser("capture", help="write ray/triangle pairs of a manifest scene")
+    ca.add_argument("scene")
+    ca.add_argument("-o", "--output", required=True)
+    ca.add_argument("--rays", type=int, default=10_000)
+    ca.add_argument("--seed", type=int, default=1)
+    ca.set_defaults(func=_cmd_capture)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def _raw():
+    import argparse
+    return argparse.RawDescriptionHelpFormatter
+
+
+def _parse_configs(items):
+    from trisect.cli import UserError
+    if not items:
+        return None
+    out = []
+    for it in items:
+        try:
+            fold, cull = (int(x) for x in it.split(","))
+        except ValueError:
+            raise UserError(f"--config expects FOLD,CULL (e.g. 2,1), got '{it}'") from None
+        if (fold, cull) not in CONFIGS:
+            raise UserError(f"--config {it}: Fold must be 1 or 2 and Cull 0 or 1")
+        out.append((fold, cull))
+    return out
+
+
+def _cmd_cosim(args) -> int:
+    if args.seed < 0:
+        from trisect.cli import UserError
+        raise UserError("--seed must be >= 0")
+    return cosim(full=args.full, seed=args.seed, configs=_parse_configs(args.config),
+                 streams=not args.no_streams)
+
+
+def _cmd_resources(args) -> int:
+    rows = [resources(f, c) for f, c in CONFIGS]
+    print(resources_table(rows))
+    print("\npaper: 24 multipliers / 23 adders+subtractors / 6 dividers for the unfolded "
+          "preprocess + core; ours counts every unit instantiated in rtl/iu.sv (elaborated by "
+          "Verilator), the normalize stage adds 1 REC + 3 multipliers + 1 adder + comparators.")
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
+    return 0
+
+
+def _cmd_lint(args) -> int:
+    bad = 0
+    for fold, cull in CONFIGS:
+        ok, text = lint(fold, cull)
+        print(f"Fold {fold} Cull {cull}: {'clean' if ok else 'WARNINGS'}")
+        if not ok:
+            print(text)
+            bad += 1
+    return 1 if bad else 0
+
+
+def _cmd_capture(args) -> int:
+    from trisect.cli import UserError
+    from trisect.scene import SceneError
+    if args.rays <= 0:
+        raise UserError("--rays must be positive")
+    try:
+        n = capture_stream(args.scene, args.rays, Path(args.output), args.seed)
+    except SceneError as exc:
+        raise UserError(str(exc)) from None
+    print(f"{n} ray/triangle pairs -> {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    from trisect.cli import main
+    sys.exit(main(["rtl", *sys.argv[1:]]))
