@@ -14,7 +14,13 @@ endif()
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-fast-math)
 
 option(TRISECT_TESTS "Build the C++ unit tests" OFF)
-option(TRISECT_PYTHON "Build the Python extension" ${SKBUILD})
+# scikit-build-core defines SKBUILD (its value is a version number, not a CMake boolean).
+if(DEFINED SKBUILD)
+  set(trisect_python_default ON)
+else()
+  set(trisect_python_default OFF)
+endif()
+option(TRISECT_PYTHON "Build the Python extension" ${trisect_python_default})
 
 file(GLOB MODEL_SRC CONFIGURE_DEPENDS cpp/model/*.cpp)
 add_library(trisect_model STATIC ${MODEL_SRC})
