@@ -45,20 +45,24 @@ struct SimConfig {
   static SimConfig defaults();  // config/trisect.toml as generated
   void validate() const;
 
-  // Latency of one ray-triangle test through the IU datapath: preprocess (one subtractor),
-  // core (cross = mul + sub, then dot = mul + add + add), the second folded phase one cycle
-  // behind the first (Fold - 1), normalize (REC, the t/u/v multipliers, the u + v adder, the
-  // comparators). Same stage counts as the RTL ([iu] in config/trisect.toml).
-  std::uint32_t iu_latency() const {
-    return add_stages + (2 * mul_stages + 3 * add_stages) + (fold - 1) + rec_stages + mul_stages +
-           add_stages + cmp_stages;
+  // Cycles from the IU accepting a request to its result being valid at the output, as in
+  // rtl/iu.sv (H3): preprocess (sub), cross (mul + sub), dot (mul + add + add), the REC wait
+  // (RecStages; Fold 2 with a combinational REC still waits one cycle for phase B's t', v'),
+  // the scaling multiplier, the u + v adder, the comparators, then one cycle through the
+  // output FIFO (out_valid rises Latency + 1 cycles after accept). Culling requests travel
+  // the same pipeline and leave in order with the same latency.
+  std::uint32_t iu_pipeline_latency() const {
+    const std::uint32_t t_norm = add_stages + (mul_stages + add_stages) + (mul_stages + 2 * add_stages);
+    const std::uint32_t rec_wait = (fold == 2 && rec_stages == 0) ? 1 : rec_stages;
+    return t_norm + rec_wait + mul_stages + add_stages + cmp_stages;
   }
-  // Culling request: one dot module (mul + add + add), the plane offset adder, the sign test.
-  std::uint32_t cull_latency() const { return mul_stages + 3 * add_stages + cmp_stages; }
-  // IU issue slots a request occupies: a test needs the 24 core multiplies, i.e. Fold passes
-  // over the 24 / Fold multipliers; a cull needs 12 multiplies, one pass in both variants.
+  std::uint32_t iu_latency() const { return iu_pipeline_latency() + 1; }
+  std::uint32_t cull_latency() const { return iu_latency(); }
+  // IU issue slots a request occupies: the RTL accepts one request (test or cull) every Fold
+  // cycles (Fold 2 runs phase A then phase B on one cross and two dot modules; a cull does
+  // planes 0, 1 in phase A and 2, 3 in phase B).
   std::uint32_t test_occupancy() const { return fold; }
-  std::uint32_t cull_occupancy() const { return 1; }
+  std::uint32_t cull_occupancy() const { return fold; }
   std::uint32_t dram_latency_cycles() const;
   // Bus cap in thousandths of a byte per cycle (integer, so the cap is exact).
   std::uint64_t dram_millibytes_per_cycle() const;

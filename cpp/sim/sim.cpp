@@ -45,7 +45,7 @@ class RingQueue {
 };
 
 enum class Phase : std::uint8_t {
-  kFree, kStart, kNodeFetched, kCulled, kStepped, kIndexFetched, kVertexFetched, kTested, kPopped
+  kFree, kStart, kNodeFetched, kCulled, kStepped, kIndexFetched, kVertexFetched, kTested, kPopped, kDone
 };
 
 struct Packet {
@@ -129,6 +129,7 @@ class Simulator {
   void advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint64_t now);
   void begin_visit(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint64_t now);
   void pop_or_finish(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint64_t now);
+  void finish(Unit& u, std::uint32_t tid, std::uint64_t now);
   void serve_cache(Cache& cache, RingQueue& q, Unit& u, std::uint32_t uid, std::uint64_t now);
   void wake_at(std::uint32_t uid, std::uint32_t tid, std::uint64_t t) { wakes_.push({t, uid, tid}); }
   void add_lines(Thread& t, std::uint64_t lo, std::uint64_t hi, std::uint32_t line_bytes);
@@ -291,12 +292,22 @@ void Simulator::pop_or_finish(Unit& u, std::uint32_t uid, std::uint32_t tid, std
     wake_at(uid, tid, now + popped);
     return;
   }
-  // Stack exhausted: results are already in the result buffer (hits_); free the slot.
+  if (popped > 0) {  // the failed pops still take their cycles before the slot is free
+    t.phase = Phase::kDone;
+    wake_at(uid, tid, now + popped);
+    return;
+  }
+  finish(u, tid, now);
+}
+
+// Stack exhausted: the results are already in the result buffer (hits_); free the slot.
+void Simulator::finish(Unit& u, std::uint32_t tid, std::uint64_t now) {
+  Thread& t = u.threads[tid];
   for (std::uint32_t r = 0; r < t.nrays; ++r) u.c.hits += hits_[ray_of(t, r)].hit;
   rays_done_ += t.nrays;
-  last_result_ = std::max(last_result_, now + popped);
+  last_result_ = std::max(last_result_, now);
   t.phase = Phase::kFree;
-  u.c.thread_busy_cycles += now + popped - t.start;
+  u.c.thread_busy_cycles += now - t.start;
   u.free_threads.push_back(tid);
 }
 
@@ -451,6 +462,9 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
       pop_or_finish(u, uid, tid, now);
       return;
     }
+    case Phase::kDone:
+      finish(u, tid, now);
+      return;
     case Phase::kFree:
       break;
   }

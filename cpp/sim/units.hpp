@@ -32,11 +32,10 @@ class TraversalUnit {
   std::uint64_t next_ = 0;
 };
 
-// Intersection unit: a ray-triangle test occupies the issue port for Fold cycles (the folded
-// core runs phase A then phase B on one cross and two dot modules), a culling request for
-// one cycle (12 multiplies = one pass of the folded core; half the unfolded core). Results
-// leave after the datapath latency of their kind; the pipeline never stalls downstream
-// (results go to the thread's result registers).
+// Intersection unit (timing of rtl/iu.sv): one request (ray-triangle test or frustum cull)
+// accepted every Fold cycles; the datapath never stalls and each result is valid
+// iu_latency() cycles after its acceptance, in order. (The simulator's thread result
+// registers always take results, so the RTL's output FIFO never fills.)
 class IntersectionUnit {
  public:
   explicit IntersectionUnit(const SimConfig& cfg)

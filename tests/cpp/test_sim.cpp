@@ -175,15 +175,16 @@ TEST(SimTiming, IntersectionUnitThroughputIsOneOverFold) {
     }
     EXPECT_EQ(accepted, 1000u / fold) << "fold " << fold;
     EXPECT_EQ(iu.busy_cycles, 1000u);
-    // Culling requests take one issue cycle each.
+    // Culling requests share the issue port at the same rate, interleaved with tests.
     sim::IntersectionUnit iu2(c);
-    std::uint64_t culls = 0;
+    std::uint64_t reqs = 0;
     for (std::uint64_t now = 0; now < 100; ++now)
       if (iu2.can_accept(now)) {
-        EXPECT_EQ(iu2.send_cull(now), now + c.cull_latency());
-        ++culls;
+        const std::uint64_t r = (now % 3 == 0) ? iu2.send_cull(now) : iu2.send_test(now);
+        EXPECT_EQ(r, now + c.iu_latency());
+        ++reqs;
       }
-    EXPECT_EQ(culls, 100u);
+    EXPECT_EQ(reqs, 100u / fold);
   }
 }
 
@@ -194,10 +195,14 @@ TEST(SimTiming, IuLatencyIsSumOfStages) {
   c.rec_stages = 4;
   c.cmp_stages = 1;
   c.fold = 2;
-  // pre 2 + core (2*3 + 3*2 = 12) + fold-1 (1) + rec 4 + mul 3 + add 2 + cmp 1 = 25
+  // pre 2 + cross (3 + 2) + dot (3 + 2 + 2) + rec 4 + mul 3 + add 2 + cmp 1 = 24, + 1 FIFO
   EXPECT_EQ(c.iu_latency(), 25u);
-  // dot (3 + 2 + 2) + plane offset add 2 + cmp 1 = 10
-  EXPECT_EQ(c.cull_latency(), 10u);
+  EXPECT_EQ(c.cull_latency(), 25u);
+  // Fold 2 with a combinational REC still waits one cycle for phase B.
+  c.rec_stages = 0;
+  EXPECT_EQ(c.iu_latency(), 22u);
+  c.fold = 1;
+  EXPECT_EQ(c.iu_latency(), 21u);
 }
 
 TEST(SimTiming, DramCapNeverExceeded) {

@@ -1,0 +1,484 @@
+"""`trisect sim` and `trisect sweep`: the cycle-level simulator of the ray tracing unit.
+
+`trisect sim` simulates one frame of primary rays cycle by cycle (C++, `trisect._core.simulate`)
+and prints cycles per frame, fps, Mrays/s, tests/s, node steps/s, unit utilizations, cache hit
+rates, external MB/s and the traversal : intersection : culling ratio (the paper's Fig. 8).
+The per-ray results are bit-identical to `trisect render`.
+
+Configuration: config/trisect.toml ([sim], [iu], [traversal], [cache.*], [dram]) overlaid by a
+named file config/sim/NAME.toml (`--config NAME`, or a path) and by `--set KEY=VALUE`.
+Clock: `--clock-mhz`, else the IU fmax from the synthesis results (synth/results/synth.json),
+else the config's sim.clock_mhz, which is reported as a placeholder. See docs/simulator.md.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+from trisect._config import CONFIG
+
+# Sections and keys a simulator configuration may set (others belong to other parts of the
+# project and are not overridable here). Values are type-checked against config/trisect.toml.
+SIM_KEYS = {
+    "sim": tuple(CONFIG["sim"]),
+    "iu": ("fold", "cull", "add_stages", "mul_stages", "rec_stages", "cmp_stages", "tag_bits"),
+    "traversal": ("latency", "stack_depth"),
+    "render": ("tile",),
+    "cache.node": tuple(CONFIG["cache"]["node"]),
+    "cache.index": tuple(CONFIG["cache"]["index"]),
+    "cache.vertex": tuple(CONFIG["cache"]["vertex"]),
+    "dram": tuple(CONFIG["dram"]),
+}
+# Used by the Python area model only, never sent to the C++ core.
+PY_ONLY = {("sim", "placement_utilization"), ("sim", "sram_um2_per_bit")}
+POW2 = {("sim", "packet_width")} | {(f"cache.{c}", k) for c in ("node", "index", "vertex")
+                                     for k in ("size_bytes", "line_bytes", "ways", "banks")}
+REPLACEMENTS = ("lru", "fifo", "random")
+PAPER_AREA_MM2 = 2.89
+
+
+def repo_root() -> Path:
+    return Path(__file__).resolve().parents[2]
+
+
+def config_dir() -> Path:
+    return repo_root() / "config" / "sim"
+
+
+def list_configs() -> list[str]:
+    d = config_dir()
+    return sorted(p.stem for p in d.glob("*.toml")) if d.is_dir() else []
+
+
+def _section(cfg: dict, name: str) -> dict:
+    if name.startswith("cache."):
+        return cfg["cache"][name.split(".", 1)[1]]
+    return cfg[name]
+
+
+def base_config() -> dict:
+    """The simulator-relevant part of config/trisect.toml (a deep copy)."""
+    return {k: copy.deepcopy(CONFIG[k]) for k in ("sim", "iu", "traversal", "render", "cache", "dram")}
+
+
+def _set(cfg: dict, section: str, key: str, value, where: str) -> None:
+    if section not in SIM_KEYS:
+        raise ValueError(f"{where}: unknown section [{section}] (allowed: {', '.join(SIM_KEYS)})")
+    if key not in SIM_KEYS[section]:
+        raise ValueError(f"{where}: unknown key {key!r} in [{section}] (allowed: {', '.join(SIM_KEYS[section])})")
+    sec = _section(cfg, section)
+    old = sec[key]
+    if isinstance(old, bool):
+        ok = isinstance(value, bool)
+    elif isinstance(old, int):
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif isinstance(old, float):
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        value = float(value) if ok else value
+    else:
+        ok = isinstance(value, str)
+    if not ok:
+        raise ValueError(f"{where}: [{section}] {key} must be {type(old).__name__}, got {value!r}")
+    sec[key] = value
+
+
+def validate(cfg: dict, where: str = "config") -> None:
+    """Clear errors for values the simulator cannot use (the C++ core checks them again)."""
+    for section, keys in SIM_KEYS.items():
+        sec = _section(cfg, section)
+        for k in keys:
+            v = sec[k]
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and v < 0:
+                raise ValueError(f"{where}: [{section}] {k} must not be negative, got {v}")
+            if (section, k) in POW2 and (v <= 0 or v & (v - 1)):
+                raise ValueError(f"{where}: [{section}] {k} must be a power of two, got {v}")
+    for c in ("node", "index", "vertex"):
+        cc = cfg["cache"][c]
+        if cc["replacement"] not in REPLACEMENTS:
+            raise ValueError(f"{where}: [cache.{c}] replacement must be one of {', '.join(REPLACEMENTS)}, "
+                             f"got {cc['replacement']!r}")
+        if cc["line_bytes"] * cc["ways"] > cc["size_bytes"]:
+            raise ValueError(f"{where}: [cache.{c}] size_bytes must be >= line_bytes * ways")
+    s = cfg["sim"]
+    if s["threads"] < 1 or s["threads"] > 1 << cfg["iu"]["tag_bits"]:
+        raise ValueError(f"{where}: [sim] threads must be in 1..2^iu.tag_bits = {1 << cfg['iu']['tag_bits']}")
+    if cfg["iu"]["fold"] not in (1, 2):
+        raise ValueError(f"{where}: [iu] fold must be 1 or 2, got {cfg['iu']['fold']}")
+    if not 0 < s["placement_utilization"] <= 1:
+        raise ValueError(f"{where}: [sim] placement_utilization must be in (0, 1]")
+    if s["clock_mhz"] <= 0:
+        raise ValueError(f"{where}: [sim] clock_mhz must be > 0")
+
+
+def _overlay(cfg: dict, data: dict, where: str) -> None:
+    for section, body in data.items():
+        if section == "description" and isinstance(body, str):
+            continue
+        if section == "cache" and isinstance(body, dict):
+            for sub, b in body.items():
+                if not isinstance(b, dict):
+                    raise ValueError(f"{where}: [cache] must contain tables [cache.node|index|vertex]")
+                for k, v in b.items():
+                    _set(cfg, f"cache.{sub}", k, v, where)
+            continue
+        if not isinstance(body, dict):
+            raise ValueError(f"{where}: unknown top-level key {section!r}")
+        for k, v in body.items():
+            _set(cfg, section, k, v, where)
+
+
+def parse_set(items: list[str]) -> list[tuple[str, str, object]]:
+    """`--set cache.node.size_bytes=4096` -> (section, key, value); values parsed as TOML."""
+    out = []
+    for it in items or ():
+        if "=" not in it:
+            raise ValueError(f"--set {it!r}: expected SECTION.KEY=VALUE")
+        lhs, rhs = it.split("=", 1)
+        section, _, key = lhs.strip().rpartition(".")
+        if not section:
+            raise ValueError(f"--set {it!r}: expected SECTION.KEY=VALUE")
+        try:
+            value = tomllib.loads(f"v = {rhs.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = rhs.strip()  # a bare word, e.g. replacement=fifo
+        out.append((section, key, value))
+    return out
+
+
+def load_config(name: str | None = None, sets: list[tuple[str, str, object]] | None = None) -> dict:
+    """config/trisect.toml + config/sim/NAME.toml (or a .toml path) + --set overrides."""
+    cfg = base_config()
+    if name:
+        p = Path(name)
+        if not (p.suffix == ".toml" and p.exists()):
+            p = config_dir() / f"{name}.toml"
+        if not p.exists():
+            raise ValueError(f"unknown simulator configuration {name!r} (known: {', '.join(list_configs()) or 'none'};"
+                             f" or give the path of a .toml file)")
+        try:
+            data = tomllib.loads(p.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{p}: not valid TOML: {exc}") from None
+        _overlay(cfg, data, str(p))
+        validate(cfg, str(p))
+    for section, key, value in sets or ():
+        _set(cfg, section, key, value, "--set")
+    validate(cfg, "--set" if sets else "config")
+    return cfg
+
+
+def core_dict(cfg: dict) -> dict:
+    """Flat {"section.key": value} of everything the C++ core reads."""
+    out = {}
+    for section, keys in SIM_KEYS.items():
+        sec = _section(cfg, section)
+        for k in keys:
+            if (section, k) not in PY_ONLY and not (section == "sim" and k == "clock_mhz"):
+                out[f"{section}.{k}"] = sec[k]
+    return out
+
+
+# ---- clock and area ------------------------------------------------------------------------
+
+def synthesis_results() -> dict | None:
+    p = repo_root() / "synth" / "results" / "synth.json"
+    if not p.exists():
+        return None
+    try:
+        return json.loads(p.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def synthesized_iu(cfg: dict) -> dict | None:
+    """The SKY130 HD entry of the IU variant of this configuration (fold, cull), if synthesized."""
+    data = synthesis_results()
+    if not data:
+        return None
+    key = f"iu_fold{cfg['iu']['fold']}_cull{int(bool(cfg['iu']['cull']))}"
+    e = data.get("sky130hd", {}).get(key)
+    if not e or "fmax_mhz" not in e or "area_um2" not in e:
+        return None
+    return {"key": key, "fmax_mhz": float(e["fmax_mhz"]), "area_um2": float(e["area_um2"]),
+            "source": "synth/results/synth.json sky130hd." + key}
+
+
+def clock(cfg: dict, clock_mhz: float | None) -> tuple[float, str]:
+    if clock_mhz is not None:
+        if not clock_mhz > 0:
+            raise ValueError("--clock-mhz must be > 0")
+        return float(clock_mhz), "--clock-mhz"
+    iu = synthesized_iu(cfg)
+    if iu:
+        return iu["fmax_mhz"], f"IU fmax, {iu['source']}"
+    return float(cfg["sim"]["clock_mhz"]), "PLACEHOLDER: config sim.clock_mhz (no synthesis result)"
+
+
+def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
+    """Area of one ray tracing unit at 130 nm, mm^2 (docs/simulator.md "Area model").
+
+    logic = (IU + TU) standard-cell area / placement utilization. The IU area is the
+    synthesized one; the traversal unit is not synthesized and is estimated as one more IU of
+    the same configuration (its slab test uses 12 multipliers and 12 adders, as many as the
+    Fold-2 IU core, plus comparators) - stated as an estimate. SRAM (caches incl. tags, the
+    thread stacks and per-thread ray/hit registers) at sram_um2_per_bit.
+    """
+    s = cfg["sim"]
+    iu = synthesized_iu(cfg)
+    util = s["placement_utilization"]
+    per_bit = s["sram_um2_per_bit"]
+    threads, depth, pw = s["threads"], cfg["traversal"]["stack_depth"], s["packet_width"]
+    rays_per_thread = pw * pw
+    # stack entry: child reference (32) + ray mask (rays) + tnear per ray (32 each)
+    stack_bits = threads * depth * (32 + rays_per_thread + 32 * rays_per_thread)
+    # per ray: O, D, 1/D, tmin, tmax (11 x 32) + hit record t, u, v, prim (4 x 32) + hit bit
+    ray_bits = threads * rays_per_thread * (15 * 32 + 1)
+    sram_bits = sum(cache_bits) + stack_bits + ray_bits
+    out = {
+        "placement_utilization": util,
+        "sram_um2_per_bit": per_bit,
+        "sram_source": "OpenRAM SKY130 sky130_sram_2kbyte_1rw1r_32x512_8: LEF SIZE 683.1 x 416.54 um "
+                       "= 284,538 um^2 / 16,384 bits (VLSIDA/sky130_sram_macros)",
+        "cache_bits": list(cache_bits),
+        "stack_bits": stack_bits,
+        "ray_state_bits": ray_bits,
+        "sram_mm2": sram_bits * per_bit / 1e6,
+    }
+    if iu:
+        out["iu_logic_mm2"] = iu["area_um2"] / 1e6
+        out["tu_logic_mm2_estimate"] = iu["area_um2"] / 1e6
+        out["logic_mm2"] = 2 * iu["area_um2"] / 1e6 / util
+        out["area_source"] = iu["source"] + " (TU estimated = IU)"
+        out["placeholder"] = False
+    else:
+        # No synthesis result: the paper's whole-chip area stands in for the logic, labelled.
+        out["logic_mm2"] = PAPER_AREA_MM2
+        out["area_source"] = "PLACEHOLDER: no synthesis result; logic area = the paper's 2.89 mm^2"
+        out["placeholder"] = True
+    out["total_mm2"] = out["logic_mm2"] + out["sram_mm2"]
+    return out
+
+
+# ---- running ---------------------------------------------------------------------------------
+
+def simulate(mesh, camera, cfg: dict, width: int, height: int, progress=None) -> dict:
+    """Run the C++ simulator on a loaded mesh; returns the core's dict plus parsed stats."""
+    from trisect.scene import _core
+
+    core = _core()
+    if not hasattr(core, "simulate"):
+        raise RuntimeError("trisect._core was built without the simulator; rebuild (pip install -e .)")
+    import numpy as np
+
+    v = np.ascontiguousarray(mesh.vertices, dtype=np.float32)
+    f = np.ascontiguousarray(mesh.faces, dtype=np.uint32)
+    cfgb = CONFIG["bvh"]
+    t0 = time.perf_counter()
+    r = core.simulate(v, f, list(map(float, camera.eye)), list(map(float, camera.target)),
+                      list(map(float, camera.up)), float(camera.vfov), int(width), int(height),
+                      core_dict(cfg), int(cfgb["max_leaf_size"]), int(cfgb["sah_bins"]), progress)
+    r = dict(r)
+    r["wall_seconds"] = time.perf_counter() - t0
+    r["stats"] = json.loads(r.pop("stats_json"))
+    return r
+
+
+def metrics(r: dict, cfg: dict, clock_mhz: float, width: int, height: int) -> dict:
+    """Derived numbers of one simulated frame at `clock_mhz`."""
+    s = r["stats"]
+    cycles = max(int(s["cycles"]), 1)
+    units = int(s["units"])
+    fps = clock_mhz * 1e6 / cycles
+    rays = width * height
+
+    def rate(h, a):
+        return s[h] / s[a] if s[a] else 0.0
+
+    tests, steps, culls = s["iu.tests"], s["tu.steps"], s["iu.culls"]
+    m = {
+        "cycles": cycles,
+        "clock_mhz": clock_mhz,
+        "fps": fps,
+        "mrays_per_s": rays * fps / 1e6,
+        "tests_per_s": tests * fps,
+        "node_steps_per_s": steps * fps,
+        "culls_per_s": culls * fps,
+        "utilization": {
+            "traversal": steps / (cycles * units),
+            "intersection": s["iu.busy_cycles"] / (cycles * units),
+            "ray_generator": s["raygen.busy_cycles"] / (cycles * units),
+            "threads": s["sched.thread_busy_cycles"] / (cycles * units * cfg["sim"]["threads"]),
+            "dram_bus": s["dram.busy_cycles"] / cycles,
+        },
+        "hit_rate": {c: rate(f"{c}_cache.hits", f"{c}_cache.accesses") for c in ("node", "index", "vertex")},
+        "external_bytes": s["dram.bytes"],
+        "external_mb_per_s": s["dram.bytes"] * fps / 1e6,
+        "ratio_traversal_intersection_culling": [steps / tests if tests else 0.0, 1.0,
+                                                 culls / tests if tests else 0.0],
+        "per_ray": {"node_steps": steps / rays, "tests": tests / rays, "culls": culls / rays},
+        "units": units,
+    }
+    return m
+
+
+def normalized_fps_per_mm2(fps: float, width: int, height: int, area_mm2: float) -> float:
+    """The paper's Table 3: fps x pixels / (1024 x 768) / area (mm^2 at 130 nm)."""
+    return fps * (width * height) / (1024 * 768) / area_mm2
+
+
+def format_report(label: str, m: dict, clock_src: str, area: dict | None = None) -> str:
+    u, h = m["utilization"], m["hit_rate"]
+    tr, it, cu = m["ratio_traversal_intersection_culling"]
+    lines = [
+        f"{label}: {m['cycles']:,} cycles/frame at {m['clock_mhz']:.1f} MHz ({clock_src})",
+        f"  {m['fps']:.2f} fps, {m['mrays_per_s']:.2f} Mrays/s, {m['tests_per_s'] / 1e6:.2f} M tests/s, "
+        f"{m['node_steps_per_s'] / 1e6:.2f} M node steps/s, {m['culls_per_s'] / 1e6:.3f} M culls/s",
+        f"  utilization: TU {u['traversal']:.1%}, IU {u['intersection']:.1%}, ray gen {u['ray_generator']:.1%}, "
+        f"threads {u['threads']:.1%}, DRAM bus {u['dram_bus']:.1%}",
+        f"  cache hit rates: node {h['node']:.1%}, index {h['index']:.1%}, vertex {h['vertex']:.1%}",
+        f"  external: {m['external_bytes'] / 1e6:.2f} MB/frame, {m['external_mb_per_s']:.1f} MB/s",
+        f"  traversal : intersection : culling = {tr:.2f} : {it:.2f} : {cu:.3f}  "
+        f"(per ray: {m['per_ray']['node_steps']:.1f} steps, {m['per_ray']['tests']:.1f} tests)",
+    ]
+    if area:
+        lines.append(f"  area {area['total_mm2']:.3f} mm^2 (logic {area['logic_mm2']:.3f}, SRAM {area['sram_mm2']:.3f}; "
+                     f"{area['area_source']}) -> normalized fps/mm^2 {m.get('normalized_fps_per_mm2', 0):.3f}")
+    return "\n".join(lines)
+
+
+def _resolve_scene(scene_arg: str, camera_name: str | None):
+    from trisect.render import resolve
+
+    return resolve(scene_arg, camera_name)
+
+
+def _progress_bar(label: str, disable: bool):
+    from tqdm import tqdm
+
+    bar = tqdm(total=1, unit="ray", unit_scale=True, desc=f"sim {label}", leave=False, delay=0.5,
+               disable=True if disable else None, file=sys.stderr)
+
+    def cb(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+
+    return bar, cb
+
+
+def run(args) -> int:
+    from trisect import cli
+    from trisect.scene import SceneError
+
+    try:
+        if args.list_configs:
+            for n in list_configs():
+                desc = tomllib.loads((config_dir() / f"{n}.toml").read_text()).get("description", "")
+                print(f"{n:16s} {desc}")
+            return 0
+        cfg = load_config(args.config, parse_set(args.set))
+        mhz, src = clock(cfg, args.clock_mhz)
+        mesh, camera, label = _resolve_scene(args.scene, args.camera)
+        for p in [args.output, args.stats]:
+            if p and not Path(p).parent.exists():
+                raise ValueError(f"{p}: output directory {Path(p).parent} does not exist")
+        bar, cb = _progress_bar(label, args.no_progress)
+        try:
+            r = simulate(mesh, camera, cfg, args.width, args.height, cb)
+        finally:
+            bar.close()
+        m = metrics(r, cfg, mhz, args.width, args.height)
+        area = area_model(cfg, tuple(r["cache_bits"]))
+        m["normalized_fps_per_mm2"] = normalized_fps_per_mm2(m["fps"], args.width, args.height, area["total_mm2"])
+        print(format_report(f"{label} {args.width}x{args.height}", m, src, area))
+        print(f"  simulated in {r['wall_seconds']:.2f} s wall ({m['cycles'] / r['wall_seconds'] / 1e6:.1f} M cycles/s)")
+        if args.output:
+            _write_png(r, mesh, camera, args.width, args.height, args.output)
+        if args.stats:
+            out = {"scene": label, "width": args.width, "height": args.height, "camera": camera.as_dict(),
+                   "config_name": args.config or "default", "config": cfg, "clock_source": src,
+                   "metrics": m, "area": area, "counters": r["stats"], "bvh_nodes": r["bvh_nodes"],
+                   "bvh_depth": r["bvh_depth"], "iu_latency": r["iu_latency"],
+                   "cull_latency": r["cull_latency"], "wall_seconds": r["wall_seconds"]}
+            Path(args.stats).write_text(json.dumps(out, indent=2, sort_keys=True) + "\n")
+    except (SceneError, ValueError) as exc:
+        raise cli.UserError(str(exc)) from None
+    except OSError as exc:
+        raise cli.UserError(f"{exc.filename or ''}: {exc.strerror or exc}") from None
+    except RuntimeError as exc:
+        print(f"trisect: failure: {exc}", file=sys.stderr)
+        return cli.EXIT_FAILURE
+    return 0
+
+
+def _write_png(r: dict, mesh, camera, width: int, height: int, path: str) -> None:
+    import numpy as np
+
+    from trisect import shade
+    from trisect.scene import Frame
+
+    shape = (height, width)
+    frame = Frame(hit=np.asarray(r["hit"], dtype=bool).reshape(shape), t=np.asarray(r["t"]).reshape(shape),
+                  u=np.asarray(r["u"]).reshape(shape), v=np.asarray(r["v"]).reshape(shape),
+                  triangle_id=np.asarray(r["triangle_id"]).reshape(shape), camera=camera, width=width,
+                  height=height, stats={}, seconds=r["wall_seconds"])
+    shade.save_png(shade.shade(frame, mesh), path)
+
+
+def _positive(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 1 <= n <= 16384:
+        raise argparse.ArgumentTypeError(f"must be between 1 and 16384, got {n}")
+    return n
+
+
+def _mhz(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (x > 0 and math.isfinite(x)):
+        raise argparse.ArgumentTypeError("must be a positive number")
+    return x
+
+
+EPILOG = """examples:
+  trisect sim                              built-in default scene, default configuration
+  trisect sim conference --stats conf.json -o conf.png
+  trisect sim office --config paper --clock-mhz 100
+  trisect sim bunny --set sim.threads=8 --set cache.node.size_bytes=4096
+  trisect sim --list-configs
+
+exit codes: 0 ok, 1 failure, 2 bad input (unknown scene or configuration, bad value)."""
+
+
+def add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", metavar="NAME", help="named configuration config/sim/NAME.toml (or a .toml path)")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", default=[],
+                   help="override one configuration value (repeatable), e.g. --set sim.threads=16")
+    p.add_argument("--clock-mhz", type=_mhz, metavar="F",
+                   help="unit clock (default: IU fmax from synth/results/synth.json, else sim.clock_mhz)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sim", help="cycle-level simulation of one frame (cycles, fps, bandwidth, utilization)",
+                       description=__doc__, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scene", nargs="?", default="default",
+                   help="manifest scene name or mesh file; default: the built-in generated scene")
+    p.add_argument("--camera", metavar="NAME", help="camera from the manifest")
+    p.add_argument("--width", type=_positive, default=CONFIG["render"]["width"], help="image width (default %(default)s)")
+    p.add_argument("--height", type=_positive, default=CONFIG["render"]["height"], help="image height (default %(default)s)")
+    p.add_argument("-o", "--output", metavar="PNG", help="write the shaded image of the simulated results")
+    p.add_argument("--stats", metavar="JSON", help="write every counter, the metrics, config and area as JSON")
+    p.add_argument("--list-configs", action="store_true", help="list the named configurations, then exit")
+    add_common(p)
+    p.set_defaults(func=run)
