@@ -48,6 +48,10 @@ def test_edge_grazing_coplanar_other():
     assert not a.passed
     assert a.hit_agreement == 0.75
     assert a.causes == {"edge": 1, "grazing": 0, "coplanar": 1, "other": 2}
+    # both rays 0 and 1 hit a point inside two coplanar triangles at the same t: either id is
+    # right, so only the raw id agreement counts them as different
+    assert a.same_id == 1.0 and abs(a.same_id_raw - 1 / 3) < 1e-12
+    assert a.t_within == 2 / 3
     # a grazing ray: direction almost in the triangle's plane
     o = np.float32([[0.2, 0.2, 0.001]])
     d = np.float32([[1, 0, -0.001]])

@@ -6,8 +6,11 @@ common hits, |dt|/t <= 1e-4 on >= 99.9 % of common hits. Every disagreement is c
   edge      the hit point lies within EDGE_EPS (barycentric) of an edge of the triangle that
             either tracer hit: float32 rounding legitimately decides which side wins;
   grazing   |cos| between the ray and the triangle's normal < GRAZING_COS;
-  coplanar  both hit at the same t (within the t tolerance) different triangles lying in one
-            plane (duplicated / overlapping geometry);
+  coplanar  both hit, at the same t (within the t tolerance), different triangles lying in one
+            plane and both containing the hit point: duplicated or overlapping geometry (office:
+            the desktop_right and desktop_rightend pieces overlap). Either id is right, so the
+            hit counts as the same triangle in same_id (also when it is on an edge shared by
+            two coplanar triangles); the raw id agreement is reported beside it (same_id_raw);
   other     anything else (should be 0).
 Performance: BVH build time vs Embree's scene commit time; render wall time of a 512x384
 frame vs embreex for the same rays. embreex's `run` is single-threaded (measured: CPU time =
@@ -88,7 +91,8 @@ class Agreement:
     hits_embree: int
     hit_agreement: float
     common_hits: int
-    same_id: float
+    same_id_raw: float     # identical triangle id
+    same_id: float         # identical id, or a coplanar duplicate hit at the same t
     t_within: float
     causes: dict
     passed: bool
@@ -116,7 +120,8 @@ def _bary_and_cos(vertices, faces, tid, o, d):
         n = np.cross(e1, e2)
         cos = np.abs(np.einsum("ij,ij->i", n, d)) / (np.linalg.norm(n, axis=1) * np.linalg.norm(d, axis=1))
     edge = np.minimum.reduce([np.abs(u), np.abs(w), np.abs(1 - u - w)])
-    return np.nan_to_num(edge, nan=0.0), np.nan_to_num(cos, nan=0.0), n
+    inside = (u >= -EDGE_EPS) & (w >= -EDGE_EPS) & (u + w <= 1 + EDGE_EPS)
+    return np.nan_to_num(edge, nan=0.0), np.nan_to_num(cos, nan=0.0), n, inside
 
 
 def compare(vertices: np.ndarray, faces: np.ndarray, o: np.ndarray, d: np.ndarray,
@@ -135,23 +140,26 @@ def compare(vertices: np.ndarray, faces: np.ndarray, o: np.ndarray, d: np.ndarra
         rel = np.abs(tt - te) / np.abs(te)
     t_ok = both & (rel <= T_TOL)
     causes = {"edge": 0, "grazing": 0, "coplanar": 0, "other": 0}
+    dup = np.zeros(n, bool)   # different ids on coplanar duplicated triangles
 
     def classify(mask, tri_a, tri_b=None, t_same=None):
         idx = np.nonzero(mask)[0]
         if len(idx) == 0:
             return
-        ea, ca, na = _bary_and_cos(vertices, faces, tri_a[idx], o[idx], d[idx])
+        ea, ca, na, ia = _bary_and_cos(vertices, faces, tri_a[idx], o[idx], d[idx])
         edge = ea < EDGE_EPS
         graz = ca < GRAZING_COS
         cop = np.zeros(len(idx), bool)
         if tri_b is not None:
-            eb, cb, nb = _bary_and_cos(vertices, faces, tri_b[idx], o[idx], d[idx])
+            eb, cb, nb, ib = _bary_and_cos(vertices, faces, tri_b[idx], o[idx], d[idx])
+            # duplicated geometry: parallel normals, the same t, the point inside both
+            # triangles: either id is a correct answer (ties are broken by traversal order)
+            cosn = np.abs(np.einsum("ij,ij->i", na, nb)) / (np.linalg.norm(na, axis=1) * np.linalg.norm(nb, axis=1))
+            cop = (np.nan_to_num(cosn) > 1 - 1e-6) & t_same[idx] & ia & ib
+            dup[idx] = cop
             edge |= eb < EDGE_EPS
             graz |= cb < GRAZING_COS
-            # same plane: parallel normals and the same t
-            cosn = np.abs(np.einsum("ij,ij->i", na, nb)) / (np.linalg.norm(na, axis=1) * np.linalg.norm(nb, axis=1))
-            cop = (np.nan_to_num(cosn) > 1 - 1e-6) & t_same[idx]
-        kind = np.where(edge, "edge", np.where(graz, "grazing", np.where(cop, "coplanar", "other")))
+        kind = np.where(edge, "edge", np.where(cop, "coplanar", np.where(graz, "grazing", "other")))
         for k in causes:
             causes[k] += int((kind == k).sum())
 
@@ -171,7 +179,8 @@ def compare(vertices: np.ndarray, faces: np.ndarray, o: np.ndarray, d: np.ndarra
         hits_embree=int(ehit.sum()),
         hit_agreement=float((thit == ehit).mean()),
         common_hits=common,
-        same_id=float(same.sum() / common) if common else 1.0,
+        same_id_raw=float(same.sum() / common) if common else 1.0,
+        same_id=float((same | dup).sum() / common) if common else 1.0,
         t_within=float(t_ok.sum() / common) if common else 1.0,
         causes=causes,
         passed=False,
@@ -239,7 +248,7 @@ def bench_scene(name: str, width: int, height: int, repeat: int, threads: int, l
     log(f"{name:10s} {len(mesh.faces):7d} tris | build {bt:6.3f} s (Embree {be:6.3f} s, x{bt / be:5.1f}) | "
         f"render {render_s:6.3f} s vs embreex {emb_mt_s:6.3f} s on {nthreads} threads: x{render_s / emb_mt_s:5.2f} "
         f"(single-thread embreex {emb_st_s:6.3f} s, per core x{render_s * nthreads / emb_st_s:5.2f}) | hit/miss {100 * agree.hit_agreement:.3f} % "
-        f"same id {100 * agree.same_id:.3f} % t {100 * agree.t_within:.3f} % | causes {agree.causes} "
+        f"same id {100 * agree.same_id:.3f} % (raw {100 * agree.same_id_raw:.3f} %) t {100 * agree.t_within:.3f} % | causes {agree.causes} "
         f"{'PASS' if agree.passed else 'FAIL'}")
     return res
 
