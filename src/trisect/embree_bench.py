@@ -6,8 +6,8 @@ common hits, |dt|/t <= 1e-4 on >= 99.9 % of common hits. Every disagreement is c
   edge      the hit point lies within EDGE_EPS (barycentric) of an edge of the triangle that
             either tracer hit: float32 rounding legitimately decides which side wins;
   grazing   |cos| between the ray and the triangle's normal < GRAZING_COS;
-  coplanar  both hit, at the same t (within the t tolerance), different triangles lying in one
-            plane and both containing the hit point: duplicated or overlapping geometry (office:
+  coplanar  both hit, at the same t (within the t tolerance), different triangles lying in
+            (nearly, COPLANAR_COS) one plane and both containing the hit point: duplicated or overlapping geometry (office:
             the desktop_right and desktop_rightend pieces overlap). Either id is right, so the
             hit counts as the same triangle in same_id (also when it is on an edge shared by
             two coplanar triangles); the raw id agreement is reported beside it (same_id_raw);
@@ -34,6 +34,7 @@ import numpy as np
 EDGE_EPS = 1e-4
 GRAZING_COS = 1e-2
 T_TOL = 1e-4
+COPLANAR_COS = 0.999   # normals within 2.6 degrees: nearly coplanar (sponza has 0.7-degree folds)
 CRITERIA = {"hit_agreement": 0.9995, "same_id": 0.999, "t_within_1e-4": 0.999}
 BENCH_SCENES = ("office", "conference", "bunny", "sponza", "sibenik", "dragon")
 
@@ -155,7 +156,7 @@ def compare(vertices: np.ndarray, faces: np.ndarray, o: np.ndarray, d: np.ndarra
             # duplicated geometry: parallel normals, the same t, the point inside both
             # triangles: either id is a correct answer (ties are broken by traversal order)
             cosn = np.abs(np.einsum("ij,ij->i", na, nb)) / (np.linalg.norm(na, axis=1) * np.linalg.norm(nb, axis=1))
-            cop = (np.nan_to_num(cosn) > 1 - 1e-6) & t_same[idx] & ia & ib
+            cop = (np.nan_to_num(cosn) > COPLANAR_COS) & t_same[idx] & ia & ib
             dup[idx] = cop
             edge |= eb < EDGE_EPS
             graz |= cb < GRAZING_COS
