@@ -1,0 +1,140 @@
+"""Cycle-level simulator (trisect.sim): per-ray results bit-identical to the functional
+renderer (built-in default scene always; bunny and office from ../shared/data when present),
+configuration overlay and validation, the `trisect sim` CLI."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trisect import cli, manifest, sim
+from trisect.scene import Scene
+
+
+def _same(frame, r, label: str) -> None:
+    shape = frame.hit.shape
+    hit = np.asarray(r["hit"], dtype=bool).reshape(shape)
+    assert hit.sum() > 0, f"{label}: nothing hit"
+    diff = hit != frame.hit
+    for k in ("t", "u", "v"):
+        a = np.asarray(r[k], dtype=np.float32).reshape(shape).view(np.uint32)
+        b = np.asarray(getattr(frame, k), dtype=np.float32).view(np.uint32)
+        diff |= frame.hit & (a != b)
+    diff |= np.asarray(r["triangle_id"]).reshape(shape) != frame.triangle_id
+    n = int(diff.sum())
+    assert n == 0, f"{label}: {n} of {diff.size} pixels differ from the functional renderer"
+
+
+def _check_scene(name: str, width: int, height: int, variants: list[list[str]]) -> None:
+    entry = manifest.get_scene(name)
+    mesh = entry.load()
+    cam = entry.camera()
+    frame = Scene(mesh.vertices, mesh.faces).render(cam, width, height)
+    for sets in variants:
+        cfg = sim.load_config(None, sim.parse_set(sets))
+        r = sim.simulate(mesh, cam, cfg, width, height)
+        _same(frame, r, f"{name} {sets or 'default config'}")
+        assert r["stats"]["raygen.rays"] == width * height
+        assert r["stats"]["result.hits"] == int(frame.hit.sum())
+
+
+def test_default_scene_bit_identical():
+    # The generated scene needs no files: always runs.
+    _check_scene("default", 160, 120, [[], ["sim.packet_width=4", "sim.cull_min_rays=1", "sim.threads=8"],
+                                       ["iu.fold=1", "sim.units=4", "cache.vertex.replacement=random"]])
+
+
+@pytest.mark.parametrize("name", ["bunny", "office"])
+def test_manifest_scene_bit_identical(name):
+    entry = manifest.get_scene(name)
+    if not entry.path.exists():
+        pytest.skip(f"{entry.path} not found: the meshes live in ../shared/data/meshes beside the checkout")
+    _check_scene(name, 512, 384, [[], ["sim.packet_width=2", "sim.cull_min_rays=2"]])
+
+
+def test_named_configs_load_and_validate():
+    names = sim.list_configs()
+    assert names, "config/sim/*.toml: no named configurations"
+    for n in names:
+        cfg = sim.load_config(n)
+        sim.validate(cfg, n)
+
+
+@pytest.mark.parametrize("sets, message", [
+    (["sim.threads=-1"], "negative"),
+    (["sim.threads=0"], "threads"),
+    (["cache.node.size_bytes=3000"], "power of two"),
+    (["cache.vertex.ways=3"], "power of two"),
+    (["cache.node.sizebytes=4096"], "unknown key"),
+    (["cash.node.size_bytes=4096"], "unknown section"),
+    (["iu.fold=3"], "fold"),
+    (["cache.index.replacement=plru"], "replacement"),
+    (["sim.threads=1.5"], "must be int"),
+    (["dram.bandwidth_gbps=-2"], "negative"),
+])
+def test_bad_values_rejected(sets, message):
+    with pytest.raises(ValueError, match=message):
+        sim.load_config(None, sim.parse_set(sets))
+
+
+def test_bad_named_config_file(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("[cache.node]\nsize_bytes = 4096\nbogus = 1\n")
+    with pytest.raises(ValueError, match="unknown key 'bogus'"):
+        sim.load_config(str(p))
+    with pytest.raises(ValueError, match="unknown simulator configuration"):
+        sim.load_config("no-such-config")
+
+
+def test_core_rejects_unknown_key():
+    from trisect.scene import _core
+
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32)
+    f = np.array([[0, 1, 2]], dtype=np.uint32)
+    with pytest.raises(ValueError, match="unknown key"):
+        _core().simulate(v, f, [0.3, 0.3, 1.0], [0.3, 0.3, 0.0], [0, 1, 0], 40.0, 4, 4, {"sim.nope": 1}, 4, 16)
+    with pytest.raises(ValueError, match="power of two"):
+        _core().simulate(v, f, [0.3, 0.3, 1.0], [0.3, 0.3, 0.0], [0, 1, 0], 40.0, 4, 4,
+                         {"cache.node.size_bytes": 3000}, 4, 16)
+
+
+def test_metrics_are_consistent():
+    entry = manifest.get_scene("default")
+    mesh, cam = entry.load(), entry.camera()
+    cfg = sim.load_config()
+    r = sim.simulate(mesh, cam, cfg, 96, 64)
+    m = sim.metrics(r, cfg, 100.0, 96, 64)
+    s = r["stats"]
+    assert m["fps"] == pytest.approx(100e6 / s["cycles"])
+    assert 0 < m["utilization"]["traversal"] <= 1 and 0 < m["utilization"]["intersection"] <= 1
+    assert s["dram.bytes"] == sum(s[f"{c}_cache.fill_bytes"] for c in ("node", "index", "vertex"))
+    for c in ("node", "index", "vertex"):
+        assert s[f"{c}_cache.accesses"] == s[f"{c}_cache.hits"] + s[f"{c}_cache.misses"] + s[f"{c}_cache.merged"]
+    # Every TU step is one node step of one ray; every IU test one ray-triangle test.
+    frame = Scene(mesh.vertices, mesh.faces).render(cam, 96, 64)
+    assert s["tu.steps"] == frame.stats["node_steps"]
+    assert s["iu.tests"] == frame.stats["tri_tests"]
+
+
+def test_cli_sim(tmp_path, capsys):
+    out, st = tmp_path / "d.png", tmp_path / "d.json"
+    rc = cli.main(["sim", "--width", "64", "--height", "48", "--no-progress", "-o", str(out), "--stats", str(st),
+                   "--clock-mhz", "150"])
+    assert rc == 0
+    text = capsys.readouterr().out
+    for word in ("cycles/frame", "fps", "Mrays/s", "tests/s", "node steps/s", "utilization", "hit rates",
+                 "MB/s", "traversal : intersection : culling"):
+        assert word in text
+    assert out.stat().st_size > 0
+    data = json.loads(st.read_text())
+    assert data["metrics"]["clock_mhz"] == 150.0
+    assert data["counters"]["raygen.rays"] == 64 * 48
+
+
+def test_cli_sim_bad_input(capsys):
+    assert cli.main(["sim", "--config", "no-such-config", "--no-progress"]) == cli.EXIT_USAGE
+    assert "unknown simulator configuration" in capsys.readouterr().err
+    assert cli.main(["sim", "--set", "sim.threads=0", "--no-progress"]) == cli.EXIT_USAGE
+    assert cli.main(["sim", "no-such-scene", "--no-progress"]) == cli.EXIT_USAGE
