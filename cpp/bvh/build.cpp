@@ -1,9 +1,9 @@
 // Binned-SAH BVH builder (docs/bvh.md).
 //
-// Determinism: only integer min/max on the vertex bits (exact::min/max) and double arithmetic
-// on normal float values (which never meets a subnormal, so the caller's MXCSR flush flags
-// cannot change a result), in-place partitions of one index array, strict '<' tie-breaks in
-// a fixed axis/plane order, no threads and no hashed containers.
+// Determinism: min/max on flushed finite values and double arithmetic on normal float values
+// (neither ever meets a subnormal, so the caller's MXCSR flush flags cannot change a result),
+// in-place partitions of one index array, strict '<' tie-breaks in a fixed axis/plane order,
+// no threads and no hashed containers.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,31 +13,37 @@
 #include "bvh/bvh.hpp"
 #include "bvh/exact_minmax.hpp"
 
+#include <immintrin.h>
+
 namespace trisect::bvh {
 namespace {
 
-// Box on flushed binary32 bits, combined with the datapath's exact min/max.
-struct BitBox {
-  bits lo[3], hi[3];
-  static BitBox empty() {
-    BitBox b;
-    for (int i = 0; i < 3; ++i) {
-      b.lo[i] = fp::kPosInf;
-      b.hi[i] = fp::kPosInf | fp::kSignMask;
-    }
-    return b;
+// Box of flushed, finite binary32 values (lane 3 unused). Plain SSE min/max: with no NaN
+// and no subnormal operand they pick the same value as fp::min/max and differ at most in the
+// sign of a zero, which the 1-ulp padding of stored boxes erases (pad_down(+-0) = -min normal,
+// pad_up(+-0) = +min normal). So the stored bits equal those of the padded exact box.
+struct FBox {
+  __m128 lo, hi;
+  static FBox empty() { return {_mm_set1_ps(INFINITY), _mm_set1_ps(-INFINITY)}; }
+  void grow(const FBox& o) {
+    lo = _mm_min_ps(lo, o.lo);
+    hi = _mm_max_ps(hi, o.hi);
   }
-  void grow(const BitBox& o) {
-    for (int i = 0; i < 3; ++i) {
-      lo[i] = exact::min(lo[i], o.lo[i]);
-      hi[i] = exact::max(hi[i], o.hi[i]);
-    }
+  void lanes(float* l, float* h) const {
+    _mm_storeu_ps(l, lo);
+    _mm_storeu_ps(h, hi);
   }
-  bool is_empty() const { return fp::to_float(lo[0]) > fp::to_float(hi[0]); }
+  bool is_empty() const { return _mm_cvtss_f32(lo) > _mm_cvtss_f32(hi); }
+  static FBox from_bits(const bits* lo6) {  // lo.xyz hi.xyz
+    return {_mm_setr_ps(fp::to_float(lo6[0]), fp::to_float(lo6[1]), fp::to_float(lo6[2]), 0.0f),
+            _mm_setr_ps(fp::to_float(lo6[3]), fp::to_float(lo6[4]), fp::to_float(lo6[5]), 0.0f)};
+  }
   double area() const {
     if (is_empty()) return 0.0;
+    float l[4], h[4];
+    lanes(l, h);
     double e[3];
-    for (int i = 0; i < 3; ++i) e[i] = double(fp::to_float(hi[i])) - double(fp::to_float(lo[i]));
+    for (int i = 0; i < 3; ++i) e[i] = double(h[i]) - double(l[i]);
     return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0]);
   }
 };
@@ -46,10 +52,12 @@ struct BitBox {
 // side (docs/bvh.md "Conservative boxes"): the intersection test's rounding can accept a ray
 // that passes just outside a triangle's exact box (an edge on a box face), and the slab test
 // must not cull that box. The empty box is stored as is.
-void store_box(bits* dst, const BitBox& b) {
+void store_box(bits* dst, const FBox& b) {
+  float l[4], h[4];
+  b.lanes(l, h);
   for (int i = 0; i < 3; ++i) {
-    dst[i] = b.is_empty() ? b.lo[i] : pad_down(b.lo[i]);
-    dst[3 + i] = b.is_empty() ? b.hi[i] : pad_up(b.hi[i]);
+    dst[i] = b.is_empty() ? fp::from_float(l[i]) : pad_down(fp::from_float(l[i]));
+    dst[3 + i] = b.is_empty() ? fp::from_float(h[i]) : pad_up(fp::from_float(h[i]));
   }
 }
 
@@ -67,12 +75,11 @@ class Builder {
  public:
   Builder(const BuildParams& p, std::uint32_t m) : p_(p), box_(m), cen_(3 * std::size_t(m)), prims_(m) {}
 
-  BitBox& tri_box(std::uint32_t t) { return box_[t]; }
+  FBox& tri_box(std::uint32_t t) { return box_[t]; }
   void set_centroid(std::uint32_t t) {
-    for (int i = 0; i < 3; ++i) {
-      cen_[3 * std::size_t(t) + i] =
-          0.5 * (double(fp::to_float(box_[t].lo[i])) + double(fp::to_float(box_[t].hi[i])));
-    }
+    float l[4], h[4];
+    box_[t].lanes(l, h);
+    for (int i = 0; i < 3; ++i) cen_[3 * std::size_t(t) + i] = 0.5 * (double(l[i]) + double(h[i]));
   }
 
   void run(Bvh& out) {
@@ -84,7 +91,7 @@ class Builder {
       nodes_.push_back(Node{});
       Node& root = nodes_[0];
       store_box(root.box[0], range_box(0, m));
-      store_box(root.box[1], BitBox::empty());
+      store_box(root.box[1], FBox::empty());
       root.child[0] = make_leaf(0, m);
       root.child[1] = make_leaf(0, 0);
       depth_ = 1;
@@ -97,8 +104,8 @@ class Builder {
   }
 
  private:
-  BitBox range_box(std::uint32_t b, std::uint32_t e) const {
-    BitBox r = BitBox::empty();
+  FBox range_box(std::uint32_t b, std::uint32_t e) const {
+    FBox r = FBox::empty();
     for (std::uint32_t i = b; i < e; ++i) r.grow(box_[prims_[i]]);
     return r;
   }
@@ -116,7 +123,7 @@ class Builder {
     const std::uint32_t index = std::uint32_t(nodes_.size());
     nodes_.push_back(Node{});
     const std::uint32_t mid = split(b, e, depth);
-    const BitBox lb = range_box(b, mid), rb = range_box(mid, e);
+    const FBox lb = range_box(b, mid), rb = range_box(mid, e);
     const std::uint32_t lref = build_child(b, mid, depth + 1);
     const std::uint32_t rref = build_child(mid, e, depth + 1);
     Node& node = nodes_[index];  // re-fetch: the recursion may have reallocated nodes_
@@ -146,29 +153,41 @@ class Builder {
     int best_axis = -1;
     std::uint32_t best_plane = 0, best_left = 0;
     double best_cost = INFINITY;
+    // One pass bins the centroids on all three axes.
+    double scale[3];
+    bool active[3];
     for (int a = 0; a < 3; ++a) {
-      if (!(cmax[a] > cmin[a])) continue;
-      const double scale = double(nbins) / (cmax[a] - cmin[a]);
-      bin_count_.assign(nbins, 0);
-      bin_box_.assign(nbins, BitBox::empty());
-      for (std::uint32_t i = b; i < e; ++i) {
-        const std::uint32_t t = prims_[i];
-        const std::uint32_t k = bin_of(cen_[3 * std::size_t(t) + a], cmin[a], scale, nbins);
+      active[a] = cmax[a] > cmin[a];
+      scale[a] = active[a] ? double(nbins) / (cmax[a] - cmin[a]) : 0.0;
+    }
+    bin_count_.assign(3 * nbins, 0);
+    bin_box_.assign(3 * nbins, FBox::empty());
+    for (std::uint32_t i = b; i < e; ++i) {
+      const std::uint32_t t = prims_[i];
+      const double* c = &cen_[3 * std::size_t(t)];
+      const FBox& tb = box_[t];
+      for (int a = 0; a < 3; ++a) {
+        const std::uint32_t k = a * nbins + bin_of(c[a], cmin[a], scale[a], nbins);
         ++bin_count_[k];
-        bin_box_[k].grow(box_[t]);
+        bin_box_[k].grow(tb);
       }
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (!active[a]) continue;
+      const std::uint32_t* bin_count = &bin_count_[a * nbins];
+      const FBox* bin_box = &bin_box_[a * nbins];
       // Sweep from the right to get the right-side areas, then from the left.
       right_area_.assign(nbins, 0.0);
-      BitBox acc = BitBox::empty();
+      FBox acc = FBox::empty();
       for (std::uint32_t k = nbins - 1; k > 0; --k) {
-        acc.grow(bin_box_[k]);
+        acc.grow(bin_box[k]);
         right_area_[k] = acc.area();
       }
-      acc = BitBox::empty();
+      acc = FBox::empty();
       std::uint32_t left = 0;
       for (std::uint32_t k = 1; k < nbins; ++k) {  // plane k: bins [0, k) go left
-        acc.grow(bin_box_[k - 1]);
-        left += bin_count_[k - 1];
+        acc.grow(bin_box[k - 1]);
+        left += bin_count[k - 1];
         const std::uint32_t right = n - left;
         if (left == 0 || right == 0) continue;
         // Cost up to the constant traversal term and the 1/A(parent) factor, which do not
@@ -188,9 +207,8 @@ class Builder {
                         median_levels(n - best_left, p_.max_leaf_size) <= budget;
     if (sah_ok) {
       const int a = best_axis;
-      const double scale = double(nbins) / (cmax[a] - cmin[a]);
       const auto mid = std::partition(prims_.begin() + b, prims_.begin() + e, [&](std::uint32_t t) {
-        return bin_of(cen_[3 * std::size_t(t) + a], cmin[a], scale, nbins) < best_plane;
+        return bin_of(cen_[3 * std::size_t(t) + a], cmin[a], scale[a], nbins) < best_plane;
       });
       return std::uint32_t(mid - prims_.begin());
     }
@@ -215,13 +233,13 @@ class Builder {
   }
 
   const BuildParams& p_;
-  std::vector<BitBox> box_;
+  std::vector<FBox> box_;
   std::vector<double> cen_;
   std::vector<std::uint32_t> prims_;
   std::vector<Node> nodes_;
   std::uint32_t depth_ = 0;
   std::vector<std::uint32_t> bin_count_;
-  std::vector<BitBox> bin_box_;
+  std::vector<FBox> bin_box_;
   std::vector<double> right_area_;
 };
 
@@ -275,19 +293,24 @@ Bvh build(const std::vector<bits>& vertices, const std::vector<std::uint32_t>& i
   validate(vertices, indices, params);
   const std::uint32_t m = std::uint32_t(indices.size() / 3);
   Builder builder(params, m);
-  BitBox scene = BitBox::empty();
+  // Scene bounds with the datapath's exact min/max (the sign of a zero is kept here).
+  bits lo[3] = {fp::kPosInf, fp::kPosInf, fp::kPosInf};
+  bits hi[3] = {fp::kPosInf | fp::kSignMask, fp::kPosInf | fp::kSignMask, fp::kPosInf | fp::kSignMask};
   for (std::uint32_t t = 0; t < m; ++t) {
-    BitBox& tb = builder.tri_box(t);
-    tb = BitBox::empty();
+    FBox& tb = builder.tri_box(t);
+    tb = FBox::empty();
     for (int k = 0; k < 3; ++k) {
       const bits* v = &vertices[3 * std::size_t(indices[3 * std::size_t(t) + k])];
+      const float p[4] = {fp::to_float(fp::daz(v[0])), fp::to_float(fp::daz(v[1])), fp::to_float(fp::daz(v[2])), 0.0f};
+      const __m128 pv = _mm_loadu_ps(p);
+      tb.lo = _mm_min_ps(tb.lo, pv);
+      tb.hi = _mm_max_ps(tb.hi, pv);
       for (int i = 0; i < 3; ++i) {
-        tb.lo[i] = exact::min(tb.lo[i], v[i]);
-        tb.hi[i] = exact::max(tb.hi[i], v[i]);
+        lo[i] = exact::min(lo[i], v[i]);
+        hi[i] = exact::max(hi[i], v[i]);
       }
     }
     builder.set_centroid(t);
-    scene.grow(tb);
   }
   Bvh out;
   builder.run(out);
@@ -298,19 +321,19 @@ Bvh build(const std::vector<bits>& vertices, const std::vector<std::uint32_t>& i
   }
   out.vertices = vertices;
   for (int i = 0; i < 3; ++i) {
-    out.bounds.lo[i] = scene.lo[i];
-    out.bounds.hi[i] = scene.hi[i];
+    out.bounds.lo[i] = lo[i];
+    out.bounds.hi[i] = hi[i];
   }
   return out;
 }
 
 double sah_cost(const Bvh& bvh, const BuildParams& params) {
-  BitBox root;
+  bits rb[6];
   for (int i = 0; i < 3; ++i) {
-    root.lo[i] = bvh.bounds.lo[i];
-    root.hi[i] = bvh.bounds.hi[i];
+    rb[i] = bvh.bounds.lo[i];
+    rb[3 + i] = bvh.bounds.hi[i];
   }
-  const double ar = root.area();
+  const double ar = FBox::from_bits(rb).area();
   if (bvh.nodes.empty()) return 0.0;
   // Explicit stack: (node index, area of its box).
   std::vector<std::pair<std::uint32_t, double>> todo{{0u, ar}};
@@ -321,9 +344,7 @@ double sah_cost(const Bvh& bvh, const BuildParams& params) {
     cost += params.cost_traversal * area;
     const Node& node = bvh.nodes[index];
     for (int c = 0; c < 2; ++c) {
-      BitBox cb;
-      std::memcpy(cb.lo, node.box[c], sizeof cb.lo);
-      std::memcpy(cb.hi, node.box[c] + 3, sizeof cb.hi);
+      const FBox cb = FBox::from_bits(node.box[c]);
       const std::uint32_t ref = node.child[c];
       if (is_leaf(ref))
         cost += params.cost_intersect * leaf_count(ref) * cb.area();

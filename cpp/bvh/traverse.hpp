@@ -11,10 +11,16 @@
 #include <cassert>
 #include <cstdint>
 
+#include <type_traits>
+
 #include "bvh/bvh.hpp"
 #include "bvh/exact_minmax.hpp"
 #include "model/intersect.hpp"
 #include "trisect_config.hpp"
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace trisect::bvh {
 
@@ -51,10 +57,11 @@ template <class A>
 struct RayState {
   using V = typename A::value;
   model::Ray ray;  // the original ray: triangles are tested against it, unchanged
-  V o[3];
-  V inv[3];       // A::rec of the clamped direction
-  bool par[3];    // |d_i| < 2^-64 (clamped): the ray is parallel to the slabs of axis i
-  V tmin, tmax;
+  V o[4];          // [3] = 0: padding for the 4-lane host slab test
+  V inv[4];        // A::rec of the clamped direction; [3] = 0
+  bool par[3];     // |d_i| < 2^-64 (clamped): the ray is parallel to the slabs of axis i
+  bool any_par;
+  V tmin, tmax;    // flushed (a subnormal reads as zero, as in every comparison)
 };
 
 template <class A>
@@ -67,10 +74,69 @@ RayState<A> setup_ray(const model::Ray& ray) {
     rs.par[i] = ((ray.d[i] >> 23) & 0xffu) < kDirFloorExp;
     rs.inv[i] = A::rec(A::load(dc));
   }
-  rs.tmin = A::load(ray.tmin);
-  rs.tmax = A::load(ray.tmax);
+  rs.o[3] = rs.inv[3] = A::load(0u);
+  rs.any_par = rs.par[0] || rs.par[1] || rs.par[2];
+  rs.tmin = A::load(fp::daz(ray.tmin));
+  rs.tmax = A::load(fp::daz(ray.tmax));
   return rs;
 }
+
+#if defined(__SSE2__)
+namespace sse {
+inline __m128 sel(__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); }
+// fp::min / fp::max lane by lane, for operands that are not subnormal (a NaN result may be
+// any NaN encoding, as everywhere in HostArith). minps/maxps return the second operand when
+// the two are equal or unordered; the fix-ups give -0 (min) / +0 (max) for equal zeros and
+// ignore a NaN second operand.
+inline __m128 min_exact(__m128 a, __m128 b) {
+  __m128 m = _mm_min_ps(a, b);
+  m = sel(_mm_cmpeq_ps(a, b), _mm_or_ps(a, b), m);
+  return sel(_mm_cmpunord_ps(b, b), a, m);
+}
+inline __m128 max_exact(__m128 a, __m128 b) {
+  __m128 m = _mm_max_ps(a, b);
+  m = sel(_mm_cmpeq_ps(a, b), _mm_and_ps(a, b), m);
+  return sel(_mm_cmpunord_ps(b, b), a, m);
+}
+template <int L>
+inline __m128 lane(__m128 v) { return _mm_shuffle_ps(v, v, _MM_SHUFFLE(L, L, L, L)); }
+
+// The slab tests of both children of a node for HostArith (node_step below), same
+// operations and the same reduction order as slab_test, so the same bits. Lanes: (t0 of
+// child 0, t1 of child 0, t0 of child 1, t1 of child 1) per axis; the results are in lanes 0
+// and 2. Operands of min/max are never subnormal: sub/mul results are flushed (FTZ),
+// tmin/tmax are flushed at setup and tbest is tmax or a product. Returns a 2-bit visit mask
+// (before the empty-child rule).
+inline unsigned node_slabs_host(const float* o, const float* inv, float tmin, const Node& node, float tbest,
+                                float tnear[2]) {
+  const float* b0 = reinterpret_cast<const float*>(node.box[0]);
+  const float* b1 = reinterpret_cast<const float*>(node.box[1]);
+  constexpr int kPick03 = _MM_SHUFFLE(3, 0, 3, 0);
+  // (lo_i, hi_i) of both children: words i and i + 3 of each box.
+  const __m128 x = _mm_shuffle_ps(_mm_loadu_ps(b0), _mm_loadu_ps(b1), kPick03);
+  const __m128 y = _mm_shuffle_ps(_mm_loadu_ps(b0 + 1), _mm_loadu_ps(b1 + 1), kPick03);
+  const __m128 z = _mm_shuffle_ps(_mm_loadu_ps(b0 + 2), _mm_loadu_ps(b1 + 2), kPick03);
+  constexpr int kSwap = _MM_SHUFFLE(2, 3, 0, 1);
+  __m128 nr[3], fr[3];
+  const __m128 axis[3] = {x, y, z};
+  for (int i = 0; i < 3; ++i) {
+    const __m128 t = _mm_mul_ps(_mm_sub_ps(axis[i], _mm_set1_ps(o[i])), _mm_set1_ps(inv[i]));
+    const __m128 ts = _mm_shuffle_ps(t, t, kSwap);  // lanes 0, 2: t1 of each child
+    nr[i] = min_exact(t, ts);                       // min(t0, t1)
+    fr[i] = max_exact(t, ts);
+  }
+  const __m128 tn = max_exact(max_exact(max_exact(nr[0], nr[1]), nr[2]), _mm_set1_ps(tmin));
+  __m128 tf = min_exact(min_exact(min_exact(fr[0], fr[1]), fr[2]), _mm_set1_ps(tbest));
+  tf = _mm_mul_ps(tf, _mm_set1_ps(fp::to_float(kSlabScale)));
+  alignas(16) float tnv[4];
+  _mm_store_ps(tnv, tn);
+  tnear[0] = tnv[0];
+  tnear[1] = tnv[2];
+  const unsigned m = unsigned(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));  // ordered: NaN -> false
+  return (m & 1u) | ((m >> 1) & 2u);
+}
+}  // namespace sse
+#endif
 
 // Slab test of one child box against [tmin, tbest]. Returns the visit decision; tnear is
 // written whether or not the box is visited (the node step orders children by it).
@@ -120,11 +186,20 @@ inline NodeStep<A> node_step(const RayState<A>& rs, const Node& node, typename A
   NodeStep<A> ns;
   V tn[2]{};
   bool hit[2];
-  for (int c = 0; c < 2; ++c) {
-    const std::uint32_t ref = node.child[c];
-    // An empty child (leaf with count 0) is never visited; its empty box is not evaluated.
-    hit[c] = !(is_leaf(ref) && leaf_count(ref) == 0) && slab_test<A>(rs, node.box[c], tbest, tn[c]);
+  auto is_empty = [](std::uint32_t ref) { return is_leaf(ref) && leaf_count(ref) == 0; };
+  bool done = false;
+#if defined(__SSE2__)
+  if constexpr (std::is_same_v<A, fp::HostArith>) {
+    if (!rs.any_par) [[likely]] {
+      const unsigned m = sse::node_slabs_host(rs.o, rs.inv, rs.tmin, node, tbest, tn);
+      hit[0] = (m & 1u) && !is_empty(node.child[0]);
+      hit[1] = (m & 2u) && !is_empty(node.child[1]);
+      done = true;
+    }
   }
+#endif
+  // An empty child (leaf with count 0) is never visited; its empty box is not evaluated.
+  for (int c = 0; c < 2 && !done; ++c) hit[c] = !is_empty(node.child[c]) && slab_test<A>(rs, node.box[c], tbest, tn[c]);
   if (hit[0] && hit[1]) {
     // Near child first; a tie goes to child 0.
     const int n = A::lt(tn[1], tn[0]) ? 1 : 0;
