@@ -200,3 +200,27 @@ def test_render_bad_input():
 
 def test_package_exports():
     assert trisect.Scene is Scene and issubclass(trisect.SceneError, ValueError)
+
+
+def test_reference_arithmetic_gives_the_same_bits():
+    """--reference (pure-integer arithmetic) and the host fast path agree bit for bit."""
+    from trisect import default_scene
+
+    scene = Scene.from_mesh(default_scene.build())
+    a = scene.render(default_scene.CAMERA, 40, 30, reference=False)
+    b = scene.render(default_scene.CAMERA, 40, 30, reference=True)
+    for name in ("hit", "triangle_id"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    for name in ("t", "u", "v"):
+        np.testing.assert_array_equal(getattr(a, name).view(np.uint32), getattr(b, name).view(np.uint32))
+    assert a.stats == b.stats
+
+
+def test_progress_callback():
+    from trisect import default_scene
+
+    scene = Scene.from_mesh(default_scene.build())
+    calls = []
+    scene.render(default_scene.CAMERA, 32, 64, progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1] == (64, 64)
+    assert [c[0] for c in calls] == sorted(c[0] for c in calls)

@@ -509,6 +509,8 @@ class Scene:
             raise ValueError(f"groups: expected shape ({len(self.faces)},), got {self.groups.shape}")
         self.group_names = list(group_names)
         self.degenerate_triangles = int(_degenerate_mask(self.vertices, self.faces).sum())
+        self.polygons_triangulated = 0
+        self.last_stats: dict = {}   # counters of the latest intersect() call
         cfg = CONFIG["bvh"]
         self._core = _core().CoreScene(
             self.vertices, self.faces,
@@ -529,8 +531,6 @@ class Scene:
                     group_names=mesh.group_names, **kwargs)
         scene.polygons_triangulated = mesh.polygons_triangulated
         return scene
-
-    polygons_triangulated: int = 0
 
     # -- properties ---------------------------------------------------------------------------
     @property
@@ -599,8 +599,6 @@ class Scene:
             np.asarray(r["v"], dtype=np.float32),
             np.asarray(r["triangle_id"], dtype=np.int64),
         )
-
-    last_stats: dict = {}
 
     @staticmethod
     def _ray_param(name: str, value, n: int) -> np.ndarray:
