@@ -6,12 +6,15 @@
 // Fold = 2: 1 cross + 2 dot modules (12 core multipliers); operands chosen by the odd/even
 //           phase of each request (phase A: P = D x E2, det = P.E1, u' = P.T; phase B:
 //           Q = T x E1, t' = Q.E2, v' = Q.D); one request every two cycles.
-// Cull = 1: a request with in_cull_i set is a frustum (4 planes n.p + d >= 0 inside) against
-//           an axis-aligned box. The dot modules compute n_k . p_k (p_k the box corner
-//           furthest along n_k, chosen by the sign bits of n_k), one extra adder per dot
-//           module adds d_k, one comparator per dot module tests s_k < 0. Fold 1 does the 4
-//           planes at once on the 4 dot modules; Fold 2 does planes 0,1 in phase A and 2,3
-//           in phase B on its 2 dot modules.
+// Cull = 1: a request with in_cull_i set is a frustum (4 planes, n.p + d >= 0 inside)
+//           against an axis-aligned box, on the cross modules' multipliers: p_k is the box
+//           corner furthest along n_k (chosen by the sign bits of n_k); one cross module in
+//           direct mode forms n.p of two planes (lanes 0, 1: the first two products summed by
+//           the lane subtractor with one operand negated; lane 2's two multipliers: the third
+//           products), and per plane one extra adder adds the third product, one adds d_k and
+//           a comparator tests s_k < 0. Fold 1 does planes 0-3 at once on its 2 cross
+//           modules; Fold 2 does planes 0, 1 in phase A and 2, 3 in phase B. The operands
+//           reach the cross module on the triangle's own lanes (see "carriers" below).
 //
 // Flow control: the datapath never stalls. A request is accepted when in_valid_i and
 // in_ready_o; its result leaves the pipeline exactly Latency cycles later and enters an
@@ -72,8 +75,7 @@ module iu #(
   localparam int unsigned RecWait = (Fold == 2 && RecStages == 0) ? 1 : RecStages;
   localparam int unsigned TScale = TNorm + RecWait;                 // t' inv, u' inv, v' inv
   localparam int unsigned TCmp   = TScale + MulStages + AddStages;  // t, u, v, u+v ready
-  localparam int unsigned TCullCmp = TNorm + AddStages;             // s_k ready (phase A)
-  localparam int unsigned TCullOr  = TCullCmp + CmpStages + Fold - 1;  // outside bit ready
+  localparam int unsigned TCullSum = TCross + MulStages + 2 * AddStages;  // cull n.p ready
   localparam int unsigned Latency = TCmp + CmpStages;               // result into the FIFO
   localparam int unsigned DefaultDepth = (Latency + 1 + Fold - 1) / Fold + 1;
   localparam int unsigned Depth = (OutDepth != 0) ? OutDepth : DefaultDepth;
@@ -108,7 +110,7 @@ module iu #(
   logic [Latency:0]   req_valid, req_cull;
   logic [Latency-1:0] req_valid_q, req_cull_q;
   assign req_valid = {req_valid_q, accept};
-  assign req_cull  = {req_cull_q, (Cull != 0) && in_cull_i};
+  assign req_cull  = {req_cull_q, accept && (Cull != 0) && in_cull_i};
   always_ff @(posedge clk_i) begin
     if (!rst_ni) begin
       req_valid_q <= '0;
@@ -119,51 +121,7 @@ module iu #(
     end
   end
 
-  // Side data that only waits: bounds to the comparators, id/tag/mode to the result.
-  logic [31:0] tmin_c, tmax_c, id_r;
-  logic [TagBits-1:0] tag_r;
-  logic unused_side_valid;
-  logic side_v0, side_v1;
-  trisect_pipe #(.Width(64), .Depth(TCmp)) u_bounds_dly (
-    .clk_i, .rst_ni, .valid_i(accept), .data_i({ray_tmin_i, ray_tmax_i}),
-    .valid_o(side_v0), .data_o({tmin_c, tmax_c})
-  );
-  trisect_pipe #(.Width(32 + TagBits), .Depth(Latency)) u_id_dly (
-    .clk_i, .rst_ni, .valid_i(accept), .data_i({tri_id_i, in_tag_i}),
-    .valid_o(side_v1), .data_o({id_r, tag_r})
-  );
-  assign unused_side_valid = side_v0 ^ side_v1;
-
-  // ---- preprocess: E1 = V1 - V0, E2 = V2 - V0, T = O - V0 (9 subtractors) ---------------
-  vec3_t e1, e2, tv, d_x;
-  logic [8:0] pre_valid;
-  for (genvar i = 0; i < 3; i++) begin : gen_pre
-    logic [2:0] unused_tag;
-    fp_add #(.Stages(AddStages)) u_e1 (
-      .clk_i, .rst_ni, .valid_i(accept), .sub_i(1'b1), .a_i(tri_v1_i[i]), .b_i(tri_v0_i[i]),
-      .tag_i(1'b0), .valid_o(pre_valid[3*i]), .y_o(e1[i]), .tag_o(unused_tag[0])
-    );
-    fp_add #(.Stages(AddStages)) u_e2 (
-      .clk_i, .rst_ni, .valid_i(accept), .sub_i(1'b1), .a_i(tri_v2_i[i]), .b_i(tri_v0_i[i]),
-      .tag_i(1'b0), .valid_o(pre_valid[3*i+1]), .y_o(e2[i]), .tag_o(unused_tag[1])
-    );
-    fp_add #(.Stages(AddStages)) u_t (
-      .clk_i, .rst_ni, .valid_i(accept), .sub_i(1'b1), .a_i(ray_o_i[i]), .b_i(tri_v0_i[i]),
-      .tag_i(1'b0), .valid_o(pre_valid[3*i+2]), .y_o(tv[i]), .tag_o(unused_tag[2])
-    );
-  end
-  logic d_x_valid;
-  trisect_pipe #(.Width(96), .Depth(TCross)) u_d_dly (
-    .clk_i, .rst_ni, .valid_i(accept), .data_i(ray_d_i), .valid_o(d_x_valid), .data_o(d_x)
-  );
-
-  // ---- culling operands wait for the dot modules ----------------------------------------
-  typedef struct packed {
-    logic [3:0][3:0][31:0] plane;
-    vec3_t                 lo;
-    vec3_t                 hi;
-  } cull_op_t;
-
+  // ---- culling operands (cycle 0) -----------------------------------------------------------
   // Box corner furthest along n: the sign bit of each n component picks lo or hi.
   function automatic vec3_t far_corner(input vec3_t n, input vec3_t lo, input vec3_t hi);
     vec3_t p;
@@ -173,7 +131,123 @@ module iu #(
     return p;
   endfunction
 
-  // dot module operands and results (Fold 1: 4 modules, Fold 2: 2)
+  // Planes a = 2j, b = 2j + 1 form pair j, computed on one cross module in direct mode:
+  // lane 0 = n_a0 p_a0 - (-n_a1) p_a1 = n_a0 p_a0 + n_a1 p_a1 (exactly: the sign flip of a
+  // product operand flips the product's sign, and sub adds the negation), lane 1 the same
+  // for plane b, and the raw products n_a2 p_a2, n_b2 p_b2 of lane 2's multipliers.
+  typedef struct packed {
+    logic [5:0][31:0] x;   // {n_b2, n_a2, -n_b1, n_b0, -n_a1, n_a0}
+    logic [5:0][31:0] y;   // {p_b2, p_a2,  p_b1, p_b0,  p_a1, p_a0}
+    logic [1:0][31:0] d;   // {d_b, d_a}
+  } pair_t;
+
+  pair_t [1:0] pair_in;
+  for (genvar j = 0; j < 2; j++) begin : gen_pair
+    vec3_t na, nb, pa, pb;
+    assign na = cull_plane_i[2*j][2:0];
+    assign nb = cull_plane_i[2*j+1][2:0];
+    assign pa = far_corner(na, cull_lo_i, cull_hi_i);
+    assign pb = far_corner(nb, cull_lo_i, cull_hi_i);
+    assign pair_in[j].x = {nb[2], na[2], nb[1] ^ 32'h8000_0000, nb[0], na[1] ^ 32'h8000_0000, na[0]};
+    assign pair_in[j].y = {pb[2], pa[2], pb[1], pb[0], pa[1], pa[0]};
+    assign pair_in[j].d = {cull_plane_i[2*j+1][3], cull_plane_i[2*j][3]};
+  end
+
+  // ---- carriers: the preprocess subtractors and the D and bounds delay lines ----------------
+  // A culling request has no triangle, so its operands travel to the cross module on the
+  // triangle's own lanes: the 12 words of a pair pass through the 9 subtractors as x - (+0)
+  // (which only flushes subnormals and canonicalizes NaNs: the same products) and the D line;
+  // d_a, d_b ride the bounds line, which is tapped where they are added. Fold 2 sends pair 1
+  // one cycle later (the phase-B cycle, when no request can be accepted) from a hold register;
+  // Fold 1 sends pair 1 on a dedicated line to its second cross module.
+  logic [2:0][31:0] car_v1, car_v2, car_o, car_v0, car_d;
+  logic [1:0][31:0] car_bounds;
+  pair_t car_pair;
+  logic  car_cull;
+
+  if (Cull != 0 && Fold == 2) begin : gen_hold
+    pair_t pair1_q;
+    always_ff @(posedge clk_i) begin
+      pair1_q <= pair_in[1];
+    end
+    assign car_cull = (accept && in_cull_i) || (req_valid[1] && req_cull[1]);
+    assign car_pair = (req_valid[1] && req_cull[1]) ? pair1_q : pair_in[0];
+  end else if (Cull != 0) begin : gen_no_hold
+    assign car_cull = accept && in_cull_i;
+    assign car_pair = pair_in[0];
+  end else begin : gen_no_cull_car
+    logic unused_cull_ops;
+    assign unused_cull_ops = ^{pair_in, in_cull_i};
+    assign car_cull = 1'b0;
+    assign car_pair = '0;
+  end
+
+  always_comb begin
+    car_v1     = tri_v1_i;
+    car_v2     = tri_v2_i;
+    car_o      = ray_o_i;
+    car_v0     = tri_v0_i;
+    car_d      = ray_d_i;
+    car_bounds = {ray_tmin_i, ray_tmax_i};
+    if (car_cull) begin
+      car_v1     = car_pair.x[2:0];
+      car_v2     = car_pair.x[5:3];
+      car_o      = car_pair.y[2:0];
+      car_v0     = '0;
+      car_d      = car_pair.y[5:3];
+      car_bounds = car_pair.d;
+    end
+  end
+
+  // Side data that only waits: bounds to the comparators (tapped at TCullSum for d_a, d_b),
+  // id and tag to the result.
+  logic [31:0] tmin_c, tmax_c, id_r;
+  logic [1:0][31:0] bounds_tap;
+  logic [TagBits-1:0] tag_r;
+  logic [2:0] unused_side_valid;
+  trisect_pipe #(.Width(64), .Depth(TCullSum)) u_bounds_dly0 (
+    .clk_i, .rst_ni, .valid_i(1'b0), .data_i(car_bounds),
+    .valid_o(unused_side_valid[0]), .data_o(bounds_tap)
+  );
+  trisect_pipe #(.Width(64), .Depth(TCmp - TCullSum)) u_bounds_dly1 (
+    .clk_i, .rst_ni, .valid_i(1'b0), .data_i(bounds_tap),
+    .valid_o(unused_side_valid[1]), .data_o({tmin_c, tmax_c})
+  );
+  trisect_pipe #(.Width(32 + TagBits), .Depth(Latency)) u_id_dly (
+    .clk_i, .rst_ni, .valid_i(1'b0), .data_i({tri_id_i, in_tag_i}),
+    .valid_o(unused_side_valid[2]), .data_o({id_r, tag_r})
+  );
+
+  // ---- preprocess: E1 = V1 - V0, E2 = V2 - V0, T = O - V0 (9 subtractors) ---------------
+  vec3_t e1, e2, tv, d_x;
+  logic [8:0] pre_valid;
+  logic       pre_in_valid;
+  assign pre_in_valid = accept || car_cull;
+  for (genvar i = 0; i < 3; i++) begin : gen_pre
+    logic [2:0] unused_tag;
+    fp_add #(.Stages(AddStages)) u_e1 (
+      .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_v1[i]), .b_i(car_v0[i]),
+      .tag_i(1'b0), .valid_o(pre_valid[3*i]), .y_o(e1[i]), .tag_o(unused_tag[0])
+    );
+    fp_add #(.Stages(AddStages)) u_e2 (
+      .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_v2[i]), .b_i(car_v0[i]),
+      .tag_i(1'b0), .valid_o(pre_valid[3*i+1]), .y_o(e2[i]), .tag_o(unused_tag[1])
+    );
+    fp_add #(.Stages(AddStages)) u_t (
+      .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_o[i]), .b_i(car_v0[i]),
+      .tag_i(1'b0), .valid_o(pre_valid[3*i+2]), .y_o(tv[i]), .tag_o(unused_tag[2])
+    );
+  end
+  logic d_x_valid;
+  trisect_pipe #(.Width(96), .Depth(TCross)) u_d_dly (
+    .clk_i, .rst_ni, .valid_i(1'b0), .data_i(car_d), .valid_o(d_x_valid), .data_o(d_x)
+  );
+  // The pair as it reaches the cross module (TCross, and TCross + 1 for Fold 2's pair 1).
+  logic [5:0][31:0] car_x, car_y;
+  assign car_x = {e2, e1};
+  assign car_y = {d_x, tv};
+
+  // core module operands and results (Fold 1: 2 cross + 4 dot modules, Fold 2: 1 + 2)
   localparam int unsigned NumDot = 4 / Fold;
   localparam int unsigned NumCross = 2 / Fold;
   vec3_t [NumDot-1:0] dot_a, dot_b;
@@ -181,22 +255,39 @@ module iu #(
   logic  [NumDot-1:0] dot_valid;
   logic  dot_in_valid;
   vec3_t [NumCross-1:0] cross_a, cross_b, cross_c;
+  logic  [NumCross-1:0][5:0][31:0] cross_x, cross_y, cross_prod;
+  logic  [NumCross-1:0] cross_direct;
   logic  [NumCross-1:0] cross_valid;
   logic  cross_in_valid;
+  logic  [NumCross-1:0][1:0][31:0] cull_d;   // d_a, d_b aligned to TCullSum per cross module
 
   // normalize-stage inputs, aligned to TNorm (det) and TScale (t', u', v')
   logic [31:0] det_n, tp_s, up_s, vp_s;
 
-  // culling results
-  logic outside_r;
-
   if (Fold == 1) begin : gen_fold1
-    // cross modules at TCross: P = D x E2, Q = T x E1
+    // cross modules at TCross: P = D x E2, Q = T x E1 (or culling pairs 0 and 1)
     vec3_t e1_d, e2_d, tv_d, d_d;
     logic [3:0] unused_dly_valid;
     assign cross_in_valid = req_valid[TCross];
     assign cross_a = {tv, d_x};
     assign cross_b = {e1, e2};
+    assign cross_x[0] = car_x;
+    assign cross_y[0] = car_y;
+    assign cross_direct = {2{req_cull[TCross]}};
+    if (Cull != 0) begin : gen_pair1
+      logic [1:0] unused_p1_valid;
+      trisect_pipe #(.Width(384), .Depth(TCross)) u_pair1_dly (
+        .clk_i, .rst_ni, .valid_i(1'b0), .data_i({pair_in[1].x, pair_in[1].y}),
+        .valid_o(unused_p1_valid[0]), .data_o({cross_x[1], cross_y[1]}));
+      trisect_pipe #(.Width(64), .Depth(TCullSum)) u_d23_dly (
+        .clk_i, .rst_ni, .valid_i(1'b0), .data_i(pair_in[1].d),
+        .valid_o(unused_p1_valid[1]), .data_o(cull_d[1]));
+    end else begin : gen_no_pair1
+      assign cross_x[1] = '0;
+      assign cross_y[1] = '0;
+      assign cull_d[1]  = '0;
+    end
+    assign cull_d[0] = bounds_tap;
     trisect_pipe #(.Width(96), .Depth(MulStages + AddStages)) u_e1_dly (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e1), .valid_o(unused_dly_valid[0]), .data_o(e1_d));
     trisect_pipe #(.Width(96), .Depth(MulStages + AddStages)) u_e2_dly (
@@ -207,58 +298,9 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(d_x), .valid_o(unused_dly_valid[3]), .data_o(d_d));
 
     // dot modules at TDot: det = P.E1, t' = Q.E2, u' = P.T, v' = Q.D
-    vec3_t [3:0] tri_a, tri_b;
-    assign tri_a = {cross_c[1], cross_c[0], cross_c[1], cross_c[0]};
-    assign tri_b = {d_d, tv_d, e2_d, e1_d};
+    assign dot_a = {cross_c[1], cross_c[0], cross_c[1], cross_c[0]};
+    assign dot_b = {d_d, tv_d, e2_d, e1_d};
     assign dot_in_valid = req_valid[TDot];
-
-    if (Cull != 0) begin : gen_cull
-      cull_op_t cop_d;
-      logic cop_valid, unused_cop_valid;
-      trisect_pipe #(.Width($bits(cull_op_t)), .Depth(TDot)) u_cop_dly (
-        .clk_i, .rst_ni, .valid_i(1'b0), .data_i({cull_plane_i, cull_lo_i, cull_hi_i}),
-        .valid_o(cop_valid), .data_o(cop_d));
-      assign unused_cop_valid = cop_valid;
-      for (genvar k = 0; k < 4; k++) begin : gen_op
-        assign dot_a[k] = req_cull[TDot] ? vec3_t'(cop_d.plane[k][2:0]) : tri_a[k];
-        assign dot_b[k] = req_cull[TDot] ? far_corner(cop_d.plane[k][2:0], cop_d.lo, cop_d.hi)
-                                         : tri_b[k];
-      end
-      // s_k = n_k . p_k + d_k; outside when any s_k < 0
-      logic [3:0][31:0] dk_d;
-      logic dk_valid, unused_dk_valid;
-      trisect_pipe #(.Width(128), .Depth(MulStages + 2 * AddStages)) u_dk_dly (
-        .clk_i, .rst_ni, .valid_i(1'b0),
-        .data_i({cop_d.plane[3][3], cop_d.plane[2][3], cop_d.plane[1][3], cop_d.plane[0][3]}),
-        .valid_o(dk_valid), .data_o(dk_d));
-      assign unused_dk_valid = dk_valid;
-      logic [3:0] neg;
-      for (genvar k = 0; k < 4; k++) begin : gen_plane
-        logic [31:0] s;
-        logic s_valid, unused_s_valid, unused_tag, unused_cmp;
-        logic [31:0] unused_mm0, unused_mm1;
-        fp_add #(.Stages(AddStages)) u_add_d (
-          .clk_i, .rst_ni, .valid_i(req_valid[TNorm]), .sub_i(1'b0), .a_i(dot_y[k]), .b_i(dk_d[k]),
-          .tag_i(1'b0), .valid_o(s_valid), .y_o(s), .tag_o(unused_tag));
-        logic [3:0] unused_c;
-        fp_cmp #(.Stages(CmpStages)) u_lt0 (
-          .clk_i, .rst_ni, .valid_i(s_valid), .a_i(s), .b_i(Zero), .tag_i(1'b0),
-          .valid_o(unused_c[0]), .lt_o(neg[k]), .le_o(unused_c[1]), .eq_o(unused_c[2]),
-          .min_o(unused_mm0), .max_o(unused_mm1), .tag_o(unused_c[3]));
-        assign unused_s_valid = s_valid;
-        assign unused_cmp = ^{unused_mm0, unused_mm1};
-      end
-      logic out_valid_unused;
-      trisect_pipe #(.Width(1), .Depth(Latency - TCullOr)) u_out_dly (
-        .clk_i, .rst_ni, .valid_i(1'b0), .data_i(|neg), .valid_o(out_valid_unused),
-        .data_o(outside_r));
-    end else begin : gen_no_cull
-      logic unused_cull_ops;
-      assign unused_cull_ops = ^{cull_plane_i, cull_lo_i, cull_hi_i};
-      assign dot_a = tri_a;
-      assign dot_b = tri_b;
-      assign outside_r = 1'b0;
-    end
 
     // normalize inputs: det at TNorm; t', u', v' wait RecStages for the reciprocal
     assign det_n = dot_y[0];
@@ -275,7 +317,8 @@ module iu #(
     assign cross_in_valid = req_valid[TCross] || cross_phase_b;
     assign dot_in_valid   = req_valid[TDot] || dot_phase_b;
 
-    // cross module: phase A (D, E2) at TCross, phase B (T, E1) at TCross + 1
+    // cross module: phase A (D, E2) at TCross, phase B (T, E1) at TCross + 1; culling:
+    // pair 0 in phase A, pair 1 in phase B, both straight from the carriers
     vec3_t e1_1, tv_1, e1_d, tv_d, e2_d, d_d;
     logic [5:0] unused_dly_valid;
     trisect_pipe #(.Width(96), .Depth(1)) u_e1_1 (
@@ -284,6 +327,10 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(tv), .valid_o(unused_dly_valid[1]), .data_o(tv_1));
     assign cross_a[0] = cross_phase_b ? tv_1 : d_x;
     assign cross_b[0] = cross_phase_b ? e1_1 : e2;
+    assign cross_x[0] = car_x;
+    assign cross_y[0] = car_y;
+    assign cross_direct[0] = cross_phase_b ? req_cull[TCross+1] : req_cull[TCross];
+    assign cull_d[0] = bounds_tap;
 
     // dot modules: phase A det = P.E1, u' = P.T at TDot; phase B t' = Q.E2, v' = Q.D
     trisect_pipe #(.Width(96), .Depth(MulStages + AddStages - 1)) u_e1_dly (
@@ -294,105 +341,85 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e2), .valid_o(unused_dly_valid[4]), .data_o(e2_d));
     trisect_pipe #(.Width(96), .Depth(MulStages + AddStages + 1)) u_d_dly2 (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(d_x), .valid_o(unused_dly_valid[5]), .data_o(d_d));
-    vec3_t [1:0] tri_a, tri_b;
-    assign tri_a = {cross_c[0], cross_c[0]};
-    assign tri_b = dot_phase_b ? {d_d, e2_d} : {tv_d, e1_d};
-
-    if (Cull != 0) begin : gen_cull
-      // planes 0, 1 in phase A, planes 2, 3 (one cycle later) in phase B
-      cull_op_t cop_d;
-      logic [1:0][3:0][31:0] hi_planes_d;
-      vec3_t lo_b, hi_b;
-      logic [1:0] unused_cop_valid;
-      trisect_pipe #(.Width($bits(cull_op_t)), .Depth(TDot)) u_cop_dly (
-        .clk_i, .rst_ni, .valid_i(1'b0), .data_i({cull_plane_i, cull_lo_i, cull_hi_i}),
-        .valid_o(unused_cop_valid[0]), .data_o(cop_d));
-      trisect_pipe #(.Width(2 * 128 + 192), .Depth(1)) u_cop_b (
-        .clk_i, .rst_ni, .valid_i(1'b0), .data_i({cop_d.plane[3:2], cop_d.lo, cop_d.hi}),
-        .valid_o(unused_cop_valid[1]), .data_o({hi_planes_d, lo_b, hi_b}));
-      logic cull_a, cull_b, cull_now;
-      assign cull_a   = req_cull[TDot];
-      assign cull_b   = req_cull[TDot+1];
-      assign cull_now = dot_phase_b ? cull_b : cull_a;
-      for (genvar k = 0; k < 2; k++) begin : gen_op
-        vec3_t n_k;
-        assign n_k      = dot_phase_b ? vec3_t'(hi_planes_d[k][2:0]) : vec3_t'(cop_d.plane[k][2:0]);
-        assign dot_a[k] = cull_now ? n_k : tri_a[k];
-        assign dot_b[k] = !cull_now ? tri_b[k]
-                        : dot_phase_b ? far_corner(n_k, lo_b, hi_b)
-                                      : far_corner(n_k, cop_d.lo, cop_d.hi);
-      end
-      // d_k waits for its dot product: d0, d1 to TNorm, d2, d3 to TNorm + 1
-      logic [1:0][31:0] d01_d, d23_d;
-      logic [1:0] unused_dk_valid;
-      trisect_pipe #(.Width(64), .Depth(MulStages + 2 * AddStages)) u_d01_dly (
-        .clk_i, .rst_ni, .valid_i(1'b0), .data_i({cop_d.plane[1][3], cop_d.plane[0][3]}),
-        .valid_o(unused_dk_valid[0]), .data_o(d01_d));
-      trisect_pipe #(.Width(64), .Depth(MulStages + 2 * AddStages)) u_d23_dly (
-        .clk_i, .rst_ni, .valid_i(1'b0), .data_i({hi_planes_d[1][3], hi_planes_d[0][3]}),
-        .valid_o(unused_dk_valid[1]), .data_o(d23_d));
-      logic norm_phase_b;
-      assign norm_phase_b = req_valid[TNorm+1];
-      logic [1:0] neg;
-      for (genvar k = 0; k < 2; k++) begin : gen_plane
-        logic [31:0] s;
-        logic s_valid, unused_s_valid, unused_tag, unused_cmp;
-        logic [31:0] unused_mm0, unused_mm1;
-        logic [3:0] unused_c;
-        fp_add #(.Stages(AddStages)) u_add_d (
-          .clk_i, .rst_ni, .valid_i(req_valid[TNorm] || norm_phase_b), .sub_i(1'b0),
-          .a_i(dot_y[k]), .b_i(norm_phase_b ? d23_d[k] : d01_d[k]),
-          .tag_i(1'b0), .valid_o(s_valid), .y_o(s), .tag_o(unused_tag));
-        fp_cmp #(.Stages(CmpStages)) u_lt0 (
-          .clk_i, .rst_ni, .valid_i(s_valid), .a_i(s), .b_i(Zero), .tag_i(1'b0),
-          .valid_o(unused_c[0]), .lt_o(neg[k]), .le_o(unused_c[1]), .eq_o(unused_c[2]),
-          .min_o(unused_mm0), .max_o(unused_mm1), .tag_o(unused_c[3]));
-        assign unused_s_valid = s_valid;
-        assign unused_cmp = ^{unused_mm0, unused_mm1};
-      end
-      // outside = (planes 0,1 of phase A) | (planes 2,3 of phase B)
-      logic neg_a_q;
-      always_ff @(posedge clk_i) begin
-        neg_a_q <= |neg;
-      end
-      logic out_valid_unused;
-      trisect_pipe #(.Width(1), .Depth(Latency - TCullOr)) u_out_dly (
-        .clk_i, .rst_ni, .valid_i(1'b0), .data_i(neg_a_q || (|neg)),
-        .valid_o(out_valid_unused), .data_o(outside_r));
-    end else begin : gen_no_cull
-      logic unused_cull_ops;
-      assign unused_cull_ops = ^{cull_plane_i, cull_lo_i, cull_hi_i};
-      assign dot_a = tri_a;
-      assign dot_b = tri_b;
-      assign outside_r = 1'b0;
-    end
+    assign dot_a = {cross_c[0], cross_c[0]};
+    assign dot_b = dot_phase_b ? {d_d, e2_d} : {tv_d, e1_d};
 
     // normalize inputs: det, u' at TNorm; t', v' at TNorm + 1; all scaled at TScale
-    logic [31:0] det_hold_unused;
-    logic [2:0] unused_n_valid;
+    logic [1:0] unused_n_valid;
     assign det_n = dot_y[0];
-    assign det_hold_unused = '0;
     trisect_pipe #(.Width(32), .Depth(RecWait)) u_up_dly (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(dot_y[1]),
       .valid_o(unused_n_valid[0]), .data_o(up_s));
     trisect_pipe #(.Width(64), .Depth(RecWait - 1)) u_tv_dly2 (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i({dot_y[0], dot_y[1]}),
       .valid_o(unused_n_valid[1]), .data_o({tp_s, vp_s}));
-    assign unused_n_valid[2] = ^det_hold_unused;
   end
 
   // ---- core modules ------------------------------------------------------------------------
   for (genvar c = 0; c < NumCross; c++) begin : gen_cross
     logic unused_tag;
-    cross3 u_cross (
+    cross3 #(.Direct(Cull)) u_cross (
       .clk_i, .rst_ni, .valid_i(cross_in_valid), .a_i(cross_a[c]), .b_i(cross_b[c]),
-      .tag_i(1'b0), .valid_o(cross_valid[c]), .c_o(cross_c[c]), .tag_o(unused_tag));
+      .tag_i(1'b0), .direct_i(cross_direct[c]), .x_i(cross_x[c]), .y_i(cross_y[c]),
+      .valid_o(cross_valid[c]), .c_o(cross_c[c]), .prod_o(cross_prod[c]), .tag_o(unused_tag));
   end
   for (genvar k = 0; k < NumDot; k++) begin : gen_dot
     logic unused_tag;
     dot3 u_dot (
       .clk_i, .rst_ni, .valid_i(dot_in_valid), .a_i(dot_a[k]), .b_i(dot_b[k]),
       .tag_i(1'b0), .valid_o(dot_valid[k]), .y_o(dot_y[k]), .tag_o(unused_tag));
+  end
+
+  // ---- culling: s = ((n0 p0 + n1 p1) + n2 p2) + d, outside when any s < 0 ----------------------
+  logic outside_r;
+  if (Cull != 0) begin : gen_cull
+    localparam int unsigned TCullCmp = TCullSum + AddStages;          // s ready (phase A)
+    localparam int unsigned TCullOr  = TCullCmp + CmpStages + Fold - 1;  // outside bit ready
+    logic [NumCross-1:0][1:0] neg;
+    for (genvar c = 0; c < NumCross; c++) begin : gen_pair_sum
+      // the lane-2 products wait while lanes 0 and 1 subtract
+      logic [1:0][31:0] p2_d;
+      logic unused_p2_valid;
+      trisect_pipe #(.Width(64), .Depth(AddStages)) u_p2_dly (
+        .clk_i, .rst_ni, .valid_i(1'b0), .data_i(cross_prod[c][5:4]),
+        .valid_o(unused_p2_valid), .data_o(p2_d));
+      for (genvar k = 0; k < 2; k++) begin : gen_plane
+        logic [31:0] dp, s;
+        logic dp_valid, s_valid;
+        logic [5:0] unused_c;
+        logic [31:0] unused_mn, unused_mx;
+        logic unused_cmp;
+        fp_add #(.Stages(AddStages)) u_add_p2 (
+          .clk_i, .rst_ni, .valid_i(cross_valid[c]), .sub_i(1'b0), .a_i(cross_c[c][k]),
+          .b_i(p2_d[k]), .tag_i(1'b0), .valid_o(dp_valid), .y_o(dp), .tag_o(unused_c[0]));
+        fp_add #(.Stages(AddStages)) u_add_d (
+          .clk_i, .rst_ni, .valid_i(dp_valid), .sub_i(1'b0), .a_i(dp), .b_i(cull_d[c][k]),
+          .tag_i(1'b0), .valid_o(s_valid), .y_o(s), .tag_o(unused_c[1]));
+        fp_cmp #(.Stages(CmpStages)) u_lt0 (
+          .clk_i, .rst_ni, .valid_i(s_valid), .a_i(s), .b_i(Zero), .tag_i(1'b0),
+          .valid_o(unused_c[2]), .lt_o(neg[c][k]), .le_o(unused_c[3]), .eq_o(unused_c[4]),
+          .min_o(unused_mn), .max_o(unused_mx), .tag_o(unused_c[5]));
+        assign unused_cmp = ^{unused_mn, unused_mx, unused_c};
+      end
+    end
+    logic outside_d, unused_out_valid;
+    if (Fold == 2) begin : gen_or2
+      // outside = (planes 0, 1 of phase A) | (planes 2, 3 of phase B)
+      logic neg_a_q;
+      always_ff @(posedge clk_i) begin
+        neg_a_q <= |neg;
+      end
+      assign outside_d = neg_a_q || (|neg);
+    end else begin : gen_or1
+      assign outside_d = |neg;
+    end
+    trisect_pipe #(.Width(1), .Depth(Latency - TCullOr)) u_out_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(outside_d), .valid_o(unused_out_valid),
+      .data_o(outside_r));
+  end else begin : gen_no_cull
+    logic unused_cull;
+    assign unused_cull = ^{cull_d, cross_prod};
+    assign outside_r = 1'b0;
   end
 
   // ---- normalize: inv = REC(det); t, u, v = (t', u', v') * inv; uv = u + v ------------------

@@ -11,6 +11,7 @@ Harness builds are cached in build/h3-rtl/<name> (rebuilt when a source or flag 
 """
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
@@ -104,32 +105,55 @@ def _build(name: str, top: str, sv: list[Path], cpp: list[Path], defines: list[s
               root / "generated" / "trisect_config.hpp"]:
         h.update(f.read_bytes())
     stamp = out / "inputs.sha256"
-    if exe.exists() and stamp.exists() and stamp.read_text() == h.hexdigest():
-        return exe
     out.mkdir(parents=True, exist_ok=True)
-    log(f"  building {name} (verilator, cached in {out.relative_to(root)})")
-    t0 = time.perf_counter()
-    p = subprocess.run(["nice", "-n", "10", *cmd], capture_output=True, text=True, cwd=root)
-    if p.returncode != 0:
-        raise RuntimeError(f"verilator build of {name} failed:\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}")
-    stamp.write_text(h.hexdigest())
-    log(f"  built {name} in {time.perf_counter() - t0:.0f} s")
+    # concurrent test runs share the cache: one builder at a time per harness
+    with open(out.parent / f".{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if exe.exists() and stamp.exists() and stamp.read_text() == h.hexdigest():
+            return exe
+        stamp.unlink(missing_ok=True)
+        log(f"  building {name} (verilator, cached in {out.relative_to(root)})")
+        t0 = time.perf_counter()
+        p = subprocess.run(["nice", "-n", "10", *cmd], capture_output=True, text=True, cwd=root)
+        if p.returncode != 0:
+            raise RuntimeError(f"verilator build of {name} failed:\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}")
+        stamp.write_text(h.hexdigest())
+        log(f"  built {name} in {time.perf_counter() - t0:.0f} s")
     return exe
 
 
-def build_fp(log=print) -> Path:
+def build_fp(log=print, stages=None) -> Path:
+    """FP harness; `stages` = (add, mul, rec, cmp) overrides the configured depths."""
     root = repo_root()
     sv = rtl_sources(root) + [root / "verif" / "fp" / "fp_cosim_top.sv"]
     cpp = [root / "verif" / "fp" / "fp_cosim.cpp"] + [root / "cpp" / "model" / f for f in MODEL_CPP]
-    return _build("fp_cosim", "fp_cosim_top", sv, cpp, [], [], log)
+    name, gp = "fp_cosim", []
+    if stages is not None:
+        name += "_s" + "".join(map(str, stages))
+        gp = [f"-G{k}Stages={v}" for k, v in zip(("Add", "Mul", "Rec", "Cmp"), stages)]
+    return _build(name, "fp_cosim_top", sv, cpp, [], gp, log)
 
 
-def build_iu(fold: int, cull: int, log=print) -> Path:
+# Non-default pipeline depths exercised by the full run (the Stages parameters and the
+# Fold-2 RecStages = 0 path): add, mul, rec, cmp.
+ALT_STAGES = (1, 1, 0, 1)
+
+
+def _stage_cfg(stages) -> dict:
+    a, m, r, c = stages
+    return {"iu": {**CONFIG["iu"], "add_stages": a, "mul_stages": m, "rec_stages": r,
+                   "cmp_stages": c}}
+
+
+def build_iu(fold: int, cull: int, log=print, stages=None) -> Path:
     root = repo_root()
     cpp = [root / "verif" / "iu" / "iu_cosim.cpp"] + [root / "cpp" / "model" / f for f in MODEL_CPP]
     defines = [f"IU_FOLD={fold}", f"IU_CULL={cull}", f"IU_TAG_BITS={CONFIG['iu']['tag_bits']}"]
-    return _build(f"iu_cosim_f{fold}c{cull}", "iu", rtl_sources(root), cpp, defines,
-                  _gparams(fold, cull), log)
+    name, gp = f"iu_cosim_f{fold}c{cull}", _gparams(fold, cull)
+    if stages is not None:
+        name += "_s" + "".join(map(str, stages))
+        gp += [f"-G{k}Stages={v}" for k, v in zip(("Add", "Mul", "Rec", "Cmp"), stages)]
+    return _build(name, "iu", rtl_sources(root), cpp, defines, gp, log)
 
 
 # ---- resource report ------------------------------------------------------------------------
@@ -264,6 +288,13 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
     code, _ = _run([str(fp), "--seed", str(seed), "--special", "--random", str(counts["fp_random"]),
                     "--rec-exp", counts["rec_exps"]], log)
     rc |= code
+    if full:  # other pipeline depths: 0, 1 and 3 registers
+        for st in ((0, 0, 0, 0), (1, 1, 1, 1), (3, 3, 3, 2)):
+            log(f"== FP units, stages add/mul/rec/cmp {st}")
+            exe = build_fp(log, st)
+            code, _ = _run([str(exe), "--seed", str(seed), "--special", "--random",
+                            str(counts["fp_random"] // 10)], log)
+            rc |= code
     stream_files = []
     if streams:
         for scene in ("bunny", "conference"):
@@ -276,16 +307,22 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
                     log(f"  SKIPPED stream {scene}: {exc}")
                     continue
             stream_files.append(path)
-    for fold, cull in configs:
-        log(f"== IU Fold {fold} Cull {cull} (latency formula {iu_latency(fold)} cycles)")
-        exe = build_iu(fold, cull, log)
-        cmd = [str(exe), "--seed", str(seed), "--perf", str(counts["iu_perf"]),
-               "--random", str(counts["iu_random"])]
-        for s in stream_files:
+    runs = [(f, c, None) for f, c in configs]
+    if full:
+        runs += [(2, 1, ALT_STAGES), (1, 1, ALT_STAGES)]
+    for fold, cull, stages in runs:
+        cfg = _stage_cfg(stages) if stages else CONFIG
+        lat = iu_latency(fold, cfg)
+        extra = f", stages add/mul/rec/cmp {stages}" if stages else ""
+        log(f"== IU Fold {fold} Cull {cull}{extra} (latency formula {lat} cycles)")
+        exe = build_iu(fold, cull, log, stages)
+        n = counts["iu_random"] if stages is None else counts["iu_random"] // 10
+        cmd = [str(exe), "--seed", str(seed), "--perf", str(counts["iu_perf"]), "--random", str(n)]
+        for s in stream_files if stages is None else []:
             cmd += ["--stream", str(s)]
         code, text = _run(cmd, log)
-        if f"latency: {iu_latency(fold)} cycles" not in text:
-            log(f"  FAIL: measured latency differs from iu_latency({fold}) = {iu_latency(fold)}")
+        if f"latency: {lat} cycles" not in text:
+            log(f"  FAIL: measured latency differs from the formula ({lat} cycles)")
             code = 1
         rc |= code
     log("== " + ("PASS" if rc == 0 else "FAIL"))
