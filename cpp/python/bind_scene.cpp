@@ -45,8 +45,10 @@ std::size_t check_array(const AnyArray& a, const char* name, std::size_t cols) {
   if (cols && a.shape(1) != cols)
     throw std::invalid_argument(nm + ": expected shape (n, " + std::to_string(cols) + "), got (" +
                                 std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + ")");
-  const bool contiguous = cols ? ((a.shape(0) <= 1 || a.stride(0) == std::int64_t(cols)) && a.stride(1) == 1)
-                               : (a.shape(0) <= 1 || a.stride(0) == 1);
+  // Strides of an empty array, or of the row axis of a single row, do not matter.
+  const bool contiguous = a.shape(0) == 0 ||
+                          (cols ? ((a.shape(0) == 1 || a.stride(0) == std::int64_t(cols)) && a.stride(1) == 1)
+                                : (a.shape(0) == 1 || a.stride(0) == 1));
   if (!contiguous) throw std::invalid_argument(nm + ": array must be C-contiguous");
   return a.shape(0);
 }
