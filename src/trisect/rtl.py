@@ -179,7 +179,7 @@ def resources(fold: int, cull: int) -> dict:
                 stage = "core"
             elif cell.get("name") in ("u_e1", "u_e2", "u_t"):
                 stage = "preprocess"
-            elif cell.get("name") in ("u_add_d", "u_lt0"):
+            elif cell.get("name") in ("u_add_p2", "u_add_d", "u_lt0"):
                 stage = "cull"
             else:
                 stage = "normalize"
