@@ -70,3 +70,10 @@ def test_resource_counts():
     assert f2["multipliers"] == f2n["multipliers"]
     assert f2["adders"] - f2n["adders"] == 4
     assert f2["by_stage"]["fp_add"]["cull"] == 4 and f1["by_stage"]["fp_add"]["cull"] == 8
+
+
+def test_cli_rejects_bad_config(capsys):
+    from trisect.cli import main
+    assert main(["rtl", "cosim", "--config", "3,1"]) == 2
+    assert "Fold must be 1 or 2" in capsys.readouterr().err
+    assert main(["rtl", "cosim", "--config", "x"]) == 2
