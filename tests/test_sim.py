@@ -109,7 +109,8 @@ def test_metrics_are_consistent():
     s = r["stats"]
     assert m["fps"] == pytest.approx(100e6 / s["cycles"])
     assert 0 < m["utilization"]["traversal"] <= 1 and 0 < m["utilization"]["intersection"] <= 1
-    assert s["dram.bytes"] == sum(s[f"{c}_cache.fill_bytes"] for c in ("node", "index", "vertex"))
+    assert s["dram.bytes"] == sum(s[f"{c}_cache.fill_bytes"] for c in ("node", "index", "vertex")) + \
+        s["sched.stack_bytes"]
     for c in ("node", "index", "vertex"):
         assert s[f"{c}_cache.accesses"] == s[f"{c}_cache.hits"] + s[f"{c}_cache.misses"] + s[f"{c}_cache.merged"]
     # Every TU step is one node step of one ray; every IU test one ray-triangle test.

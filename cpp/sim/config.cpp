@@ -73,6 +73,7 @@ SimConfig SimConfig::defaults() {
   c.packet_width = cfg::kSimPacketWidth;
   c.cull_min_rays = cfg::kSimCullMinRays;
   c.units = cfg::kSimUnits;
+  c.stack_entries = cfg::kSimStackEntries;
   c.clock_mhz = cfg::kSimClockMhz;
   c.fold = cfg::kIuFold;
   c.cull = cfg::kIuCull;
@@ -112,6 +113,8 @@ void SimConfig::validate() const {
   if (fold != 1 && fold != 2) bad("iu.fold must be 1 or 2, got " + std::to_string(fold));
   if (tu_latency < 1) bad("traversal.latency must be >= 1");
   if (stack_depth < 1) bad("traversal.stack_depth must be >= 1");
+  if (stack_entries < 1 || stack_entries > stack_depth)
+    bad("sim.stack_entries must be in 1..traversal.stack_depth");
   if (tile < 1) bad("render.tile must be >= 1");
   node.validate("cache.node");
   index.validate("cache.index");

@@ -45,7 +45,7 @@ class RingQueue {
 };
 
 enum class Phase : std::uint8_t {
-  kFree, kStart, kNodeFetched, kCulled, kStepped, kIndexFetched, kVertexFetched, kTested, kPopped, kDone
+  kFree, kStart, kNodeFetched, kLeaderStepped, kCulled, kStepped, kIndexFetched, kVertexFetched, kTested, kPopped, kRefilled, kDone
 };
 
 struct Packet {
@@ -60,11 +60,13 @@ struct Thread {
   std::uint32_t packet = 0, ray0 = 0, nrays = 0;
   std::uint32_t ref = 0;    // node or leaf being visited
   std::uint64_t mask = 0;   // rays of the packet taking part in this visit
-  std::uint32_t sp = 0;
+  std::uint32_t sp = 0;                // entries on the stack (on chip + spilled)
+  std::uint32_t onchip = 0;            // of which in the on-chip stack
   std::uint32_t ops = 0, op_i = 0;     // work items of the current wait (lines, steps, tests)
   std::uint64_t ready = 0;             // latest completion among issued items
   std::uint64_t start = 0;             // cycle the packet entered the thread
   std::uint32_t culled = 0;            // child c outside the frustum: bit c
+  std::uint64_t done_mask = 0;         // rays already stepped at this node (leader-first)
   std::vector<std::uint64_t> lines;    // cache request list (byte addresses, one per line)
 };
 
@@ -81,7 +83,7 @@ struct Wake {
 struct Counters {
   std::uint64_t node_visits = 0, leaf_visits = 0, cull_skips = 0, culled_children = 0, pops = 0,
                 pop_skips = 0, packets = 0, rays = 0, hits = 0, thread_busy_cycles = 0, raygen_cycles = 0,
-                tu_stall_cycles = 0, iu_wait_cycles = 0, max_stack = 0;
+                tu_stall_cycles = 0, iu_wait_cycles = 0, max_stack = 0, cull_saved_steps = 0, stack_spills = 0, stack_refills = 0, stack_bytes = 0;
 };
 
 struct Unit {
@@ -109,7 +111,7 @@ class Simulator {
             const SimConfig& cfg)
       : bvh_(bvh), rays_(rays), w_(width), h_(height), cfg_(cfg),
         dram_(cfg.dram_latency_cycles(), cfg.dram_millibytes_per_cycle()), P_(cfg.packet_rays()),
-        depth_(cfg.stack_depth) {
+        depth_(cfg.stack_depth), stack_entry_bytes_(4 + (P_ + 7) / 8 + 4 * P_) {
     cfg_.validate();
     if (std::uint64_t(width) * height != rays.size())
       throw std::invalid_argument("simulate: rays.size() must equal width * height");
@@ -142,6 +144,7 @@ class Simulator {
   SimConfig cfg_;
   Dram dram_;
   std::uint32_t P_, depth_;
+  std::uint32_t stack_entry_bytes_;  // one stack entry in memory: ref, ray mask, tnear per ray
   std::vector<Packet> packets_;
   std::vector<std::uint32_t> packet_rays_;
   std::vector<bvh::RayState<A>> state_;
@@ -229,6 +232,7 @@ void Simulator::start_thread(Unit& u, std::uint32_t uid, std::uint32_t tid, std:
   t.ray0 = p.first;
   t.nrays = p.count;
   t.sp = 0;
+  t.onchip = 0;
   t.ref = 0;  // the root is an inner node (bvh.hpp)
   t.mask = p.count == 64 ? ~0ull : ((1ull << p.count) - 1);
   for (std::uint32_t r = 0; r < p.count; ++r) {
@@ -270,7 +274,20 @@ void Simulator::pop_or_finish(Unit& u, std::uint32_t uid, std::uint32_t tid, std
   Thread& t = u.threads[tid];
   std::uint32_t popped = 0;
   while (t.sp > 0) {
+    if (t.onchip == 0) {
+      // On-chip stack empty, entries spilled: refill up to stack_entries of them from memory
+      // (one read); the thread waits for it, then pops on.
+      const std::uint32_t n = std::min(t.sp, cfg_.stack_entries);
+      t.onchip = n;
+      ++u.c.stack_refills;
+      u.c.stack_bytes += n * stack_entry_bytes_;
+      u.c.pops += popped;
+      t.phase = Phase::kRefilled;
+      wake_at(uid, tid, std::max(dram_.read(now + popped, n * stack_entry_bytes_), now + popped + 1));
+      return;
+    }
     --t.sp;
+    --t.onchip;
     ++popped;
     const std::size_t k = std::size_t(tid) * depth_ + t.sp;
     std::uint64_t m = 0;
@@ -321,51 +338,87 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
       return;
     case Phase::kNodeFetched: {
       ++u.c.node_visits;
-      const bvh::Node& node = bvh_.nodes[t.ref];
       t.culled = 0;
+      t.done_mask = 0;
       const std::uint32_t active = std::popcount(t.mask);
       if (pk.frustum_ok && active >= cfg_.cull_min_rays) {
-        // Culling requests on the IU, one per non-empty child box.
-        t.ops = 0;
-        for (int c = 0; c < 2; ++c) {
+        // Leader-first (docs/simulator.md "Packets"): the TU issues the packet's rays back to
+        // back; when the first active ray misses both children, its result comes back after
+        // the TU latency, by which time min(latency, active) rays have been issued, and the
+        // scheduler then asks the IU to cull both child boxes against the packet frustum. If
+        // both are outside, the remaining steps are skipped.
+        const bvh::Node& node = bvh_.nodes[t.ref];
+        const std::uint32_t lead = ray_of(t, std::countr_zero(t.mask));
+        bool any = false;
+        for (int c = 0; c < 2 && !any; ++c) {
+          V tn;
           const std::uint32_t ref = node.child[c];
-          if (bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0) continue;
-          model::Box box;
-          for (int i = 0; i < 3; ++i) {
-            box.lo[i] = node.box[c][i];
-            box.hi[i] = node.box[c][3 + i];
-          }
-          if (model::cull<A>(pk.frustum, box).outside) t.culled |= 1u << c;
-          ++t.ops;
+          any = !(bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0) &&
+                bvh::slab_test<A>(state_[lead], node.box[c], tbest(lead), tn);
         }
-        if (t.ops > 0) {
+        if (!any && active > cfg_.tu_latency) {
+          std::uint64_t first = 0, m = t.mask;
+          for (std::uint32_t k = 0; k < cfg_.tu_latency; ++k, m &= m - 1) first |= m & (~m + 1);
+          t.done_mask = first;
+          t.ops = cfg_.tu_latency;
           t.op_i = 0;
           t.ready = 0;
-          t.phase = Phase::kCulled;
-          u.iu_q.push(tid);
+          t.phase = Phase::kLeaderStepped;
+          u.tu_q.push(tid);
           return;
         }
       }
-      [[fallthrough]];
-    }
-    case Phase::kCulled: {
-      if (t.phase == Phase::kCulled) {
-        const bvh::Node& node = bvh_.nodes[t.ref];
-        std::uint32_t live = 0;
-        for (int c = 0; c < 2; ++c)
-          if (!(bvh::is_leaf(node.child[c]) && bvh::leaf_count(node.child[c]) == 0)) live |= 1u << c;
-        u.c.culled_children += std::popcount(t.culled);
-        if ((live & ~t.culled) == 0) {  // every child outside the frustum: no node steps
-          ++u.c.cull_skips;
-          t.mask = 0;
-          pop_or_finish(u, uid, tid, now);
-          return;
-        }
-      }
-      t.ops = std::popcount(t.mask);
+      t.ops = active;
       t.op_i = 0;
       t.ready = 0;
       t.phase = Phase::kStepped;
+      u.tu_q.push(tid);
+      return;
+    }
+    case Phase::kLeaderStepped: {
+      // Culling requests on the IU, one per non-empty child box.
+      const bvh::Node& node = bvh_.nodes[t.ref];
+      t.ops = 0;
+      for (int c = 0; c < 2; ++c) {
+        const std::uint32_t ref = node.child[c];
+        if (bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0) continue;
+        model::Box box;
+        for (int i = 0; i < 3; ++i) {
+          box.lo[i] = node.box[c][i];
+          box.hi[i] = node.box[c][3 + i];
+        }
+        if (model::cull<A>(pk.frustum, box).outside) t.culled |= 1u << c;
+        ++t.ops;
+      }
+      t.op_i = 0;
+      t.ready = 0;
+      t.phase = Phase::kCulled;
+      u.iu_q.push(tid);
+      return;
+    }
+    case Phase::kCulled: {
+      const bvh::Node& node = bvh_.nodes[t.ref];
+      std::uint32_t live = 0;
+      for (int c = 0; c < 2; ++c)
+        if (!(bvh::is_leaf(node.child[c]) && bvh::leaf_count(node.child[c]) == 0)) live |= 1u << c;
+      u.c.culled_children += std::popcount(t.culled);
+      if ((live & ~t.culled) == 0) {  // every child outside the frustum: skip the other steps
+        ++u.c.cull_skips;
+        u.c.cull_saved_steps += std::popcount(t.mask & ~t.done_mask);
+        t.mask = 0;
+        pop_or_finish(u, uid, tid, now);
+        return;
+      }
+      // Rays already stepped keep their results (the culled child is forced out: sound,
+      // a box outside the frustum is missed by every ray of the packet).
+      t.ops = std::popcount(t.mask & ~t.done_mask);
+      t.op_i = 0;
+      t.ready = 0;
+      t.phase = Phase::kStepped;
+      if (t.ops == 0) {
+        wake_at(uid, tid, now + 1);
+        return;
+      }
       u.tu_q.push(tid);
       return;
     }
@@ -417,6 +470,14 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
           u.stack_tnear[k * P_ + r] = tn[s][r];
         }
         ++t.sp;
+        if (t.onchip == cfg_.stack_entries) {
+          // On-chip stack full: its bottom entry is written to memory (posted, no wait).
+          dram_.read(now, stack_entry_bytes_);
+          ++u.c.stack_spills;
+          u.c.stack_bytes += stack_entry_bytes_;
+        } else {
+          ++t.onchip;
+        }
         u.c.max_stack = std::max<std::uint64_t>(u.c.max_stack, t.sp);
       }
       if (cm[f]) {
@@ -464,6 +525,9 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
     }
     case Phase::kDone:
       finish(u, tid, now);
+      return;
+    case Phase::kRefilled:
+      pop_or_finish(u, uid, tid, now);
       return;
     case Phase::kFree:
       break;
@@ -620,6 +684,10 @@ SimResult Simulator::run(const Progress& progress) {
     acc("sched.leaf_visits", u.c.leaf_visits);
     acc("sched.cull_skips", u.c.cull_skips);
     acc("sched.culled_children", u.c.culled_children);
+    acc("sched.cull_saved_steps", u.c.cull_saved_steps);
+    acc("sched.stack_spills", u.c.stack_spills);
+    acc("sched.stack_refills", u.c.stack_refills);
+    acc("sched.stack_bytes", u.c.stack_bytes);
     acc("sched.pops", u.c.pops);
     acc("sched.pop_skips", u.c.pop_skips);
     acc("raygen.packets", u.c.packets);

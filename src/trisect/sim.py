@@ -233,9 +233,9 @@ def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
     iu = synthesized_iu(cfg)
     util = s["placement_utilization"]
     per_bit = s["sram_um2_per_bit"]
-    threads, depth, pw = s["threads"], cfg["traversal"]["stack_depth"], s["packet_width"]
+    threads, depth, pw = s["threads"], s["stack_entries"], s["packet_width"]
     rays_per_thread = pw * pw
-    # stack entry: child reference (32) + ray mask (rays) + tnear per ray (32 each)
+    # on-chip stack entry: child reference (32) + ray mask (rays) + tnear per ray (32 each)
     stack_bits = threads * depth * (32 + rays_per_thread + 32 * rays_per_thread)
     # per ray: O, D, 1/D, tmin, tmax (11 x 32) + hit record t, u, v, prim (4 x 32) + hit bit
     ray_bits = threads * rays_per_thread * (15 * 32 + 1)

@@ -140,6 +140,26 @@ TEST(SimEquivalence, CullingHappensAndIsExact) {
   EXPECT_EQ(s.stats_json.find("\"sched.culled_children\": 0,"), std::string::npos) << "culling never culled";
 }
 
+TEST(SimEquivalence, ShortStackSpillsAndRefills) {
+  const std::uint32_t seed = 11;
+  std::printf("seed %u\n", seed);
+  const Mesh m = scene_mesh(seed, 30);
+  const bvh::Bvh b = bvh::build(m.v, m.f);
+  const render::Camera cam = scene_camera(48, 40);
+  const render::Frame ref = render::render_frame(b, cam);
+  for (std::uint32_t entries : {1u, 2u}) {
+    for (std::uint32_t packet : {1u, 2u}) {
+      sim::SimConfig c = sim::SimConfig::defaults();
+      c.stack_entries = entries;
+      c.packet_width = packet;
+      const sim::SimResult s = sim::simulate(b, cam, c);
+      expect_same(ref, s, b, "stack_entries " + std::to_string(entries));
+      EXPECT_EQ(s.stats_json.find("\"sched.stack_spills\": 0,"), std::string::npos) << "no spill";
+      EXPECT_EQ(s.stats_json.find("\"sched.stack_refills\": 0,"), std::string::npos) << "no refill";
+    }
+  }
+}
+
 TEST(SimEquivalence, Deterministic) {
   const Mesh m = scene_mesh(3, 20);
   const bvh::Bvh b = bvh::build(m.v, m.f);
