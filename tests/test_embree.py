@@ -28,3 +28,23 @@ def test_agreement_with_embree(name):
     assert a.same_id >= CRITERIA["same_id"]
     assert a.t_within >= CRITERIA["t_within_1e-4"]
     assert a.causes["other"] <= 0.0001 * a.rays, a.causes
+
+
+def test_bench_command_small(tmp_path):
+    """`trisect bench embree` end to end on one scene at a small size: JSON with the ratios."""
+    import json
+
+    from trisect.embree_bench import run
+
+    entry = manifest.get_scene("bunny")
+    if not entry.path.exists():
+        pytest.skip(f"mesh data missing: {entry.path}")
+    out = tmp_path / "e.json"
+    rc = run(["bunny", "--width", "64", "--height", "48", "--repeat", "3", "--json", str(out)])
+    data = json.loads(out.read_text())
+    r = data["results"][0]
+    assert rc == 0 and data["passed"]
+    for key in ("bvh_build_seconds", "embree_build_seconds", "build_ratio", "render_seconds",
+                "embree_seconds", "embree_single_thread_seconds", "render_ratio", "render_ratio_per_core"):
+        assert r[key] > 0, key
+    assert r["agreement"]["rays"] == 64 * 48

@@ -166,6 +166,9 @@ def run(args) -> int:
     print(f"{label}: {args.width}x{args.height}, {stats['hits']}/{stats['rays']} rays hit, "
           f"{scene.num_triangles} triangles, BVH {stats['bvh_nodes']} nodes depth {stats['bvh_depth']}, "
           f"build {stats['build_seconds']:.2f} s, render {stats['render_seconds']:.2f} s -> {', '.join(written)}")
+    if scene.degenerate_triangles or scene.polygons_triangulated:
+        print(f"{label}: {scene.degenerate_triangles} degenerate (zero-area) triangles kept, never hit; "
+              f"{scene.polygons_triangulated} polygons fan-triangulated")
     return 0
 
 
