@@ -10,6 +10,7 @@ import importlib
 BENCHES = {
     "fp": ("trisect.fp_bench", "host FP path vs integer reference (>= 1e8 pairs), REC error"),
     "embree": ("trisect.embree_bench", "agreement with Embree on the six scenes; build and render time ratios"),
+    "paper": ("trisect.paper", "simulator on the six scenes: the paper's Tables 1 and 3 side by side, targets"),
 }
 
 
