@@ -113,7 +113,10 @@ def test_metrics_are_consistent():
         s["sched.stack_bytes"]
     for c in ("node", "index", "vertex"):
         assert s[f"{c}_cache.accesses"] == s[f"{c}_cache.hits"] + s[f"{c}_cache.misses"] + s[f"{c}_cache.merged"]
-    # Every TU step is one node step of one ray; every IU test one ray-triangle test.
+    # Single rays follow the renderer's exact path: every TU step is one of its node steps,
+    # every IU test one of its ray-triangle tests.
+    cfg1 = sim.load_config(None, [("sim", "packet_width", 1)])
+    s = sim.simulate(mesh, cam, cfg1, 96, 64)["stats"]
     frame = Scene(mesh.vertices, mesh.faces).render(cam, 96, 64)
     assert s["tu.steps"] == frame.stats["node_steps"]
     assert s["iu.tests"] == frame.stats["tri_tests"]

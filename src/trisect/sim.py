@@ -179,7 +179,7 @@ def core_dict(cfg: dict) -> dict:
     for section, keys in SIM_KEYS.items():
         sec = _section(cfg, section)
         for k in keys:
-            if (section, k) not in PY_ONLY and not (section == "sim" and k == "clock_mhz"):
+            if (section, k) not in PY_ONLY:
                 out[f"{section}.{k}"] = sec[k]
     return out
 
@@ -210,14 +210,18 @@ def synthesized_iu(cfg: dict) -> dict | None:
 
 
 def clock(cfg: dict, clock_mhz: float | None) -> tuple[float, str]:
+    """The unit clock and where it came from; also stored as cfg sim.clock_mhz, which the core
+    uses to turn the DRAM latency (ns) and bandwidth (GB/s) into cycles."""
     if clock_mhz is not None:
         if not clock_mhz > 0:
             raise ValueError("--clock-mhz must be > 0")
-        return float(clock_mhz), "--clock-mhz"
-    iu = synthesized_iu(cfg)
-    if iu:
-        return iu["fmax_mhz"], f"IU fmax, {iu['source']}"
-    return float(cfg["sim"]["clock_mhz"]), "PLACEHOLDER: config sim.clock_mhz (no synthesis result)"
+        mhz, src = float(clock_mhz), "--clock-mhz"
+    elif (iu := synthesized_iu(cfg)) is not None:
+        mhz, src = iu["fmax_mhz"], f"IU fmax, {iu['source']}"
+    else:
+        mhz, src = float(cfg["sim"]["clock_mhz"]), "PLACEHOLDER: config sim.clock_mhz (no synthesis result)"
+    cfg["sim"]["clock_mhz"] = mhz
+    return mhz, src
 
 
 def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
@@ -261,7 +265,9 @@ def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
         out["logic_mm2"] = PAPER_AREA_MM2
         out["area_source"] = "PLACEHOLDER: no synthesis result; logic area = the paper's 2.89 mm^2"
         out["placeholder"] = True
-    out["total_mm2"] = out["logic_mm2"] + out["sram_mm2"]
+    out["unit_mm2"] = out["logic_mm2"] + out["sram_mm2"]
+    out["units"] = s["units"]
+    out["total_mm2"] = out["unit_mm2"] * s["units"]  # every unit has its own logic and SRAM
     return out
 
 
@@ -292,6 +298,9 @@ def simulate(mesh, camera, cfg: dict, width: int, height: int, progress=None) ->
 def metrics(r: dict, cfg: dict, clock_mhz: float, width: int, height: int) -> dict:
     """Derived numbers of one simulated frame at `clock_mhz`."""
     s = r["stats"]
+    if abs(s["config.clock_mhz"] - clock_mhz) > 1e-9 * clock_mhz:
+        raise ValueError(f"metrics at {clock_mhz} MHz of a frame simulated at {s['config.clock_mhz']} MHz "
+                         "(the DRAM timing depends on the clock)")
     cycles = max(int(s["cycles"]), 1)
     units = int(s["units"])
     fps = clock_mhz * 1e6 / cycles
@@ -314,7 +323,8 @@ def metrics(r: dict, cfg: dict, clock_mhz: float, width: int, height: int) -> di
             "intersection": s["iu.busy_cycles"] / (cycles * units),
             "ray_generator": s["raygen.busy_cycles"] / (cycles * units),
             "threads": s["sched.thread_busy_cycles"] / (cycles * units * cfg["sim"]["threads"]),
-            "dram_bus": s["dram.busy_cycles"] / cycles,
+            # bytes moved / (cycles x cap): the share of the bus capacity used
+            "dram_bus": s["dram.bytes"] / (cycles * s["config.dram_bytes_per_cycle"]),
         },
         "hit_rate": {c: rate(f"{c}_cache.hits", f"{c}_cache.accesses") for c in ("node", "index", "vertex")},
         "external_bytes": s["dram.bytes"],
@@ -482,3 +492,208 @@ def register(sub) -> None:
     p.add_argument("--list-configs", action="store_true", help="list the named configurations, then exit")
     add_common(p)
     p.set_defaults(func=run)
+    register_sweep(sub)
+
+
+# ---- trisect sweep ---------------------------------------------------------------------------
+
+SWEEPS = ("threads", "fold", "packet", "cache", "units", "scenes")
+SWEEP_HELP = """design-space sweeps (each point is one simulated frame):
+  threads  sim.threads 1..64 (latency hiding: fps vs threads)
+  fold     iu.fold 1, 2
+  packet   sim.packet_width 1, 2, 4, 8 at ~32 rays in flight (threads = 32 / rays per packet)
+  cache    all three caches scaled x1/8 .. x8 (MB/s vs cache size)
+  units    1..32 units sharing one bus, at the config's bus and at 40 GB/s (where it saturates)
+  scenes   fps against triangle count over the six scenes (logarithmic cost)"""
+
+
+def _sweep_points(what: str, cfg: dict) -> list[tuple[str, list[tuple[str, str, object]]]]:
+    if what == "threads":
+        return [(str(t), [("sim", "threads", t)]) for t in (1, 2, 4, 8, 16, 32, 64)]
+    if what == "fold":
+        return [(str(f), [("iu", "fold", f)]) for f in (1, 2)]
+    if what == "packet":
+        return [(str(p), [("sim", "packet_width", p), ("sim", "threads", max(1, 32 // (p * p)))])
+                for p in (1, 2, 4, 8)]
+    if what == "cache":
+        pts = []
+        for k in (-3, -2, -1, 0, 1, 2, 3):
+            sets = []
+            for c in ("node", "index", "vertex"):
+                cc = cfg["cache"][c]
+                size = max(cc["line_bytes"] * cc["ways"], int(cc["size_bytes"] * 2.0 ** k))
+                sets.append((f"cache.{c}", "size_bytes", size))
+            total = sum(s[2] for s in sets)
+            pts.append((f"{total}", sets))
+        return pts
+    if what == "units":
+        pts = []
+        for bus in (cfg["dram"]["bandwidth_gbps"], 40.0):
+            for n in (1, 2, 4, 8, 16, 32):
+                pts.append((f"{n}@{bus:g}GB/s", [("sim", "units", n), ("dram", "bandwidth_gbps", float(bus))]))
+        return pts
+    raise ValueError(f"unknown sweep {what!r} (known: {', '.join(SWEEPS)})")
+
+
+def sweep_run(args) -> int:
+    from trisect import cli, manifest
+    from trisect.scene import SceneError
+
+    try:
+        base = load_config(args.config, parse_set(args.set))
+        mhz, src = clock(base, args.clock_mhz)
+        whats = [w.strip() for w in args.what.split(",") if w.strip()]
+        for w in whats:
+            if w not in SWEEPS:
+                raise ValueError(f"unknown sweep {w!r} (known: {', '.join(SWEEPS)})")
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        scene_name = args.scene
+        if scene_name is None:
+            e = manifest.get_scene("conference")
+            scene_name = "conference" if e.path is not None and e.path.exists() else "default"
+        mesh, camera, label = _resolve_scene(scene_name, None)
+    except (SceneError, ValueError) as exc:
+        raise cli.UserError(str(exc)) from None
+    W, H = args.width, args.height
+    print(f"trisect sweep on {label} {W}x{H}, config {args.config or 'default'}, clock {mhz:.1f} MHz ({src})")
+    tables: dict[str, list[dict]] = {}
+
+    def point(cfg, mesh_, cam_, tag):
+        r = simulate(mesh_, cam_, cfg, W, H)
+        m = metrics(r, cfg, mhz, W, H)
+        area = area_model(cfg, tuple(r["cache_bits"]))
+        m["normalized_fps_per_mm2"] = normalized_fps_per_mm2(m["fps"], W, H, area["total_mm2"])
+        row = {"point": tag, "cycles": m["cycles"], "fps": m["fps"], "mb_s": m["external_mb_per_s"],
+               "tu": m["utilization"]["traversal"], "iu": m["utilization"]["intersection"],
+               "bus": m["utilization"]["dram_bus"], "node_hit": m["hit_rate"]["node"],
+               "vertex_hit": m["hit_rate"]["vertex"], "area_mm2": area["total_mm2"],
+               "norm": m["normalized_fps_per_mm2"], "culls_per_ray": m["per_ray"]["culls"],
+               "sim_s": r["sim_seconds"]}
+        print(f"  {tag:>16s}: {m['cycles']:>10,d} cycles {m['fps']:8.2f} fps {m['external_mb_per_s']:8.1f} MB/s "
+              f"TU {row['tu']:.0%} IU {row['iu']:.0%} bus {row['bus']:.0%} area {row['area_mm2']:.2f} "
+              f"norm {row['norm']:.3f} ({r['sim_seconds']:.1f} s)", flush=True)
+        return row
+
+    for w in whats:
+        print(f"sweep {w}:")
+        rows = []
+        if w == "scenes":
+            for n in ("office", "conference", "bunny", "sponza", "sibenik", "dragon"):
+                e = manifest.get_scene(n)
+                if e.path is None or not e.path.exists():
+                    print(f"  {n}: SKIPPED ({e.path} not found)")
+                    continue
+                msh = e.load()
+                row = point(base, msh, e.camera(), n)
+                row["triangles"] = int(len(msh.faces))
+                rows.append(row)
+        else:
+            for tag, sets in _sweep_points(w, base):
+                cfg = copy.deepcopy(base)
+                for sec, k, v in sets:
+                    _set(cfg, sec, k, v, f"sweep {w}")
+                validate(cfg, f"sweep {w}")
+                rows.append(point(cfg, mesh, camera, tag))
+        tables[w] = rows
+    (out / "sweep.json").write_text(json.dumps({"scene": label, "width": W, "height": H, "clock_mhz": mhz,
+                                                "clock_source": src, "config": base, "sweeps": tables},
+                                               indent=1, sort_keys=True) + "\n")
+    md = [f"# trisect sweep: {label} {W}x{H}, {mhz:.1f} MHz ({src})", ""]
+    for w, rows in tables.items():
+        md += [f"## {w}", "", "| point | cycles | fps | MB/s | TU | IU | bus | node hit | area mm^2 | norm fps/mm^2 |",
+               "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            md.append(f"| {r['point']} | {r['cycles']:,} | {r['fps']:.2f} | {r['mb_s']:.1f} | {r['tu']:.1%} | "
+                      f"{r['iu']:.1%} | {r['bus']:.1%} | {r['node_hit']:.1%} | {r['area_mm2']:.2f} | {r['norm']:.3f} |")
+        md.append("")
+    (out / "sweep.md").write_text("\n".join(md))
+    files = _sweep_plots(tables, out)
+    print(f"wrote {out / 'sweep.md'}, {out / 'sweep.json'}" + "".join(f", {f}" for f in files))
+    return 0
+
+
+def _sweep_plots(tables: dict, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=120)
+        plt.close(fig)
+        files.append(out / name)
+
+    if "threads" in tables:
+        rows = tables["threads"]
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax.plot([int(r["point"]) for r in rows], [r["fps"] for r in rows], "o-", label="fps")
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("threads in flight")
+        ax.set_ylabel("fps")
+        ax2 = ax.twinx()
+        ax2.plot([int(r["point"]) for r in rows], [r["iu"] for r in rows], "s--", color="C1", label="IU util")
+        ax2.plot([int(r["point"]) for r in rows], [r["tu"] for r in rows], "^--", color="C2", label="TU util")
+        ax2.set_ylim(0, 1.05)
+        ax2.legend(loc="lower right", fontsize=8)
+        ax.set_title("latency hiding: fps vs threads")
+        save(fig, "sweep_threads.png")
+    if "cache" in tables:
+        rows = tables["cache"]
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax.plot([int(r["point"]) / 1024 for r in rows], [r["mb_s"] for r in rows], "o-")
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("total cache size (KiB: node + index + vertex)")
+        ax.set_ylabel("external MB/s")
+        ax.set_title("bandwidth vs cache size")
+        save(fig, "sweep_cache.png")
+    if "units" in tables:
+        rows = tables["units"]
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        for bus in sorted({r["point"].split("@")[1] for r in rows}):
+            rr = [r for r in rows if r["point"].endswith("@" + bus)]
+            ax.plot([int(r["point"].split("@")[0]) for r in rr], [r["fps"] for r in rr], "o-", label=f"bus {bus}")
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xlabel("ray tracing units sharing one bus")
+        ax.set_ylabel("fps")
+        ax.legend()
+        ax.set_title("fps vs units (bandwidth saturation)")
+        save(fig, "sweep_units.png")
+    if "scenes" in tables and tables["scenes"]:
+        rows = tables["scenes"]
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax.plot([r["triangles"] for r in rows], [r["fps"] for r in rows], "o")
+        for r in rows:
+            ax.annotate(r["point"], (r["triangles"], r["fps"]), fontsize=8)
+        ax.set_xscale("log")
+        ax.set_xlabel("triangles")
+        ax.set_ylabel("fps")
+        ax.set_title("fps vs scene size")
+        save(fig, "sweep_scenes.png")
+    for w in ("fold", "packet"):
+        if w in tables:
+            rows = tables[w]
+            fig, ax = plt.subplots(figsize=(5, 3.2))
+            ax.bar([r["point"] for r in rows], [r["fps"] for r in rows])
+            ax.set_xlabel(w)
+            ax.set_ylabel("fps")
+            ax.set_title(f"fps vs {w}")
+            save(fig, f"sweep_{w}.png")
+    return files
+
+
+def register_sweep(sub) -> None:
+    p = sub.add_parser("sweep", help="design-space sweeps of the simulator (threads, Fold, packets, caches, units)",
+                       description=SWEEP_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scene", nargs="?", default=None,
+                   help="scene (default: conference when its data is present, else the built-in scene)")
+    p.add_argument("--what", default=",".join(SWEEPS), help="comma-separated sweeps (default: all)")
+    p.add_argument("--out", default="bench-out/sweep", help="output directory (default %(default)s)")
+    p.add_argument("--width", type=_positive, default=CONFIG["render"]["width"])
+    p.add_argument("--height", type=_positive, default=CONFIG["render"]["height"])
+    add_common(p)
+    p.set_defaults(func=sweep_run)
