@@ -1,6 +1,6 @@
 // Intersection unit: Moller-Trumbore in the model's operation order
 // (cpp/model/intersect.hpp), three stages (preprocess, core, normalize + hit test), with the
-// frustum-vs-box culling test sharing the core's dot-product modules.
+// frustum-vs-box culling test sharing the core's cross-module multipliers.
 //
 // Fold = 1: 2 cross + 4 dot modules (24 core multipliers), one request per cycle.
 // Fold = 2: 1 cross + 2 dot modules (12 core multipliers); operands chosen by the odd/even

@@ -32,9 +32,10 @@ RTL_FILES = ("trisect_pipe.sv", "trisect_fifo.sv", "fp_add.sv", "fp_mul.sv", "fp
 MODEL_CPP = ("fp32.cpp", "fp32_verify.cpp", "intersect.cpp")
 STREAM_WORDS = 18  # ray o,d,tmin,tmax; v0,v1,v2; id (little-endian uint32 each)
 
-# Full counts (docs/rtl.md) and the fast subset of the default test suite.
+# Full counts (docs/rtl.md) and the fast subset of the default test suite. 11.2 M random IU
+# requests with 10 % culling = >= 10^7 random ray/triangle pairs (+ the scene streams).
 FULL = {"fp_random": 10_000_000, "rec_exps": "1,2,64,126,127,128,200,253,254",
-        "iu_random": 10_000_000, "iu_perf": 10_000, "stream_rays": 40_000}
+        "iu_random": 11_200_000, "iu_perf": 10_000, "stream_rays": 40_000}
 FAST = {"fp_random": 300_000, "rec_exps": "127", "iu_random": 100_000, "iu_perf": 2_000,
         "stream_rays": 2_000}
 
@@ -278,17 +279,20 @@ def _run(cmd: list[str], log) -> tuple[int, str]:
     return p.returncode, text
 
 
-def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True, log=print) -> int:
+def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True, log=print,
+          fp_units: bool = True) -> int:
     """Builds and runs every harness; returns 0 when all pass with zero mismatches."""
     counts = FULL if full else FAST
+    only = configs is not None
     configs = configs or (CONFIGS if full else ((1, 1), (2, 1)))
     rc = 0
-    log(f"== FP units ({'full' if full else 'fast'} counts, seed {seed})")
-    fp = build_fp(log)
-    code, _ = _run([str(fp), "--seed", str(seed), "--special", "--random", str(counts["fp_random"]),
-                    "--rec-exp", counts["rec_exps"]], log)
-    rc |= code
-    if full:  # other pipeline depths: 0, 1 and 3 registers
+    if fp_units:
+        log(f"== FP units ({'full' if full else 'fast'} counts, seed {seed})")
+        fp = build_fp(log)
+        code, _ = _run([str(fp), "--seed", str(seed), "--special", "--random",
+                        str(counts["fp_random"]), "--rec-exp", counts["rec_exps"]], log)
+        rc |= code
+    if full and fp_units:  # other pipeline depths: 0, 1 and 3 registers
         for st in ((0, 0, 0, 0), (1, 1, 1, 1), (3, 3, 3, 2)):
             log(f"== FP units, stages add/mul/rec/cmp {st}")
             exe = build_fp(log, st)
@@ -308,7 +312,7 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
                     continue
             stream_files.append(path)
     runs = [(f, c, None) for f, c in configs]
-    if full:
+    if full and not only:
         runs += [(2, 1, ALT_STAGES), (1, 1, ALT_STAGES)]
     for fold, cull, stages in runs:
         cfg = _stage_cfg(stages) if stages else CONFIG
@@ -340,6 +344,7 @@ def register(subparsers) -> None:
     c.add_argument("--config", action="append", metavar="FOLD,CULL",
                    help="only this configuration, e.g. 2,1 (repeatable)")
     c.add_argument("--no-streams", action="store_true", help="skip the bunny/conference streams")
+    c.add_argument("--no-fp", action="store_true", help="skip the FP-unit harness")
     c.set_defaults(func=_cmd_cosim)
     r = sub.add_parser("resources", help="FP units per configuration beside the paper's counts")
     r.add_argument("--json", metavar="FILE", help="also write the counts as JSON")
@@ -381,7 +386,7 @@ def _cmd_cosim(args) -> int:
         from trisect.cli import UserError
         raise UserError("--seed must be >= 0")
     return cosim(full=args.full, seed=args.seed, configs=_parse_configs(args.config),
-                 streams=not args.no_streams)
+                 streams=not args.no_streams, fp_units=not args.no_fp)
 
 
 def _cmd_resources(args) -> int:
