@@ -1,5 +1,6 @@
 // Functional BVH traversal: pure functions, templated on the arithmetic policy
-// (fp::RefArith = integer golden reference, fp::HostArith = proven-equal host path).
+// (fp::RefArith = integer golden reference, fp::HostArith = proven-equal host path, valid
+// only inside an fp::FpEnvGuard).
 //
 // The exact rules (ray setup, slab test, node step, closest-hit rule, pop test) are written
 // down in docs/bvh.md; the cycle-level simulator reuses these functions, so every operation
@@ -57,10 +58,13 @@ template <class A>
 struct RayState {
   using V = typename A::value;
   model::Ray ray;  // the original ray: triangles are tested against it, unchanged
-  V o[4];          // [3] = 0: padding for the 4-lane host slab test
-  V inv[4];        // A::rec of the clamped direction; [3] = 0
-  bool par[3];     // |d_i| < 2^-64 (clamped): the ray is parallel to the slabs of axis i
-  bool any_par;
+  V o[3];
+  V inv[3];        // A::rec of the clamped direction
+  // Clamped axes (|d_i| < 2^-64, docs/bvh.md): par = d_i reads as zero (the ray stays in
+  // the plane o_i), free = tiny but non-zero (the axis does not constrain the ray).
+  bool par[3];
+  bool free[3];
+  bool any_par;    // some axis is par or free: the host path takes the scalar slab test
   V tmin, tmax;    // flushed (a subnormal reads as zero, as in every comparison)
 };
 
@@ -71,11 +75,13 @@ RayState<A> setup_ray(const model::Ray& ray) {
   for (int i = 0; i < 3; ++i) {
     rs.o[i] = A::load(ray.o[i]);
     const bits dc = clamp_direction(ray.d[i]);
-    rs.par[i] = ((ray.d[i] >> 23) & 0xffu) < kDirFloorExp;
+    const std::uint32_t e = (ray.d[i] >> 23) & 0xffu;
+    rs.par[i] = e == 0;
+    rs.free[i] = e != 0 && e < kDirFloorExp;
     rs.inv[i] = A::rec(A::load(dc));
   }
-  rs.o[3] = rs.inv[3] = A::load(0u);
-  rs.any_par = rs.par[0] || rs.par[1] || rs.par[2];
+  rs.any_par = false;
+  for (int i = 0; i < 3; ++i) rs.any_par = rs.any_par || rs.par[i] || rs.free[i];
   rs.tmin = A::load(fp::daz(ray.tmin));
   rs.tmax = A::load(fp::daz(ray.tmax));
   return rs;
@@ -149,11 +155,13 @@ inline bool slab_test(const RayState<A>& rs, const bits* box, typename A::value 
   for (int i = 0; i < 3; ++i) {
     const V dlo = T::sub(T::load(box[i]), rs.o[i]);
     const V dhi = T::sub(T::load(box[3 + i]), rs.o[i]);
-    if (rs.par[i]) [[unlikely]] {
-      // Parallel axis: the ray stays in the closed slab (lo - o <= 0 <= hi - o, read from the
-      // subtractors' sign/zero bits) for every t, or never enters it. Multiplying by the
+    if (rs.par[i] || rs.free[i]) [[unlikely]] {
+      // d_i reads as zero: the ray stays in the closed slab (lo - o <= 0 <= hi - o, read from
+      // the subtractors' sign/zero bits) for every t, or never enters it. Multiplying by the
       // clamped 1/d instead would move a ray lying in a face plane off the face.
-      const bool inside = T::le(dlo, T::load(0u)) && T::le(T::load(0u), dhi);
+      // 0 < |d_i| < 2^-64: the ray may still cross the slab at a huge t; the clamped 1/d
+      // would underestimate that t, so the axis is left unconstrained (a superset).
+      const bool inside = rs.free[i] || (T::le(dlo, T::load(0u)) && T::le(T::load(0u), dhi));
       nr[i] = T::load(inside ? fp::kPosInf | fp::kSignMask : fp::kPosInf);
       fr[i] = T::load(inside ? fp::kPosInf : fp::kPosInf | fp::kSignMask);
       continue;

@@ -141,7 +141,10 @@ void check_rays(const Bvh& b, const std::vector<Ray>& rays, std::size_t ref_ever
   for (std::size_t i = 0; i < rays.size(); ++i) {
     bvh::TraceStats sh, sr;
     const HitRecord h = bvh::trace<fp::HostArith>(b, rays[i], sh);
-    ASSERT_TRUE(same(h, bvh::brute_force<fp::HostArith>(b, rays[i]))) << "ray " << i;
+    ASSERT_TRUE(same(h, bvh::brute_force<fp::HostArith>(b, rays[i])))
+        << "ray " << i << std::hexfloat << " o " << fp::to_float(rays[i].o[0]) << " " << fp::to_float(rays[i].o[1]) << " "
+        << fp::to_float(rays[i].o[2]) << " d " << fp::to_float(rays[i].d[0]) << " " << fp::to_float(rays[i].d[1]) << " "
+        << fp::to_float(rays[i].d[2]) << " t " << fp::to_float(rays[i].tmin) << " " << fp::to_float(rays[i].tmax);
     EXPECT_LE(sh.max_stack, b.depth);
     hits += h.hit;
     if (ref_every && i % ref_every == 0) {
@@ -195,6 +198,12 @@ TEST(RaySetup, DirectionClamp) {
   EXPECT_EQ(rs.inv[0], 0x5f800000u);  // 2^64
   EXPECT_EQ(rs.inv[1], 0xdf800000u);  // -2^64
   EXPECT_EQ(rs.inv[2], fp::kOne);
+  EXPECT_TRUE(rs.par[0] && rs.par[1] && !rs.par[2]);
+  EXPECT_TRUE(!rs.free[0] && !rs.free[1] && !rs.free[2] && rs.any_par);
+  const auto rt = bvh::setup_ray<fp::RefArith>(make_ray(0, 0, 0, 1e-30f, 1e-40f, 0x1p-64f));
+  EXPECT_TRUE(rt.free[0] && !rt.par[0]);  // tiny, non-zero: unconstrained axis
+  EXPECT_TRUE(rt.par[1] && !rt.free[1]);  // subnormal reads as zero
+  EXPECT_TRUE(!rt.par[2] && !rt.free[2]); // 2^-64 is an ordinary component
 }
 
 TEST(NodeStep, NearChildFirstTieToChildZero) {
@@ -326,6 +335,30 @@ TEST(Trace, RaysAlongBoxFaces) {
       }
     check_rays(b, rays, 10);
   }
+}
+
+TEST(Trace, SpecialValueRays) {
+  // Non-finite origins, huge directions (1/d flushes to 0), NaN and odd intervals: the host
+  // path (SSE slab tests) must give the reference's records and counters.
+  std::mt19937 rng(51);
+  std::printf("SpecialValueRays seed=51\n");
+  const Mesh m = random_soup(rng, 600);
+  const Bvh b = bvh::build(m.v, m.f);
+  const float specials[] = {0.0f, -0.0f, 0.5f, -0.7f, 1e-30f, 3e38f, -3e38f, INFINITY, -INFINITY, NAN, 1e-40f};
+  std::uniform_int_distribution<int> pick(0, int(std::size(specials)) - 1);
+  std::uniform_real_distribution<float> pos(-1.2f, 1.2f);
+  std::vector<Ray> rays;
+  for (int i = 0; i < 600; ++i) {
+    float o[3], d[3];
+    for (int k = 0; k < 3; ++k) {
+      o[k] = i % 3 == 0 ? specials[pick(rng)] : pos(rng);
+      d[k] = i % 2 == 0 ? specials[pick(rng)] : pos(rng);
+    }
+    const float tmin = i % 4 == 0 ? specials[pick(rng)] : 0.0f;
+    const float tmax = i % 5 == 0 ? specials[pick(rng)] : INFINITY;
+    rays.push_back(make_ray(o[0], o[1], o[2], d[0], d[1], d[2], tmin, tmax));
+  }
+  check_rays(b, rays, 1);
 }
 
 TEST(Trace, SingleTriangleAndInterval) {
