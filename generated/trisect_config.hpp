@@ -36,6 +36,7 @@ inline constexpr std::uint32_t kSimThreads = 8u;
 inline constexpr std::uint32_t kSimPacketWidth = 2u;
 inline constexpr std::uint32_t kSimCullMinRays = 2u;
 inline constexpr std::uint32_t kSimUnits = 1u;
+inline constexpr std::uint32_t kSimTraversalUnits = 1u;
 inline constexpr std::uint32_t kSimStackEntries = 16u;
 inline constexpr double kSimClockMhz = 100.0;
 inline constexpr double kSimPlacementUtilization = 0.7;

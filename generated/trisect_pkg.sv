@@ -33,6 +33,7 @@ package trisect_pkg;
   localparam int unsigned SimPacketWidth = 2;
   localparam int unsigned SimCullMinRays = 2;
   localparam int unsigned SimUnits = 1;
+  localparam int unsigned SimTraversalUnits = 1;
   localparam int unsigned SimStackEntries = 16;
   localparam real SimClockMhz = 100.0;
   localparam real SimPlacementUtilization = 0.7;

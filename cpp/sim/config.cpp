@@ -74,6 +74,7 @@ SimConfig SimConfig::defaults() {
   c.cull_min_rays = cfg::kSimCullMinRays;
   c.units = cfg::kSimUnits;
   c.stack_entries = cfg::kSimStackEntries;
+  c.traversal_units = cfg::kSimTraversalUnits;
   c.clock_mhz = cfg::kSimClockMhz;
   c.fold = cfg::kIuFold;
   c.cull = cfg::kIuCull;
@@ -109,6 +110,7 @@ void SimConfig::validate() const {
   if (tile % packet_width != 0) bad("sim.packet_width must divide render.tile");
   if (cull_min_rays < 1) bad("sim.cull_min_rays must be >= 1");
   if (units < 1 || units > 1024) bad("sim.units must be in 1..1024");
+  if (traversal_units < 1 || traversal_units > 8) bad("sim.traversal_units must be in 1..8");
   if (!(clock_mhz > 0.0) || !std::isfinite(clock_mhz)) bad("clock_mhz must be a positive number");
   if (fold != 1 && fold != 2) bad("iu.fold must be 1 or 2, got " + std::to_string(fold));
   if (tu_latency < 1) bad("traversal.latency must be >= 1");

@@ -31,6 +31,7 @@ struct SimConfig {
   std::uint32_t threads = 0, packet_width = 0, cull_min_rays = 0, units = 0;
   // Entries of each thread's on-chip stack; deeper entries spill to external memory.
   std::uint32_t stack_entries = 0;
+  std::uint32_t traversal_units = 0;  // TU pipelines per ray tracing unit
   double clock_mhz = 0.0;
   // [iu]: the RTL's parameters
   std::uint32_t fold = 0;

@@ -88,7 +88,8 @@ struct Counters {
 
 struct Unit {
   Unit(const SimConfig& cfg, Dram& dram)
-      : node(cfg.node, dram), index(cfg.index, dram), vertex(cfg.vertex, dram), tu(cfg.tu_latency), iu(cfg) {}
+      : node(cfg.node, dram), index(cfg.index, dram), vertex(cfg.vertex, dram),
+        tu(cfg.tu_latency, cfg.traversal_units), iu(cfg) {}
   Cache node, index, vertex;
   TraversalUnit tu;
   IntersectionUnit iu;
@@ -605,10 +606,11 @@ SimResult Simulator::run(const Progress& progress) {
       serve_cache(u.node, u.node_q, u, uid, now);
       serve_cache(u.index, u.index_q, u, uid, now);
       serve_cache(u.vertex, u.vertex_q, u, uid, now);
-      if (!u.tu_q.empty()) {
+      // traversal_units pipelines: each takes one step per cycle from the queue head.
+      while (!u.tu_q.empty() && u.tu.can_accept(now)) {
         const std::uint32_t tid = u.tu_q.front();
         Thread& t = u.threads[tid];
-        t.ready = u.tu.send(now);
+        t.ready = std::max(t.ready, u.tu.send(now));
         if (++t.op_i == t.ops) {
           u.tu_q.pop();
           wake_at(uid, tid, t.ready);

@@ -12,15 +12,19 @@
 
 namespace trisect::sim {
 
-// Traversal unit: fully pipelined, accepts one (ray, node) step per cycle, result after
-// `latency` cycles.
+// Traversal units: `width` fully pipelined traversal units (1 in the paper's design), each
+// accepting one (ray, node) step per cycle; a step's result is ready `latency` cycles later.
 class TraversalUnit {
  public:
-  explicit TraversalUnit(std::uint32_t latency) : latency_(latency) {}
-  bool can_accept(std::uint64_t now) const { return now >= next_; }
+  TraversalUnit(std::uint32_t latency, std::uint32_t width = 1) : latency_(latency), width_(width) {}
+  bool can_accept(std::uint64_t now) const { return now != cycle_ || used_ < width_; }
   // Issues one step in cycle `now`; returns the cycle its result is available.
   std::uint64_t send(std::uint64_t now) {
-    next_ = now + 1;
+    if (now != cycle_) {
+      cycle_ = now;
+      used_ = 0;
+    }
+    ++used_;
     ++steps;
     return now + latency_;
   }
@@ -28,8 +32,9 @@ class TraversalUnit {
   std::uint64_t steps = 0;
 
  private:
-  std::uint32_t latency_;
-  std::uint64_t next_ = 0;
+  std::uint32_t latency_, width_;
+  std::uint64_t cycle_ = ~0ull;
+  std::uint32_t used_ = 0;
 };
 
 // Intersection unit (timing of rtl/iu.sv): one request (ray-triangle test or frustum cull)

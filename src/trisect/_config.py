@@ -46,6 +46,7 @@ CONFIG = {
         'packet_width': 2,
         'cull_min_rays': 2,
         'units': 1,
+        'traversal_units': 1,
         'stack_entries': 16,
         'clock_mhz': 100.0,
         'placement_utilization': 0.7,

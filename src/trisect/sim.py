@@ -256,13 +256,15 @@ def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
     }
     if iu:
         out["iu_logic_mm2"] = iu["area_um2"] / 1e6
-        out["tu_logic_mm2_estimate"] = iu["area_um2"] / 1e6
-        out["logic_mm2"] = 2 * iu["area_um2"] / 1e6 / util
-        out["area_source"] = iu["source"] + " (TU estimated = IU)"
+        tus = s["traversal_units"]
+        out["tu_logic_mm2_estimate"] = tus * iu["area_um2"] / 1e6
+        out["logic_mm2"] = (1 + tus) * iu["area_um2"] / 1e6 / util
+        out["area_source"] = iu["source"] + f" (+ {tus} TU, each estimated = the IU)"
         out["placeholder"] = False
     else:
-        # No synthesis result: the paper's whole-chip area stands in for the logic, labelled.
-        out["logic_mm2"] = PAPER_AREA_MM2
+        # No synthesis result: the paper's whole-chip area stands in for the logic (one TU;
+        # each further TU adds half of it, the TU's share under the same TU = IU estimate).
+        out["logic_mm2"] = PAPER_AREA_MM2 * (1 + s["traversal_units"]) / 2
         out["area_source"] = "PLACEHOLDER: no synthesis result; logic area = the paper's 2.89 mm^2"
         out["placeholder"] = True
     out["unit_mm2"] = out["logic_mm2"] + out["sram_mm2"]
@@ -319,7 +321,7 @@ def metrics(r: dict, cfg: dict, clock_mhz: float, width: int, height: int) -> di
         "node_steps_per_s": steps * fps,
         "culls_per_s": culls * fps,
         "utilization": {
-            "traversal": steps / (cycles * units),
+            "traversal": steps / (cycles * units * cfg["sim"]["traversal_units"]),
             "intersection": s["iu.busy_cycles"] / (cycles * units),
             "ray_generator": s["raygen.busy_cycles"] / (cycles * units),
             "threads": s["sched.thread_busy_cycles"] / (cycles * units * cfg["sim"]["threads"]),

@@ -208,6 +208,19 @@ TEST(SimTiming, IntersectionUnitThroughputIsOneOverFold) {
   }
 }
 
+TEST(SimTiming, TraversalUnitStepsPerCycle) {
+  for (std::uint32_t width : {1u, 2u}) {
+    sim::TraversalUnit tu(8, width);
+    std::uint64_t issued = 0;
+    for (std::uint64_t now = 0; now < 100; ++now)
+      while (tu.can_accept(now)) {
+        EXPECT_EQ(tu.send(now), now + 8);
+        ++issued;
+      }
+    EXPECT_EQ(issued, 100u * width);
+  }
+}
+
 TEST(SimTiming, IuLatencyIsSumOfStages) {
   sim::SimConfig c = sim::SimConfig::defaults();
   c.add_stages = 2;
