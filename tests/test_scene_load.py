@@ -189,3 +189,15 @@ def test_obj_matches_trimesh_on_shared_data():
         ref = trimesh.load(fh, file_type="obj", process=False, maintain_order=True, force="mesh")
     np.testing.assert_array_equal(ours.vertices, np.asarray(ref.vertices, dtype=np.float32))
     np.testing.assert_array_equal(ours.faces, np.asarray(ref.faces))
+
+
+def test_ply_polygons_keep_file_order(tmp_path):
+    """Mixed triangles and quads: fan-triangulated in file order (trimesh alone would move the
+    triangles first)."""
+    verts = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 2, 0)]
+    m = load_mesh(write(tmp_path, "q.ply", ply_ascii(verts, [(0, 1, 2, 3), (1, 4, 2)])))
+    np.testing.assert_array_equal(m.faces, [[0, 1, 2], [0, 2, 3], [1, 4, 2]])
+    assert m.polygons_triangulated == 1
+    m = load_mesh(write(tmp_path, "qb.ply", ply_binary(verts, [(0, 1, 2, 3), (1, 4, 2, 3)])))
+    np.testing.assert_array_equal(m.faces, [[0, 1, 2], [0, 2, 3], [1, 4, 2], [1, 2, 3]])
+    assert m.polygons_triangulated == 2

@@ -265,7 +265,19 @@ def _parse_ply(path: Path, raw: bytes) -> Mesh:
     if faces is None or len(faces) == 0:
         raise SceneError(f"{path}: no faces: nothing to render")
     verts = np.asarray(m.vertices, dtype=np.float64)
-    faces = np.asarray(faces, dtype=np.int64)
+    # trimesh moves the triangles of a file with mixed polygon sizes ahead of its polygons;
+    # the raw face lists it keeps let us triangulate in file order instead.
+    lists = _ply_face_lists(m)
+    polygons = 0
+    if lists is not None:
+        flat, counts = lists
+        if (counts < 3).any():
+            k = int(np.argmax(counts < 3))
+            raise SceneError(f"{path}: face {k} has {counts[k]} corner(s); a face needs at least 3")
+        faces = _fan(flat, counts)
+        polygons = int((counts > 3).sum())
+    else:
+        faces = np.asarray(faces, dtype=np.int64)
     if faces.ndim != 2 or faces.shape[1] != 3:
         raise SceneError(f"{path}: faces are not triangles (shape {faces.shape})")
     bad = ~np.isfinite(verts).all(axis=1)
@@ -287,7 +299,44 @@ def _parse_ply(path: Path, raw: bytes) -> Mesh:
         vertices=np.ascontiguousarray(f32),
         faces=np.ascontiguousarray(faces.astype(np.uint32)),
         name=path.name,
+        polygons_triangulated=polygons,
     )
+
+
+def _ply_face_lists(m) -> tuple[np.ndarray, np.ndarray] | None:
+    """The PLY face index lists in file order as (flat corner indices, corners per face), from
+    trimesh's raw element data (None when they are stored in a form we do not recognise:
+    then trimesh's faces are used)."""
+    try:
+        data = m.metadata["_ply_raw"]["face"]["data"]
+    except (KeyError, TypeError):
+        return None
+    names = data.keys() if isinstance(data, dict) else (data.dtype.names or ())
+    key = next((k for k in ("vertex_indices", "vertex_index") if k in names), None)
+    if key is None:
+        return None
+    vi = data[key]
+    if isinstance(vi, np.ndarray) and vi.dtype.names:      # binary: (count, indices) records
+        vi = vi[vi.dtype.names[-1]]
+    if isinstance(vi, np.ndarray) and vi.dtype == object:
+        lists = [np.asarray(f, dtype=np.int64).ravel() for f in vi]
+        counts = np.array([len(f) for f in lists], dtype=np.int64)
+        return (np.concatenate(lists) if lists else np.zeros(0, np.int64)), counts
+    vi = np.asarray(vi)
+    if vi.ndim == 2:
+        return vi.astype(np.int64).ravel(), np.full(len(vi), vi.shape[1], dtype=np.int64)
+    return None
+
+
+def _fan(idx: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Fan triangulation (c0, c_i, c_i+1), i = 1 .. n-2, of polygons given as flat corner
+    indices and corner counts, in order."""
+    starts = np.cumsum(counts) - counts
+    ntri = counts - 2
+    tri_face = np.repeat(np.arange(len(counts)), ntri)
+    local = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
+    base = starts[tri_face]
+    return np.stack([idx[base], idx[base + local + 1], idx[base + local + 2]], axis=1)
 
 
 def load_mesh(path: str | Path) -> Mesh:
