@@ -163,9 +163,25 @@ nb::dict simulate(F32 vertices, U32 faces, std::array<double, 3> eye, std::array
   return out;
 }
 
+nb::dict iu_timing(const nb::dict& config) {
+  const sim::SimConfig cfg = config_from_dict(config);
+  nb::dict out;
+  out["latency"] = cfg.iu_latency();
+  out["cull_latency"] = cfg.cull_latency();
+  out["test_occupancy"] = cfg.test_occupancy();
+  out["cull_occupancy"] = cfg.cull_occupancy();
+  out["tu_latency"] = cfg.tu_latency;
+  out["dram_latency_cycles"] = cfg.dram_latency_cycles();
+  out["dram_bytes_per_cycle"] = double(cfg.dram_millibytes_per_cycle()) / 1000.0;
+  return out;
+}
+
 }  // namespace
 
 void bind_sim(nb::module_& m) {
+  m.def("sim_timing", &iu_timing, nb::arg("config"),
+        "Timing the simulator derives from a configuration dict: IU latency (accept to result "
+        "valid) and issue occupancy per test / cull, TU latency, DRAM latency and bytes per cycle.");
   m.def("simulate", &simulate, nb::arg("vertices"), nb::arg("faces"), nb::arg("eye"), nb::arg("target"),
         nb::arg("up"), nb::arg("vfov"), nb::arg("width"), nb::arg("height"), nb::arg("config"),
         nb::arg("max_leaf_size"), nb::arg("sah_bins"), nb::arg("progress") = nb::none(),
