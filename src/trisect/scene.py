@@ -201,7 +201,6 @@ def _parse_obj(path: Path, raw: bytes) -> Mesh:
         idx = heads.astype(np.int64)
     except (ValueError, OverflowError):
         raise SceneError(f"{path}: a face index does not fit 64 bits") from None
-    starts_f = np.cumsum(counts) - counts
     line_of = np.repeat(np.arange(nf), counts)
     # OBJ indices are 1-based; negative ones count back from the last vertex defined before
     # the face's line.
@@ -219,12 +218,8 @@ def _parse_obj(path: Path, raw: bytes) -> Mesh:
             f"{heads[j].decode()}, but the file has {nv} vertices (valid 1..{nv})"
         )
     idx = pos_idx
-    # Fan triangulation: (c0, c_i, c_i+1) for i = 1 .. n-2.
-    ntri = counts - 2
-    tri_face = np.repeat(np.arange(nf), ntri)
-    local = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
-    base = starts_f[tri_face]
-    faces = np.stack([idx[base], idx[base + local + 1], idx[base + local + 2]], axis=1)
+    faces = _fan(idx, counts)
+    tri_face = np.repeat(np.arange(nf), counts - 2)   # polygon of each triangle
     groups = None
     if group_names:
         fpos = face_lines - 1
