@@ -189,7 +189,8 @@ struct NodeStep {
 };
 
 template <class A>
-inline NodeStep<A> node_step(const RayState<A>& rs, const Node& node, typename A::value tbest) {
+inline NodeStep<A> node_step(const RayState<A>& rs, const Node& node, typename A::value tbest,
+                             unsigned culled = 0) {
   using V = typename A::value;
   NodeStep<A> ns;
   V tn[2]{};
@@ -208,6 +209,9 @@ inline NodeStep<A> node_step(const RayState<A>& rs, const Node& node, typename A
 #endif
   // An empty child (leaf with count 0) is never visited; its empty box is not evaluated.
   for (int c = 0; c < 2 && !done; ++c) hit[c] = !is_empty(node.child[c]) && slab_test<A>(rs, node.box[c], tbest, tn[c]);
+  // Children outside the packet frustum (bit c of `culled`, packet mode) are not visited.
+  hit[0] = hit[0] && !(culled & 1u);
+  hit[1] = hit[1] && !(culled & 2u);
   if (hit[0] && hit[1]) {
     // Near child first; a tie goes to child 0.
     const int n = A::lt(tn[1], tn[0]) ? 1 : 0;
@@ -292,10 +296,27 @@ inline bool pop_visit(typename A::value tnear, typename A::value tbest) {
   return A::le(tnear, A::mul(tbest, A::load(kSlabScale)));
 }
 
+// Packet culling hook of trace(): cull(node_index) returns the children of that inner node
+// whose boxes lie outside the packet frustum (bit c = child c). No packet: nothing culled.
+struct NoCull {
+  unsigned operator()(std::uint32_t) const { return 0; }
+};
+
+// Mask of the non-empty children of a node.
+inline unsigned live_children(const Node& node) {
+  unsigned m = 0;
+  for (int c = 0; c < 2; ++c)
+    if (!(is_leaf(node.child[c]) && leaf_count(node.child[c]) == 0)) m |= 1u << c;
+  return m;
+}
+
 // Closest hit of one ray: depth-first, near child first, per-ray stack of
 // cfg::kTraversalStackDepth entries (ref, tnear). The root (node 0) is always an inner node.
-template <class A>
-HitRecord trace(const Bvh& bvh, const model::Ray& ray, TraceStats& st) {
+// Packet mode (cull != NoCull): a node whose live children are all outside the packet
+// frustum costs no node step (the packet skips it); otherwise culled children are excluded
+// from the node step. The frustum is conservative, so the record is the same.
+template <class A, class Cull = NoCull>
+HitRecord trace(const Bvh& bvh, const model::Ray& ray, TraceStats& st, const Cull& cull = {}) {
   using V = typename A::value;
   struct Entry {
     std::uint32_t ref;
@@ -312,8 +333,14 @@ HitRecord trace(const Bvh& bvh, const model::Ray& ray, TraceStats& st) {
   std::uint32_t ref = 0;
   for (;;) {
     if (!is_leaf(ref)) {
-      ++st.node_steps;
-      const NodeStep<A> ns = node_step<A>(rs, bvh.nodes[ref], tbest);
+      const Node& node = bvh.nodes[ref];
+      const unsigned culled = cull(ref);
+      const bool skip = culled != 0 && (live_children(node) & ~culled) == 0;
+      NodeStep<A> ns;
+      if (!skip) {
+        ++st.node_steps;
+        ns = node_step<A>(rs, node, tbest, culled);
+      }
       if (ns.count == 2) {
         assert(sp < cfg::kTraversalStackDepth);
         stack[sp++] = {ns.second, ns.tnear_second};

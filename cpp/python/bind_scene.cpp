@@ -170,7 +170,7 @@ class CoreScene {
 
   nb::dict render(const std::array<double, 3>& eye, const std::array<double, 3>& target,
                   const std::array<double, 3>& up, double vfov_deg, long width, long height, long threads,
-                  bool reference, nb::object progress) {
+                  bool reference, nb::object progress, bool packet) {
     if (width < 1 || height < 1 || width > 65536 || height > 65536)
       throw std::invalid_argument("image width and height must be in [1, 65536], got " + std::to_string(width) +
                                   "x" + std::to_string(height));
@@ -180,6 +180,7 @@ class CoreScene {
     render::TraceOptions opt;
     opt.threads = check_threads(threads);
     opt.reference = reference;
+    opt.packet = packet;
     const std::uint32_t h = std::uint32_t(height);
     Outputs out(std::size_t(width) * h);
     render::FrameStats total;
@@ -241,9 +242,10 @@ void bind_scene(nb::module_& m) {
            "v float32 (n,), triangle_id int64 (n,) (-1 = miss; t = inf, u = v = 0), stats dict.")
       .def("render", &CoreScene::render, nb::arg("eye"), nb::arg("target"), nb::arg("up"), nb::arg("vfov_deg"),
            nb::arg("width"), nb::arg("height"), nb::arg("threads") = 0, nb::arg("reference") = false,
-           nb::arg("progress") = nb::none(),
+           nb::arg("progress") = nb::none(), nb::arg("packet") = false,
            "Primary rays of a pinhole camera (docs/bvh.md). Returns a dict of (height, width) arrays hit, t, u, "
-           "v, triangle_id and stats. progress(done_rows, total_rows) is called on this thread.")
+           "v, triangle_id and stats. progress(done_rows, total_rows) is called on this thread. packet=True: "
+           "tiles are packets culled against their frustum (same results; counts cull_tests).")
       .def("memory_image", &CoreScene::memory_image,
            "The arrays the hardware reads: nodes, tri_indices, vertices (bytes) and tri_id (uint32, original "
            "face index of each BVH-order triangle).");

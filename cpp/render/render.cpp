@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <stdexcept>
 #include <thread>
 
@@ -21,10 +22,10 @@ HitBuffers Frame::buffers() { return {hit.data(), t.data(), u.data(), v.data(), 
 namespace {
 
 // One ray: trace and write its outputs; no allocation.
-template <class A>
+template <class A, class Cull = bvh::NoCull>
 inline void trace_one(const bvh::Bvh& bvh, const model::Ray& ray, std::size_t i, const HitBuffers& out,
-                      bvh::TraceStats& ts, FrameStats& fs) {
-  const bvh::HitRecord h = bvh::trace<A>(bvh, ray, ts);
+                      bvh::TraceStats& ts, FrameStats& fs, const Cull& cull = {}) {
+  const bvh::HitRecord h = bvh::trace<A>(bvh, ray, ts, cull);
   ++fs.rays;
   if (h.hit) {
     ++fs.hits;
@@ -45,10 +46,15 @@ inline void trace_one(const bvh::Bvh& bvh, const model::Ray& ray, std::size_t i,
 // Runs work(item, stats) for items [0, n) on up to `threads` threads. Every thread traces
 // inside an FpEnvGuard (HostArith needs it; the reference ignores it), keeps its own
 // counters, and the counters are summed at the end.
+unsigned thread_count(std::size_t n, unsigned threads) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  return unsigned(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
+}
+
+// work(item, trace_stats, frame_stats, thread_index)
 template <class Work>
 FrameStats parallel_items(std::size_t n, unsigned threads, const Work& work) {
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = unsigned(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
+  threads = thread_count(n, threads);
   std::atomic<std::size_t> next{0};
   std::vector<FrameStats> per(threads);
   auto body = [&](unsigned k) {
@@ -58,7 +64,7 @@ FrameStats parallel_items(std::size_t n, unsigned threads, const Work& work) {
     for (;;) {
       const std::size_t item = next.fetch_add(1, std::memory_order_relaxed);
       if (item >= n) break;
-      work(item, ts, fs);
+      work(item, ts, fs, k);
     }
     fs.node_steps = ts.node_steps;
     fs.tri_tests = ts.tri_tests;
@@ -85,28 +91,88 @@ template <class A>
 FrameStats trace_rays_t(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,
                         unsigned threads) {
   const std::size_t chunks = (n + kRayChunk - 1) / kRayChunk;
-  return parallel_items(chunks, threads, [&](std::size_t c, bvh::TraceStats& ts, FrameStats& fs) {
+  return parallel_items(chunks, threads, [&](std::size_t c, bvh::TraceStats& ts, FrameStats& fs, unsigned) {
     const std::size_t end = std::min(n, (c + 1) * kRayChunk);
     for (std::size_t i = c * kRayChunk; i < end; ++i) trace_one<A>(bvh, rays[i], i, out, ts, fs);
   });
 }
 
+// Per-thread cull results of the current packet: node -> culled-children mask, valid when
+// stamp == epoch (one epoch per packet, so nothing is cleared between packets).
+struct CullMemo {
+  std::vector<std::uint32_t> stamp;
+  std::vector<std::uint8_t> mask;
+  std::uint32_t epoch = 0;
+};
+
+template <class A>
+struct PacketCull {
+  const bvh::Bvh& bvh;
+  const model::Frustum& frustum;
+  CullMemo& memo;
+  std::uint64_t& tests;
+  // The first ray of the packet to reach a node has both live child boxes culled (one IU
+  // culling test each); the packet shares the result.
+  unsigned operator()(std::uint32_t n) const {
+    if (memo.stamp[n] == memo.epoch) return memo.mask[n];
+    const bvh::Node& node = bvh.nodes[n];
+    const unsigned live = bvh::live_children(node);
+    unsigned m = 0;
+    for (int c = 0; c < 2; ++c) {
+      if (!(live >> c & 1u)) continue;
+      ++tests;
+      const fp::bits* b = node.box[c];
+      const model::Box box{{b[0], b[1], b[2]}, {b[3], b[4], b[5]}};
+      if (model::cull<A>(frustum, box).outside) m |= 1u << c;
+    }
+    memo.stamp[n] = memo.epoch;
+    memo.mask[n] = std::uint8_t(m);
+    return m;
+  }
+};
+
+double scene_scale(const bvh::Bvh& bvh, const Camera& cam) {
+  double r = 0.0, e = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    r = std::max({r, std::fabs(double(fp::to_float(bvh.bounds.lo[i]))), std::fabs(double(fp::to_float(bvh.bounds.hi[i])))});
+    const double o = fp::to_float(cam.ray(0, 0).o[i]);
+    e += o * o;
+  }
+  return std::sqrt(e) + std::sqrt(3.0) * r;
+}
+
 template <class A>
 FrameStats render_rows_t(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row_begin, std::uint32_t row_end,
-                         const HitBuffers& out, unsigned threads) {
+                         const HitBuffers& out, unsigned threads, bool packet) {
   constexpr std::uint32_t T = cfg::kRenderTile;
   const std::uint32_t w = cam.width();
   const std::uint32_t tiles_x = (w + T - 1) / T;
   const std::uint32_t tiles_y = (row_end - row_begin + T - 1) / T;
-  return parallel_items(std::size_t(tiles_x) * tiles_y, threads,
-                        [&](std::size_t item, bvh::TraceStats& ts, FrameStats& fs) {
-                          const std::uint32_t x0 = std::uint32_t(item % tiles_x) * T;
-                          const std::uint32_t y0 = row_begin + std::uint32_t(item / tiles_x) * T;
-                          const std::uint32_t x1 = std::min(w, x0 + T), y1 = std::min(row_end, y0 + T);
-                          for (std::uint32_t y = y0; y < y1; ++y)
-                            for (std::uint32_t x = x0; x < x1; ++x)
-                              trace_one<A>(bvh, cam.ray(x, y), std::size_t(y) * w + x, out, ts, fs);
-                        });
+  const std::size_t n = std::size_t(tiles_x) * tiles_y;
+  std::vector<CullMemo> memos(packet ? thread_count(n, threads) : 0);
+  for (auto& m : memos) {
+    m.stamp.assign(bvh.nodes.size(), 0);
+    m.mask.assign(bvh.nodes.size(), 0);
+  }
+  const double scale = packet ? scene_scale(bvh, cam) : 0.0;
+  return parallel_items(n, threads, [&](std::size_t item, bvh::TraceStats& ts, FrameStats& fs, unsigned k) {
+    const std::uint32_t x0 = std::uint32_t(item % tiles_x) * T;
+    const std::uint32_t y0 = row_begin + std::uint32_t(item / tiles_x) * T;
+    const std::uint32_t x1 = std::min(w, x0 + T), y1 = std::min(row_end, y0 + T);
+    model::Frustum frustum;
+    if (packet && packet_frustum(cam, x0, y0, x1, y1, scale, frustum)) {
+      CullMemo& memo = memos[k];
+      ++memo.epoch;
+      const PacketCull<A> cull{bvh, frustum, memo, ts.cull_tests};
+      for (std::uint32_t y = y0; y < y1; ++y)
+        for (std::uint32_t x = x0; x < x1; ++x)
+          trace_one<A>(bvh, cam.ray(x, y), std::size_t(y) * w + x, out, ts, fs, cull);
+      return;
+    }
+    for (std::uint32_t y = y0; y < y1; ++y)
+      for (std::uint32_t x = x0; x < x1; ++x)
+        trace_one<A>(bvh, cam.ray(x, y), std::size_t(y) * w + x, out, ts, fs, bvh::NoCull{});
+  });
 }
 
 }  // namespace
@@ -121,8 +187,43 @@ FrameStats render_rows(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row
                        const HitBuffers& out, const TraceOptions& opt) {
   if (row_begin > row_end || row_end > cam.height() || row_begin % cfg::kRenderTile != 0)
     throw std::invalid_argument("render_rows: rows must be a tile-aligned range inside the image");
-  return opt.reference ? render_rows_t<fp::RefArith>(bvh, cam, row_begin, row_end, out, opt.threads)
-                       : render_rows_t<fp::HostArith>(bvh, cam, row_begin, row_end, out, opt.threads);
+  return opt.reference ? render_rows_t<fp::RefArith>(bvh, cam, row_begin, row_end, out, opt.threads, opt.packet)
+                       : render_rows_t<fp::HostArith>(bvh, cam, row_begin, row_end, out, opt.threads, opt.packet);
+}
+
+bool packet_frustum(const Camera& cam, std::uint32_t x0, std::uint32_t y0, std::uint32_t x1, std::uint32_t y1,
+                    double scale, model::Frustum& out) {
+  if (x1 <= x0 + 1 || y1 <= y0 + 1) return false;
+  // Corner rays in order around the tile: top-left, top-right, bottom-right, bottom-left.
+  const std::uint32_t cx[4] = {x0, x1 - 1, x1 - 1, x0}, cy[4] = {y0, y0, y1 - 1, y1 - 1};
+  double d[4][3], o[3], centre[3] = {0, 0, 0};
+  for (int k = 0; k < 4; ++k) {
+    const model::Ray r = cam.ray(cx[k], cy[k]);
+    for (int i = 0; i < 3; ++i) {
+      d[k][i] = fp::to_float(r.d[i]);
+      o[i] = fp::to_float(r.o[i]);
+      centre[i] += d[k][i];
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    const double* a = d[k];
+    const double* b = d[(k + 1) % 4];
+    double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 1e-12)) return false;  // corner directions (unit vectors) nearly equal
+    double side = 0.0;
+    for (int i = 0; i < 3; ++i) side += n[i] * centre[i];
+    const double sgn = side < 0.0 ? -1.0 : 1.0;  // inwards: towards the tile's centre ray
+    double dd = 0.0;
+    model::Plane& pl = out.planes[k];
+    for (int i = 0; i < 3; ++i) {
+      n[i] *= sgn / len;
+      dd -= n[i] * o[i];
+      pl.n[i] = fp::from_float(float(n[i]));
+    }
+    pl.d = fp::from_float(float(dd + 1e-4 * scale));
+  }
+  return true;
 }
 
 Frame render_frame(const bvh::Bvh& bvh, const Camera& cam, const TraceOptions& opt) {

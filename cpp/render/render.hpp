@@ -31,7 +31,7 @@ struct FrameStats {
   std::uint64_t hits = 0;
   std::uint64_t node_steps = 0;
   std::uint64_t tri_tests = 0;
-  std::uint64_t cull_tests = 0;  // packet mode only (not implemented: always 0)
+  std::uint64_t cull_tests = 0;  // packet mode: frustum-vs-child-box tests
   std::uint32_t max_stack = 0;   // deepest traversal stack of any ray
   void add(const FrameStats& o);
 };
@@ -39,7 +39,18 @@ struct FrameStats {
 struct TraceOptions {
   unsigned threads = 0;    // 0 = std::thread::hardware_concurrency()
   bool reference = false;  // fp::RefArith (integer reference) instead of fp::HostArith
+  // Camera images only: each tile is a packet whose frustum is culled against the child
+  // boxes of every node the packet reaches (docs/bvh.md "Packets"). Same per-pixel results.
+  bool packet = false;
 };
+
+// Frustum of the camera rays of pixels [x0, x1) x [y0, y1): four planes through the eye and
+// consecutive corner rays, normals unit length and pointing inwards, each pushed outwards by
+// 1e-4 * scale (scale >= |eye| + |any scene point|), far more than the rounding of the
+// rays, of the slab test and of cull(). false if the corner rays do not span a cone (a tile
+// one pixel wide or high): no culling then.
+bool packet_frustum(const Camera& cam, std::uint32_t x0, std::uint32_t y0, std::uint32_t x1, std::uint32_t y1,
+                    double scale, model::Frustum& out);
 
 // Arbitrary rays.
 FrameStats trace_rays(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,

@@ -480,6 +480,71 @@ TEST(Render, ThreadsAndArithmeticDoNotChangeTheFrame) {
   EXPECT_GT(hits, 37u * 29u / 3);
 }
 
+TEST(Render, PacketModeGivesTheSameFrame) {
+  const std::uint32_t seed = 61;
+  std::printf("Packet seed=%u\n", seed);
+  std::mt19937 rng(seed);
+  Mesh m = grid(48);
+  const Mesh soup = random_soup(rng, 1500);
+  const std::uint32_t base = std::uint32_t(m.v.size() / 3);
+  for (std::size_t i = 0; i < soup.v.size(); i += 3)
+    m.add_vertex(24 + 12 * fp::to_float(soup.v[i]), 24 + 12 * fp::to_float(soup.v[i + 1]),
+                 3 + 2 * fp::to_float(soup.v[i + 2]));
+  for (std::uint32_t idx : soup.f) m.f.push_back(base + idx);
+  const Bvh b = bvh::build(m.v, m.f);
+  // 45 x 33: partial tiles, including one-pixel-wide ones (no frustum) on the right edge.
+  for (const auto& cam : {render::Camera({-8, -8, 14}, {24, 24, 0}, {0, 0, 1}, 40, 45, 33),
+                          render::Camera({24, 24, 30}, {24.5, 24, 0}, {0, 1, 0}, 70, 41, 33)}) {
+    render::TraceOptions opt;
+    opt.threads = 2;
+    const render::Frame single = render::render_frame(b, cam, opt);
+    for (bool ref : {false, true}) {
+      opt.packet = true;
+      opt.reference = ref;
+      const render::Frame p = render::render_frame(b, cam, opt);
+      EXPECT_EQ(p.hit, single.hit);
+      EXPECT_EQ(p.t, single.t);
+      EXPECT_EQ(p.u, single.u);
+      EXPECT_EQ(p.v, single.v);
+      EXPECT_EQ(p.tri_id, single.tri_id);
+      EXPECT_EQ(p.stats.tri_tests, single.stats.tri_tests);
+      EXPECT_GT(p.stats.cull_tests, 0u);
+      // Culling must remove some node steps, never add any.
+      EXPECT_LT(p.stats.node_steps, single.stats.node_steps);
+      std::printf("packet ref=%d: node steps %llu -> %llu, cull tests %llu\n", int(ref),
+                  (unsigned long long)single.stats.node_steps, (unsigned long long)p.stats.node_steps,
+                  (unsigned long long)p.stats.cull_tests);
+    }
+  }
+}
+
+TEST(Render, PacketFrustumContainsTileRays) {
+  const render::Camera cam({1, 2, 3}, {0, 0, 0}, {0, 1, 0}, 60, 64, 48);
+  model::Frustum f;
+  ASSERT_TRUE(render::packet_frustum(cam, 8, 16, 16, 24, 10.0, f));
+  EXPECT_FALSE(render::packet_frustum(cam, 63, 0, 64, 8, 10.0, f));  // one pixel wide
+  ASSERT_TRUE(render::packet_frustum(cam, 8, 16, 16, 24, 10.0, f));
+  // Points along every ray of the tile are inside all planes; points along rays of a tile
+  // two tiles away are outside at least one.
+  auto inside = [&](const Ray& r, float t) {
+    bool in = true;
+    for (const auto& pl : f.planes) {
+      double s = fp::to_float(pl.d);
+      for (int i = 0; i < 3; ++i)
+        s += double(fp::to_float(pl.n[i])) * (fp::to_float(r.o[i]) + t * double(fp::to_float(r.d[i])));
+      in = in && s >= 0;
+    }
+    return in;
+  };
+  for (std::uint32_t y = 16; y < 24; ++y)
+    for (std::uint32_t x = 8; x < 16; ++x)
+      for (float t : {0.5f, 3.0f, 9.0f}) EXPECT_TRUE(inside(cam.ray(x, y), t)) << x << "," << y;
+  for (float t : {3.0f, 9.0f}) {
+    EXPECT_FALSE(inside(cam.ray(30, 20), t));
+    EXPECT_FALSE(inside(cam.ray(12, 40), t));
+  }
+}
+
 TEST(Render, TraceRaysMatchesPerRayTrace) {
   std::mt19937 rng(41);
   std::printf("TraceRays seed=41\n");
