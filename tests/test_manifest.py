@@ -66,3 +66,13 @@ def test_bad_manifest(tmp_path):
     p.write_text("[scenes.a\n")
     with pytest.raises(SceneError, match="invalid TOML"):
         manifest.load_manifest(p)
+
+
+def test_without_checkout_only_default(tmp_path, monkeypatch):
+    """A non-editable install has no scenes/manifest.toml: the built-in scene still renders."""
+    monkeypatch.setattr(manifest, "manifest_path", lambda: tmp_path / "none.toml")
+    from trisect import default_scene
+
+    assert manifest.get_scene("default").camera() == default_scene.CAMERA
+    with pytest.raises(SceneError, match="manifest .* is missing"):
+        manifest.get_scene("office")

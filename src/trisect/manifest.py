@@ -82,7 +82,18 @@ def _vec(entry: dict, key: str, where: str) -> tuple[float, float, float]:
     return tuple(float(x) for x in v)
 
 
+def _builtin_only() -> dict[str, ManifestScene]:
+    """Without a checkout (a non-editable install has no scenes/manifest.toml) only the
+    generated scene is available; its camera is the module's copy of the manifest's."""
+    from trisect import default_scene
+
+    return {DEFAULT_NAME: ManifestScene(DEFAULT_NAME, "built-in generated scene", None, 0,
+                                        {"main": default_scene.CAMERA})}
+
+
 def load_manifest(path: Path | None = None) -> dict[str, ManifestScene]:
+    if path is None and not manifest_path().exists():
+        return _builtin_only()
     path = path or manifest_path()
     try:
         data = tomllib.loads(path.read_text())
@@ -121,5 +132,8 @@ def scene_names() -> list[str]:
 def get_scene(name: str) -> ManifestScene:
     scenes = load_manifest()
     if name not in scenes:
-        raise SceneError(f"unknown scene '{name}' (manifest scenes: {', '.join(scenes)}; or give a mesh file path)")
+        missing = "" if manifest_path().exists() else (
+            f"; the scene manifest {manifest_path()} is missing: install from a checkout with pip install -e .")
+        raise SceneError(f"unknown scene '{name}' (manifest scenes: {', '.join(scenes)}; or give a mesh "
+                         f"file path{missing})")
     return scenes[name]
