@@ -53,9 +53,9 @@ CONFIG = {
         'sram_um2_per_bit': 17.37,
     },
     'cache': {
-        'node': {'size_bytes': 4096, 'line_bytes': 64, 'ways': 2, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
-        'index': {'size_bytes': 1024, 'line_bytes': 32, 'ways': 2, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
-        'vertex': {'size_bytes': 2048, 'line_bytes': 32, 'ways': 2, 'banks': 2, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
+        'node': {'size_bytes': 4096, 'line_bytes': 64, 'ways': 4, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
+        'index': {'size_bytes': 1024, 'line_bytes': 32, 'ways': 4, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
+        'vertex': {'size_bytes': 2048, 'line_bytes': 32, 'ways': 4, 'banks': 2, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
     },
     'dram': {
         'latency_ns': 60.0,
