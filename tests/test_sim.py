@@ -36,13 +36,16 @@ def _check_scene(name: str, width: int, height: int, variants: list[list[str]]) 
         cfg = sim.load_config(None, sim.parse_set(sets))
         r = sim.simulate(mesh, cam, cfg, width, height)
         _same(frame, r, f"{name} {sets or 'default config'}")
+        if "sim.cull_min_rays=9" in sets:
+            assert r["stats"]["iu.culls"] > 0, "culling never ran"
         assert r["stats"]["raygen.rays"] == width * height
         assert r["stats"]["result.hits"] == int(frame.hit.sum())
 
 
 def test_default_scene_bit_identical():
     # The generated scene needs no files: always runs.
-    _check_scene("default", 160, 120, [[], ["sim.packet_width=4", "sim.cull_min_rays=1", "sim.threads=8"],
+    _check_scene("default", 160, 120, [[], ["sim.packet_width=4", "sim.cull_min_rays=9", "sim.threads=8"],
+                                       ["sim.packet_width=1", "sim.stack_entries=2", "sim.traversal_units=2"],
                                        ["iu.fold=1", "sim.units=4", "cache.vertex.replacement=random"]])
 
 
@@ -51,7 +54,7 @@ def test_manifest_scene_bit_identical(name):
     entry = manifest.get_scene(name)
     if not entry.path.exists():
         pytest.skip(f"{entry.path} not found: the meshes live in ../shared/data/meshes beside the checkout")
-    _check_scene(name, 512, 384, [[], ["sim.packet_width=2", "sim.cull_min_rays=2"]])
+    _check_scene(name, 512, 384, [[], ["sim.packet_width=4", "sim.threads=6", "sim.cull_min_rays=9"]])
 
 
 def test_named_configs_load_and_validate():
