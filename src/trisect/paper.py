@@ -38,7 +38,8 @@ TARGET_MB_S = 254.17
 TARGET_WALL_S = 30.0
 
 
-def simulate_scene(name: str, cfg: dict, clock_mhz: float, width: int, height: int, embree: bool, log) -> dict:
+def simulate_scene(name: str, cfg: dict, clock_mhz: float, width: int, height: int, embree: bool, log,
+                   repeat: int = 1) -> dict:
     import numpy as np
 
     from trisect import manifest
@@ -49,12 +50,19 @@ def simulate_scene(name: str, cfg: dict, clock_mhz: float, width: int, height: i
     load_s = time.perf_counter() - t0
     cam = entry.camera()
     r = sim.simulate(mesh, cam, cfg, width, height)
+    walls = [r["sim_seconds"]]
+    for _ in range(repeat - 1):  # timing: median of several runs; every run must give the same frame
+        r2 = sim.simulate(mesh, cam, cfg, width, height)
+        walls.append(r2["sim_seconds"])
+        if r2["stats"] != r["stats"] or not np.array_equal(r2["t"], r["t"]):
+            raise RuntimeError(f"{name}: the simulator is not deterministic (two runs differ)")
+    r["sim_seconds"] = float(np.median(walls))
     m = sim.metrics(r, cfg, clock_mhz, width, height)
     area = sim.area_model(cfg, tuple(r["cache_bits"]))
     m["normalized_fps_per_mm2"] = sim.normalized_fps_per_mm2(m["fps"], width, height, area["total_mm2"])
     res = {"scene": name, "triangles": int(len(mesh.faces)), "metrics": m, "area": area,
            "counters": r["stats"], "bvh_nodes": r["bvh_nodes"], "bvh_depth": r["bvh_depth"],
-           "sim_seconds": r["sim_seconds"], "build_seconds": r["build_seconds"], "load_seconds": load_s,
+           "sim_seconds": r["sim_seconds"], "sim_seconds_runs": walls, "build_seconds": r["build_seconds"], "load_seconds": load_s,
            "hit_fraction": float(np.count_nonzero(r["hit"]) / (width * height))}
     if embree:
         from trisect.embree_bench import Embree
@@ -62,8 +70,12 @@ def simulate_scene(name: str, cfg: dict, clock_mhz: float, width: int, height: i
         o, d = cam.rays(width, height)
         e = Embree(mesh.vertices, mesh.faces)
         t1 = time.perf_counter()
-        e.trace(o, d, threads=1)
-        res["embree_trace_seconds"] = time.perf_counter() - t1
+        ts = []
+        for _ in range(max(repeat, 1)):
+            t1 = time.perf_counter()
+            e.trace(o, d, threads=1)
+            ts.append(time.perf_counter() - t1)
+        res["embree_trace_seconds"] = float(np.median(ts))
     log(f"  {name:11s} {res['triangles']:>7d} tris: {m['cycles']:>10,d} cycles, {m['fps']:7.2f} fps, "
         f"{m['external_mb_per_s']:7.1f} MB/s, IU {m['utilization']['intersection']:.1%}, "
         f"TU {m['utilization']['traversal']:.1%}, norm {m['normalized_fps_per_mm2']:.3f}/mm2, "
@@ -170,10 +182,12 @@ def conference_targets(results: list[dict]) -> list[dict]:
         return out
     m = conf["metrics"]
     wall = conf["sim_seconds"]
-    note = f"{wall / TARGET_WALL_S:.2f}x of the limit, {wall / 5.0:.2f}x of the 5 s aim"
+    note = (f"median of {len(conf['sim_seconds_runs'])} runs; {wall / TARGET_WALL_S:.2f}x of the limit, "
+            f"{wall / 5.0:.2f}x of the 5 s aim")
     if "embree_trace_seconds" in conf:
         note += f"; {wall / conf['embree_trace_seconds']:.1f}x embreex single-thread ({conf['embree_trace_seconds']:.2f} s)"
-    note += f"; {m['cycles'] / wall / 1e6:.1f} M simulated cycles/s"
+    note += (f"; {m['cycles'] / wall / 1e6:.1f} M simulated cycles/s; plus BVH build {conf['build_seconds']:.2f} s "
+             f"and mesh load {conf['load_seconds']:.2f} s")
     out.append({"target": "simulation wall time", "measured": f"{wall:.2f} s", "goal": "<= 30 s (aim 5 s)",
                 "met": wall <= TARGET_WALL_S, "note": note})
     n = m["normalized_fps_per_mm2"]
@@ -200,6 +214,7 @@ def run(argv: list[str]) -> int:
     p.add_argument("--width", type=int, default=512)
     p.add_argument("--height", type=int, default=384)
     p.add_argument("--no-embree", action="store_true", help="skip the embreex timing of the same rays")
+    p.add_argument("--repeat", type=int, default=3, help="runs of conference for the timing median (default 3)")
     sim.add_common(p)
     a = p.parse_args(argv)
     from trisect import cli, manifest
@@ -221,9 +236,13 @@ def run(argv: list[str]) -> int:
                 missing.append(n)
                 print(f"  {n:11s} SKIPPED: {e.path} not found")
                 continue
-            results.append(simulate_scene(n, cfg, mhz, a.width, a.height, not a.no_embree, print))
+            results.append(simulate_scene(n, cfg, mhz, a.width, a.height, not a.no_embree, print,
+                                          a.repeat if n == "conference" else 1))
     except ValueError as exc:
         raise cli.UserError(str(exc)) from None
+    except RuntimeError as exc:
+        print(f"trisect: failure: {exc}", file=sys.stderr)
+        return 1
     if not results:
         print("no scene data found (../shared/data/meshes)", file=sys.stderr)
         return 1
