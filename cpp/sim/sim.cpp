@@ -83,7 +83,7 @@ struct Wake {
 struct Counters {
   std::uint64_t node_visits = 0, leaf_visits = 0, cull_skips = 0, culled_children = 0, pops = 0,
                 pop_skips = 0, packets = 0, rays = 0, hits = 0, thread_busy_cycles = 0, raygen_cycles = 0,
-                tu_stall_cycles = 0, iu_wait_cycles = 0, max_stack = 0, cull_saved_steps = 0, stack_spills = 0, stack_refills = 0, stack_bytes = 0;
+                iu_wait_cycles = 0, max_stack = 0, cull_saved_steps = 0, stack_spills = 0, stack_refills = 0, stack_bytes = 0;
 };
 
 struct Unit {
@@ -704,6 +704,17 @@ SimResult Simulator::run(const Progress& progress) {
   StatRegistry reg;
   for (const auto& [n, v] : tot) reg.add(n, &v);
   dram_.register_stats(reg, "dram");
+  if (units_.size() > 1) {  // per-unit detail, from the components' own registrations
+    for (std::uint32_t uid = 0; uid < units_.size(); ++uid) {
+      Unit& u = units_[uid];
+      const std::string p = "u" + std::to_string(uid) + ".";
+      u.node.register_stats(reg, p + "node_cache");
+      u.index.register_stats(reg, p + "index_cache");
+      u.vertex.register_stats(reg, p + "vertex_cache");
+      u.tu.register_stats(reg, p + "tu");
+      u.iu.register_stats(reg, p + "iu");
+    }
+  }
   reg.add_real("config.threads", cfg_.threads);
   reg.add_real("config.packet_width", cfg_.packet_width);
   reg.add_real("config.fold", cfg_.fold);

@@ -505,7 +505,7 @@ SWEEP_HELP = """design-space sweeps (each point is one simulated frame):
   fold     iu.fold 1, 2
   packet   sim.packet_width 1, 2, 4, 8 at ~32 rays in flight (threads = 32 / rays per packet)
   cache    all three caches scaled x1/8 .. x8 (MB/s vs cache size)
-  units    1..32 units sharing one bus, at the config's bus and at 40 GB/s (where it saturates)
+  units    1..32 units sharing one bus at the config's bus, 1..256 at 40 GB/s (where it saturates)
   scenes   fps against triangle count over the six scenes (logarithmic cost)"""
 
 
@@ -531,7 +531,8 @@ def _sweep_points(what: str, cfg: dict) -> list[tuple[str, list[tuple[str, str, 
     if what == "units":
         pts = []
         for bus in (cfg["dram"]["bandwidth_gbps"], 40.0):
-            for n in (1, 2, 4, 8, 16, 32):
+            # beyond 32 on the 40 GB/s bus: to find where it saturates
+            for n in (1, 2, 4, 8, 16, 32) + ((64, 128, 256) if bus == 40.0 else ()):
                 pts.append((f"{n}@{bus:g}GB/s", [("sim", "units", n), ("dram", "bandwidth_gbps", float(bus))]))
         return pts
     raise ValueError(f"unknown sweep {what!r} (known: {', '.join(SWEEPS)})")

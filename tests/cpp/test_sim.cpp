@@ -153,7 +153,9 @@ TEST(SimEquivalence, ShortStackSpillsAndRefills) {
       c.stack_entries = entries;
       c.packet_width = packet;
       const sim::SimResult s = sim::simulate(b, cam, c);
-      expect_same(ref, s, b, "stack_entries " + std::to_string(entries));
+      std::string what = "stack_entries ";
+      what += std::to_string(entries);
+      expect_same(ref, s, b, what);
       EXPECT_EQ(s.stats_json.find("\"sched.stack_spills\": 0,"), std::string::npos) << "no spill";
       EXPECT_EQ(s.stats_json.find("\"sched.stack_refills\": 0,"), std::string::npos) << "no refill";
     }
