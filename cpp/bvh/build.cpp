@@ -11,7 +11,6 @@
 #include <string>
 
 #include "bvh/bvh.hpp"
-#include "bvh/exact_minmax.hpp"
 
 #include <immintrin.h>
 
@@ -306,8 +305,8 @@ Bvh build(const std::vector<bits>& vertices, const std::vector<std::uint32_t>& i
       tb.lo = _mm_min_ps(tb.lo, pv);
       tb.hi = _mm_max_ps(tb.hi, pv);
       for (int i = 0; i < 3; ++i) {
-        lo[i] = exact::min(lo[i], v[i]);
-        hi[i] = exact::max(hi[i], v[i]);
+        lo[i] = fp::min(lo[i], v[i]);
+        hi[i] = fp::max(hi[i], v[i]);
       }
     }
     builder.set_centroid(t);

@@ -15,7 +15,6 @@
 #include <type_traits>
 
 #include "bvh/bvh.hpp"
-#include "bvh/exact_minmax.hpp"
 #include "model/intersect.hpp"
 #include "trisect_config.hpp"
 
@@ -40,18 +39,6 @@ static_assert(cfg::kBvhMaxDepth <= cfg::kTraversalStackDepth,
 constexpr bits clamp_direction(bits d) {
   return ((d >> 23) & 0xffu) >= kDirFloorExp ? d : ((d & fp::kSignMask) | kDirFloor);
 }
-
-// Arithmetic used by the traversal: the policy itself, except that the host path takes its
-// min/max from the inline exact implementation (same bits as fp::min/max, see
-// exact_minmax.hpp) instead of an out-of-line call.
-template <class A>
-struct TravArith : A {};
-
-template <>
-struct TravArith<fp::HostArith> : fp::HostArith {
-  static value min(value a, value b) { return fp::to_float(exact::min(fp::from_float(a), fp::from_float(b))); }
-  static value max(value a, value b) { return fp::to_float(exact::max(fp::from_float(a), fp::from_float(b))); }
-};
 
 // Per-ray constants, hoisted once per ray (docs/bvh.md "Ray setup").
 template <class A>
@@ -149,7 +136,7 @@ inline unsigned node_slabs_host(const float* o, const float* inv, float tmin, co
 template <class A>
 inline bool slab_test(const RayState<A>& rs, const bits* box, typename A::value tbest,
                       typename A::value& tnear) {
-  using T = TravArith<A>;
+  using T = A;
   using V = typename A::value;
   V nr[3], fr[3];
   for (int i = 0; i < 3; ++i) {

@@ -78,6 +78,21 @@ class FpEnvGuard {
   unsigned saved_;
 };
 
+// Branch-light min/max for the host path (12 per slab test): the same rules as fp::min/max,
+// written as a comparison of keys in the IEEE total order (-0 below +0) instead of the
+// reference's case analysis; the two are compared by the equivalence check.
+constexpr bits host_select(bits a, bits b, bool pick_low) {
+  const bool na = is_nan(a), nb = is_nan(b);
+  if (na | nb) [[unlikely]] {
+    if (na && nb) return kCanonicalNaN;
+    return daz(na ? b : a);  // a NaN operand is ignored
+  }
+  a = daz(a);
+  b = daz(b);
+  const auto key = [](bits x) { return (x & kSignMask) ? ~x : (x | kSignMask); };
+  return pick_low ? (key(a) <= key(b) ? a : b) : (key(a) >= key(b) ? a : b);
+}
+
 // Host SSE arithmetic. NaN results may carry another sign or payload than the canonical
 // NaN; every operation maps any NaN operand to a NaN, so NaN-ness is identical and
 // store() canonicalises once at the output (proof in docs/fp-semantics.md).
@@ -91,25 +106,8 @@ struct HostArith {
   static value rec(value a) { return to_float(fp::rec(from_float(a))); }
   static bool lt(value a, value b) { return a < b; }
   static bool le(value a, value b) { return a <= b; }
-  // Same results as fp::min/max up to NaN encoding. The input flush is done on the bits:
-  // a float-side `a * 1.0f` would be folded away by the compiler.
-  static value flush(value a) { return to_float(daz(from_float(a))); }
-  static value min(value a, value b) {
-    a = flush(a);
-    b = flush(b);
-    if (b != b) return a;
-    if (a < b) return a;
-    if (a == b) return to_float(from_float(a) | from_float(b));  // min(-0, +0) = -0
-    return b;  // b < a, or a is NaN
-  }
-  static value max(value a, value b) {
-    a = flush(a);
-    b = flush(b);
-    if (b != b) return a;
-    if (a > b) return a;
-    if (a == b) return to_float(from_float(a) & from_float(b));  // max(-0, +0) = +0
-    return b;
-  }
+  static value min(value a, value b) { return to_float(host_select(from_float(a), from_float(b), true)); }
+  static value max(value a, value b) { return to_float(host_select(from_float(a), from_float(b), false)); }
   static bool sign(value a) { return sign_of(from_float(a)); }
   static bool is_finite_nonzero(value a) { return RefArith::is_finite_nonzero(from_float(a)); }
 };

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "bvh/bvh.hpp"
-#include "bvh/exact_minmax.hpp"
 
 using namespace trisect;
 using bvh::Bvh;
@@ -83,8 +82,8 @@ void exact_box(const Bvh& b, std::uint32_t first, std::uint32_t count, bits* out
     for (int k = 0; k < 3; ++k) {
       const bits* p = &b.vertices[3 * std::size_t(b.tri_indices[3 * std::size_t(t) + k])];
       for (int i = 0; i < 3; ++i) {
-        out[i] = bvh::exact::min(out[i], p[i]);
-        out[3 + i] = bvh::exact::max(out[3 + i], p[i]);
+        out[i] = fp::min(out[i], p[i]);
+        out[3 + i] = fp::max(out[3 + i], p[i]);
       }
     }
 }

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "bvh/bvh.hpp"
-#include "bvh/exact_minmax.hpp"
 #include "bvh/traverse.hpp"
 #include "render/camera.hpp"
 #include "render/render.hpp"
@@ -159,28 +158,6 @@ void check_rays(const Bvh& b, const std::vector<Ray>& rays, std::size_t ref_ever
 }
 
 }  // namespace
-
-TEST(ExactMinMax, MatchesReference) {
-  const std::vector<bits> specials = {
-      0x00000000u, 0x80000000u, 0x00800000u, 0x80800000u, 0x007fffffu, 0x807fffffu, 0x00000001u, 0x80000001u,
-      0x7f7fffffu, 0xff7fffffu, 0x7f800000u, 0xff800000u, 0x7fc00000u, 0xffc00000u, 0x7f800001u, 0xffffffffu,
-      0x7fa00000u, 0x3f800000u, 0xbf800000u, 0x3f800001u, 0x3f7fffffu, 0x40000000u, 0x3f000000u, 0x1f800000u};
-  for (bits a : specials)
-    for (bits b : specials) {
-      ASSERT_EQ(bvh::exact::min(a, b), fp::min(a, b)) << std::hex << a << " " << b;
-      ASSERT_EQ(bvh::exact::max(a, b), fp::max(a, b)) << std::hex << a << " " << b;
-    }
-  const std::uint32_t seed = 20261214;
-  std::printf("ExactMinMax seed=%u\n", seed);
-  std::mt19937 rng(seed);
-  for (int i = 0; i < 2000000; ++i) {
-    const bits a = rng();
-    // Half the pairs close in value (same sign and exponent region), half uniform.
-    const bits b = (i & 1) ? rng() : (a ^ (rng() & 0x000fffffu) ^ ((rng() & 7) == 0 ? 0x80000000u : 0u));
-    ASSERT_EQ(bvh::exact::min(a, b), fp::min(a, b)) << std::hex << a << " " << b;
-    ASSERT_EQ(bvh::exact::max(a, b), fp::max(a, b)) << std::hex << a << " " << b;
-  }
-}
 
 TEST(RaySetup, DirectionClamp) {
   EXPECT_EQ(bvh::clamp_direction(0x00000000u), 0x1f800000u);
