@@ -145,3 +145,36 @@ def test_cli_sim_bad_input(capsys):
     assert "unknown simulator configuration" in capsys.readouterr().err
     assert cli.main(["sim", "--set", "sim.threads=0", "--no-progress"]) == cli.EXIT_USAGE
     assert cli.main(["sim", "no-such-scene", "--no-progress"]) == cli.EXIT_USAGE
+
+
+def test_bandwidth_bound_frame_respects_the_cap():
+    # A bus of 0.05 GB/s at 100 MHz = 0.5 B/cycle: the frame is memory bound; the bytes moved
+    # never exceed cycles x cap, and the bus is then almost always busy.
+    entry = manifest.get_scene("default")
+    mesh, cam = entry.load(), entry.camera()
+    cfg = sim.load_config(None, [("dram", "bandwidth_gbps", 0.05), ("sim", "units", 2)])
+    r = sim.simulate(mesh, cam, cfg, 64, 48)
+    s = r["stats"]
+    cap = s["config.dram_bytes_per_cycle"]
+    assert cap == pytest.approx(0.5)
+    assert s["dram.bytes"] <= s["cycles"] * cap
+    m = sim.metrics(r, cfg, 100.0, 64, 48)
+    assert m["utilization"]["dram_bus"] > 0.9
+    _same(Scene(mesh.vertices, mesh.faces).render(cam, 64, 48), r, "bandwidth bound")
+
+
+def test_synthesis_results_give_clock_and_area(monkeypatch):
+    fake = {"sky130hd": {"iu_fold2_cull1": {"fmax_mhz": 123.4, "area_um2": 400000.0}}}
+    monkeypatch.setattr(sim, "synthesis_results", lambda: fake)
+    cfg = sim.load_config()
+    mhz, src = sim.clock(cfg, None)
+    assert mhz == 123.4 and "iu_fold2_cull1" in src and cfg["sim"]["clock_mhz"] == 123.4
+    a = sim.area_model(cfg, (1000, 2000, 3000))
+    assert not a["placeholder"]
+    assert a["logic_mm2"] == pytest.approx(2 * 0.4 / cfg["sim"]["placement_utilization"])
+    assert a["sram_mm2"] == pytest.approx((6000 + a["stack_bits"] + a["ray_state_bits"]) * 17.37 / 1e6)
+    # --clock-mhz wins over the synthesis result; no result at all is a labelled placeholder.
+    assert sim.clock(sim.load_config(), 50.0) == (50.0, "--clock-mhz")
+    monkeypatch.setattr(sim, "synthesis_results", lambda: None)
+    mhz, src = sim.clock(sim.load_config(), None)
+    assert "PLACEHOLDER" in src and sim.area_model(sim.load_config(), (0, 0, 0))["placeholder"]
