@@ -707,7 +707,9 @@ SimResult Simulator::run(const Progress& progress) {
   if (units_.size() > 1) {  // per-unit detail, from the components' own registrations
     for (std::uint32_t uid = 0; uid < units_.size(); ++uid) {
       Unit& u = units_[uid];
-      const std::string p = "u" + std::to_string(uid) + ".";
+      std::string p = std::to_string(uid);  // (built by append: GCC 12 -Wrestrict false positive)
+      p.insert(0, 1, 'u');
+      p += '.';
       u.node.register_stats(reg, p + "node_cache");
       u.index.register_stats(reg, p + "index_cache");
       u.vertex.register_stats(reg, p + "vertex_cache");
