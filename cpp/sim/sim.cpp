@@ -563,7 +563,8 @@ SimResult Simulator::run(const Progress& progress) {
     units_.emplace_back(cfg_, dram_);
     Unit& u = units_.back();
     u.threads.resize(cfg_.threads);
-    for (Thread& t : u.threads) t.lines.reserve(64);
+    // Longest request list: a full leaf, 15 triangles x 3 vertices x 2 lines each.
+    for (Thread& t : u.threads) t.lines.reserve(6 * bvh::kMaxLeafCount);
     for (std::uint32_t k = cfg_.threads; k-- > 0;) u.free_threads.push_back(k);
     for (RingQueue* q : {&u.node_q, &u.index_q, &u.vertex_q, &u.tu_q, &u.iu_q}) q->init(cfg_.threads);
     u.stack_ref.assign(std::size_t(cfg_.threads) * depth_, 0);

@@ -209,7 +209,7 @@ def conference_targets(results: list[dict]) -> list[dict]:
 def run(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="trisect bench paper", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", default="bench-out/paper", help="report directory (default %(default)s)")
+    p.add_argument("--out", default="out/paper", help="report directory (default %(default)s)")
     p.add_argument("--scenes", default=",".join(SCENES), help="comma-separated subset (default: all six)")
     p.add_argument("--width", type=int, default=512)
     p.add_argument("--height", type=int, default=384)

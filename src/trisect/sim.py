@@ -695,7 +695,7 @@ def register_sweep(sub) -> None:
     p.add_argument("scene", nargs="?", default=None,
                    help="scene (default: conference when its data is present, else the built-in scene)")
     p.add_argument("--what", default=",".join(SWEEPS), help="comma-separated sweeps (default: all)")
-    p.add_argument("--out", default="bench-out/sweep", help="output directory (default %(default)s)")
+    p.add_argument("--out", default="out/sweep", help="output directory (default %(default)s)")
     p.add_argument("--width", type=_positive, default=CONFIG["render"]["width"])
     p.add_argument("--height", type=_positive, default=CONFIG["render"]["height"])
     add_common(p)
