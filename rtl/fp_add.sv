@@ -2,7 +2,7 @@
 // DAZ inputs, round to nearest even, flush to zero with tininess after rounding, canonical
 // NaN, x + (-x) = +0.
 //
-// Front half: classify, order by magnitude, align the smaller significand with guard,
+// Front half: classify, order by exponent, align the smaller significand with guard,
 // round and sticky bits, add or subtract. Back half: count leading zeros, normalize, round,
 // pack. With Stages >= 1 the first register sits between the halves, the rest at the output.
 module fp_add #(
@@ -46,12 +46,31 @@ module fp_add #(
   mid_t mid_d, mid_q;
 
   // Front half ---------------------------------------------------------------------------
-  logic               sa, sb;
-  logic [ExpBits-1:0] ea, eb, e_small, shift;
+  // Ordered by exponent only (an 8-bit compare, not the full magnitude): with equal exponents
+  // a is taken as the larger, and when b's significand is in fact larger a second subtractor
+  // on the unshifted significands gives the positive difference. The sticky bit comes from
+  // the trailing-zero count of the smaller significand against the shift distance, in
+  // parallel with the alignment shifter rather than after it.
+  logic               sa, sb, a_big, eff_sub, rev;
+  logic [ExpBits-1:0] ea, eb, d_ab, d_ba, shift;
   logic [ManBits-1:0] fa, fb;
-  logic a_zero, b_zero, a_inf, b_inf, a_nan, b_nan, a_big;
+  logic a_zero, b_zero, a_inf, b_inf, a_nan, b_nan;
   logic [ExtBits-1:0] m_big, m_small, m_aligned;
-  logic [2*ExtBits-1:0] shifted;
+  logic [LzBits-1:0]  tz_a, tz_b, tz_small;
+  logic               sticky_al;
+  logic [SumBits-1:0] sum_main, sum_rev;
+
+  // trailing zeros of {1, f, 000}: 3 + tz(f), 3 + ManBits when f = 0
+  function automatic logic [LzBits-1:0] ext_tz(input logic [ManBits-1:0] f);
+    logic [LzBits-1:0] n;
+    n = LzBits'(ManBits + 3);
+    for (int i = ManBits - 1; i >= 0; i--) begin
+      if (f[i]) begin
+        n = LzBits'(i + 3);
+      end
+    end
+    return n;
+  endfunction
 
   always_comb begin
     sa = a_i[Width-1];
@@ -66,24 +85,32 @@ module fp_add #(
     b_inf  = (eb == '1) && (fb == '0);
     a_nan  = (ea == '1) && (fa != '0);
     b_nan  = (eb == '1) && (fb != '0);
+    eff_sub = sa ^ sb;
 
-    a_big   = {ea, fa} >= {eb, fb};
-    m_big   = a_big ? {1'b1, fa, 3'b000} : {1'b1, fb, 3'b000};
-    m_small = a_big ? {1'b1, fb, 3'b000} : {1'b1, fa, 3'b000};
-    e_small = a_big ? eb : ea;
+    a_big    = ea >= eb;
+    d_ab     = ea - eb;
+    d_ba     = eb - ea;
+    shift    = a_big ? d_ab : d_ba;
+    m_big    = a_big ? {1'b1, fa, 3'b000} : {1'b1, fb, 3'b000};
+    m_small  = a_big ? {1'b1, fb, 3'b000} : {1'b1, fa, 3'b000};
+    tz_a     = ext_tz(fa);
+    tz_b     = ext_tz(fb);
+    tz_small = a_big ? tz_b : tz_a;
+    // a bit is lost when the shift exceeds the trailing zeros (always once shift >= ExtBits)
+    sticky_al = ExpBits'(tz_small) < shift;
+    m_aligned = (shift >= ExpBits'(ExtBits)) ? '0 : (m_small >> shift);
+    m_aligned[0] = m_aligned[0] | sticky_al;
+    sum_main = eff_sub ? ({1'b0, m_big} - {1'b0, m_aligned})
+                       : ({1'b0, m_big} + {1'b0, m_aligned});
+    // equal exponents, effective subtraction, |b| > |a|: exact b - a, b's sign
+    rev      = eff_sub && (ea == eb) && (fb > fa);
+    sum_rev  = {2'b00, fb, 3'b000} - {2'b00, fa, 3'b000};
 
     mid_d      = '0;
     mid_d.tag  = tag_i;
-    mid_d.sign = a_big ? sa : sb;
+    mid_d.sign = rev ? sb : (a_big ? sa : sb);
     mid_d.exp  = a_big ? ea : eb;
-    shift      = mid_d.exp - e_small;
-    // Shifting past every bit leaves only the sticky bit: clamp the distance.
-    shifted    = (shift >= ExpBits'(ExtBits)) ? {{ExtBits{1'b0}}, m_small}
-                                              : ({m_small, {ExtBits{1'b0}}} >> shift);
-    m_aligned  = shifted[2*ExtBits-1 -: ExtBits];
-    m_aligned[0] = m_aligned[0] | (|shifted[ExtBits-1:0]);
-    mid_d.sum  = (sa ^ sb) ? ({1'b0, m_big} - {1'b0, m_aligned})
-                           : ({1'b0, m_big} + {1'b0, m_aligned});
+    mid_d.sum  = rev ? sum_rev : sum_main;
 
     if (a_nan || b_nan || (a_inf && b_inf && (sa != sb))) begin
       mid_d.special   = 1'b1;

@@ -170,10 +170,12 @@ module iu #(
     always_ff @(posedge clk_i) begin
       pair1_q <= pair_in[1];
     end
-    assign car_cull = (accept && in_cull_i) || (req_valid[1] && req_cull[1]);
-    assign car_pair = (req_valid[1] && req_cull[1]) ? pair1_q : pair_in[0];
+    // Selected from the request's mode bit and a register, not from the acceptance: the
+    // carriers may carry an unaccepted request's operands, which nothing ever reads.
+    assign car_cull = in_cull_i || req_cull[1];
+    assign car_pair = req_cull[1] ? pair1_q : pair_in[0];
   end else if (Cull != 0) begin : gen_no_hold
-    assign car_cull = accept && in_cull_i;
+    assign car_cull = in_cull_i;
     assign car_pair = pair_in[0];
   end else begin : gen_no_cull_car
     logic unused_cull_ops;
@@ -261,8 +263,10 @@ module iu #(
   logic  cross_in_valid;
   logic  [NumCross-1:0][1:0][31:0] cull_d;   // d_a, d_b aligned to TCullSum per cross module
 
-  // normalize-stage inputs, aligned to TNorm (det) and TScale (t', u', v')
-  logic [31:0] det_n, tp_s, up_s, vp_s;
+  // normalize-stage signals: det at TNorm, t', u', v' and inv at TScale, products, u + v
+  logic [31:0] det_n, tp_s, up_s, vp_s, inv_s, t_m, u_m, v_m, uv, t_c, u_c, v_c;
+  logic        scale_valid, unused_rec_dly;
+  logic [3:0]  unused_scale;
 
   if (Fold == 1) begin : gen_fold1
     // cross modules at TCross: P = D x E2, Q = T x E1 (or culling pairs 0 and 1)
@@ -309,6 +313,23 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i({dot_y[1], dot_y[2], dot_y[3]}),
       .valid_o(scale_valid_unused), .data_o({tp_s, up_s, vp_s}));
 
+    // 3 scaling multipliers at TScale: t, u, v = (t', u', v') * inv
+    logic [2:0] unused_sc;
+    fp_mul #(.Stages(MulStages)) u_mul_t (
+      .clk_i, .rst_ni, .valid_i(req_valid[TScale]), .a_i(tp_s), .b_i(inv_s), .tag_i(1'b0),
+      .valid_o(unused_sc[0]), .y_o(t_m), .tag_o(unused_sc[1]));
+    fp_mul #(.Stages(MulStages)) u_mul_u (
+      .clk_i, .rst_ni, .valid_i(req_valid[TScale]), .a_i(up_s), .b_i(inv_s), .tag_i(1'b0),
+      .valid_o(scale_valid), .y_o(u_m), .tag_o(unused_sc[2]));
+    fp_mul #(.Stages(MulStages)) u_mul_v (
+      .clk_i, .rst_ni, .valid_i(req_valid[TScale]), .a_i(vp_s), .b_i(inv_s), .tag_i(1'b0),
+      .valid_o(unused_scale[0]), .y_o(v_m), .tag_o(unused_scale[1]));
+    assign unused_scale[2] = ^unused_sc;
+    logic tc_valid_unused;
+    trisect_pipe #(.Width(32), .Depth(AddStages)) u_t_c_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(t_m), .valid_o(tc_valid_unused), .data_o(t_c));
+    assign unused_scale[3] = tc_valid_unused;
+
   end else begin : gen_fold2
     // phase B of the request at a stage = the request one cycle older is there
     logic cross_phase_b, dot_phase_b;
@@ -344,28 +365,53 @@ module iu #(
     assign dot_a = {cross_c[0], cross_c[0]};
     assign dot_b = dot_phase_b ? {d_d, e2_d} : {tv_d, e1_d};
 
-    // normalize inputs: det, u' at TNorm; t', v' at TNorm + 1; all scaled at TScale
-    logic [1:0] unused_n_valid;
+    // normalize inputs: det, u' at TNorm; t', v' at TNorm + 1. Two scaling multipliers:
+    // phase A (TScale) u = u' inv and v = v' inv, phase B (TScale + 1) t = t' inv on the
+    // first multiplier again, so t is one cycle behind u, v.
+    logic [3:0] unused_n_valid;
+    logic [31:0] inv_s1;
+    logic scale_phase_b;
     assign det_n = dot_y[0];
+    assign scale_phase_b = req_valid[TScale+1];
     trisect_pipe #(.Width(32), .Depth(RecWait)) u_up_dly (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(dot_y[1]),
       .valid_o(unused_n_valid[0]), .data_o(up_s));
-    trisect_pipe #(.Width(64), .Depth(RecWait - 1)) u_tv_dly2 (
-      .clk_i, .rst_ni, .valid_i(1'b0), .data_i({dot_y[0], dot_y[1]}),
-      .valid_o(unused_n_valid[1]), .data_o({tp_s, vp_s}));
+    trisect_pipe #(.Width(32), .Depth(RecWait - 1)) u_vp_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(dot_y[1]),
+      .valid_o(unused_n_valid[1]), .data_o(vp_s));
+    trisect_pipe #(.Width(32), .Depth(RecWait)) u_tp_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(dot_y[0]),
+      .valid_o(unused_n_valid[2]), .data_o(tp_s));
+    trisect_pipe #(.Width(32), .Depth(1)) u_inv1_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(inv_s),
+      .valid_o(unused_n_valid[3]), .data_o(inv_s1));
+    logic [2:0] unused_sc;
+    fp_mul #(.Stages(MulStages)) u_mul_ut (
+      .clk_i, .rst_ni, .valid_i(req_valid[TScale] || scale_phase_b),
+      .a_i(scale_phase_b ? tp_s : up_s), .b_i(scale_phase_b ? inv_s1 : inv_s), .tag_i(1'b0),
+      .valid_o(unused_sc[0]), .y_o(u_m), .tag_o(unused_sc[1]));
+    fp_mul #(.Stages(MulStages)) u_mul_v (
+      .clk_i, .rst_ni, .valid_i(req_valid[TScale]), .a_i(vp_s), .b_i(inv_s), .tag_i(1'b0),
+      .valid_o(scale_valid), .y_o(v_m), .tag_o(unused_sc[2]));
+    // the phase-B product is t: one cycle later, it waits AddStages - 1 for u + v
+    assign t_m = u_m;
+    logic tc_valid_unused;
+    trisect_pipe #(.Width(32), .Depth(AddStages - 1)) u_t_c_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(t_m), .valid_o(tc_valid_unused), .data_o(t_c));
+    assign unused_scale = {tc_valid_unused, ^unused_sc, ^unused_n_valid, 1'b0};
   end
 
   // ---- core modules ------------------------------------------------------------------------
   for (genvar c = 0; c < NumCross; c++) begin : gen_cross
     logic unused_tag;
-    cross3 #(.Direct(Cull)) u_cross (
+    cross3 #(.MulStages(MulStages), .AddStages(AddStages), .Direct(Cull)) u_cross (
       .clk_i, .rst_ni, .valid_i(cross_in_valid), .a_i(cross_a[c]), .b_i(cross_b[c]),
       .tag_i(1'b0), .direct_i(cross_direct[c]), .x_i(cross_x[c]), .y_i(cross_y[c]),
       .valid_o(cross_valid[c]), .c_o(cross_c[c]), .prod_o(cross_prod[c]), .tag_o(unused_tag));
   end
   for (genvar k = 0; k < NumDot; k++) begin : gen_dot
     logic unused_tag;
-    dot3 u_dot (
+    dot3 #(.MulStages(MulStages), .AddStages(AddStages)) u_dot (
       .clk_i, .rst_ni, .valid_i(dot_in_valid), .a_i(dot_a[k]), .b_i(dot_b[k]),
       .tag_i(1'b0), .valid_o(dot_valid[k]), .y_o(dot_y[k]), .tag_o(unused_tag));
   end
@@ -423,31 +469,21 @@ module iu #(
   end
 
   // ---- normalize: inv = REC(det); t, u, v = (t', u', v') * inv; uv = u + v ------------------
-  logic [31:0] inv, inv_s, t_m, u_m, v_m, uv, t_c, u_c, v_c, t_r, u_r, v_r;
-  logic [3:0] norm_valid;
-  logic [5:0] unused_norm;
-  fp_rec u_rec (
+  logic [31:0] inv, t_r, u_r, v_r;
+  logic [1:0] unused_norm;
+  logic uv_valid, uv_tag_unused, uv_c_valid;
+  fp_rec #(.Stages(RecStages)) u_rec (
     .clk_i, .rst_ni, .valid_i(req_valid[TNorm]), .a_i(det_n), .tag_i(1'b0),
-    .valid_o(norm_valid[0]), .y_o(inv), .tag_o(unused_norm[0]));
+    .valid_o(unused_norm[0]), .y_o(inv), .tag_o(unused_norm[1]));
   trisect_pipe #(.Width(32), .Depth(RecWait - RecStages)) u_inv_dly (
-    .clk_i, .rst_ni, .valid_i(1'b0), .data_i(inv), .valid_o(unused_norm[4]), .data_o(inv_s));
-  fp_mul u_mul_t (
-    .clk_i, .rst_ni, .valid_i(req_valid[TScale]), .a_i(tp_s), .b_i(inv_s), .tag_i(1'b0),
-    .valid_o(norm_valid[1]), .y_o(t_m), .tag_o(unused_norm[1]));
-  fp_mul u_mul_u (
-    .clk_i, .rst_ni, .valid_i(req_valid[TScale]), .a_i(up_s), .b_i(inv_s), .tag_i(1'b0),
-    .valid_o(norm_valid[2]), .y_o(u_m), .tag_o(unused_norm[2]));
-  fp_mul u_mul_v (
-    .clk_i, .rst_ni, .valid_i(req_valid[TScale]), .a_i(vp_s), .b_i(inv_s), .tag_i(1'b0),
-    .valid_o(norm_valid[3]), .y_o(v_m), .tag_o(unused_norm[3]));
-  logic uv_valid, uv_tag_unused, tuv_dly_valid;
-  fp_add u_add_uv (
-    .clk_i, .rst_ni, .valid_i(norm_valid[2]), .sub_i(1'b0), .a_i(u_m), .b_i(v_m), .tag_i(1'b0),
+    .clk_i, .rst_ni, .valid_i(1'b0), .data_i(inv), .valid_o(unused_rec_dly), .data_o(inv_s));
+  // (the scaling multipliers and t's alignment are in gen_fold1 / gen_fold2 above)
+  fp_add #(.Stages(AddStages)) u_add_uv (
+    .clk_i, .rst_ni, .valid_i(scale_valid), .sub_i(1'b0), .a_i(u_m), .b_i(v_m), .tag_i(1'b0),
     .valid_o(uv_valid), .y_o(uv), .tag_o(uv_tag_unused));
-  trisect_pipe #(.Width(96), .Depth(AddStages)) u_tuv_c_dly (
-    .clk_i, .rst_ni, .valid_i(1'b0), .data_i({t_m, u_m, v_m}), .valid_o(tuv_dly_valid),
-    .data_o({t_c, u_c, v_c}));
-  assign unused_norm[5] = uv_tag_unused ^ tuv_dly_valid;
+  trisect_pipe #(.Width(64), .Depth(AddStages)) u_uv_c_dly (
+    .clk_i, .rst_ni, .valid_i(1'b0), .data_i({u_m, v_m}), .valid_o(uv_c_valid),
+    .data_o({u_c, v_c}));
 
   // det finite and non-zero, decided at TNorm, waits for the comparators
   logic det_ok_n, det_ok_r, det_ok_valid;
@@ -520,15 +556,16 @@ module iu #(
   assign out_outside_o = res_q.outside;
 
   logic unused_misc;
-  assign unused_misc = ^{pre_valid, d_x_valid, cross_valid, dot_valid, norm_valid[3:0],
-                         det_ok_valid, tuv_r_valid, fifo_count, req_cull[Latency-1:0]};
+  assign unused_misc = ^{pre_valid, d_x_valid, cross_valid, dot_valid, unused_norm, unused_scale,
+                         unused_rec_dly, uv_tag_unused, uv_c_valid, det_ok_valid, tuv_r_valid,
+                         fifo_count, req_cull[Latency-1:0]};
 
 `ifndef SYNTHESIS
   // Elaboration checks and run-time invariants (Verilator --assert).
   initial begin
     assert (Fold == 1 || Fold == 2) else $fatal(1, "iu: Fold must be 1 or 2");
-    assert (Fold == 1 || MulStages + AddStages >= 1)
-      else $fatal(1, "iu: Fold 2 needs at least one register in the cross module");
+    assert (Fold == 1 || AddStages >= 1)
+      else $fatal(1, "iu: Fold 2 needs AddStages >= 1 (phase-B operands and t wait in adders)");
   end
   always_ff @(posedge clk_i) begin
     if (rst_ni) begin

@@ -394,7 +394,8 @@ def _cmd_resources(args) -> int:
     print(resources_table(rows))
     print("\npaper: 24 multipliers / 23 adders+subtractors / 6 dividers for the unfolded "
           "preprocess + core; ours counts every unit instantiated in rtl/iu.sv (elaborated by "
-          "Verilator), the normalize stage adds 1 REC + 3 multipliers + 1 adder + comparators.")
+          "Verilator); the normalize stage adds 1 REC, 1 adder, 5 comparators and 3 scaling "
+          "multipliers (Fold 1) or 2 (Fold 2: u and v in phase A, t in phase B).")
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
     return 0
