@@ -113,7 +113,6 @@ class Simulator {
       : bvh_(bvh), rays_(rays), w_(width), h_(height), cfg_(cfg),
         dram_(cfg.dram_latency_cycles(), cfg.dram_millibytes_per_cycle()), P_(cfg.packet_rays()),
         depth_(cfg.stack_depth), stack_entry_bytes_(4 + (P_ + 7) / 8 + 4 * P_) {
-    cfg_.validate();
     if (std::uint64_t(width) * height != rays.size())
       throw std::invalid_argument("simulate: rays.size() must equal width * height");
     if (width == 0 || height == 0) throw std::invalid_argument("simulate: empty image");
@@ -736,6 +735,7 @@ SimResult Simulator::run(const Progress& progress) {
 
 SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays, std::uint32_t width,
                         std::uint32_t height, const SimConfig& cfg, const Progress& progress) {
+  cfg.validate();  // before any component is built from it
   Simulator s(bvh, rays, width, height, cfg);
   return s.run(progress);
 }

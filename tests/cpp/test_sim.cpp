@@ -446,3 +446,27 @@ TEST(SimConfig, ValidationRejectsBadValues) {
   bad([](sim::SimConfig& c) { c.clock_mhz = 0; });
   EXPECT_THROW(sim::parse_replacement("plru"), std::invalid_argument);
 }
+
+TEST(SimConfig, SimulateRejectsBadInput) {
+  Mesh m;
+  m.tri(m.vert(0, 0, 1), m.vert(1, 0, 1), m.vert(0, 1, 1));
+  m.tri(m.vert(0, 0, 2), m.vert(1, 0, 2), m.vert(0, 1, 2));
+  const bvh::Bvh b = bvh::build(m.v, m.f);
+  const render::Camera cam({0.2, 0.2, 0.0}, {0.2, 0.2, 1.0}, {0.0, 1.0, 0.0}, 40.0, 4, 4);
+  sim::SimConfig c = sim::SimConfig::defaults();
+  c.dram_bandwidth_gbps = 0.0;
+  EXPECT_THROW(sim::simulate(b, cam, c), std::invalid_argument);
+  c = sim::SimConfig::defaults();
+  c.stack_depth = 0;
+  EXPECT_THROW(sim::simulate(b, cam, c), std::invalid_argument);
+  c = sim::SimConfig::defaults();
+  EXPECT_THROW(sim::simulate_rays(b, std::vector<model::Ray>(3), 2, 2, c), std::invalid_argument);
+  // A stack shallower than the tree: rejected up front, never overflowed.
+  if (b.depth > 0) {
+    c.stack_depth = b.depth - 1;
+    c.stack_entries = std::max(1u, c.stack_depth);
+    if (c.stack_depth >= 1) {
+      EXPECT_THROW(sim::simulate(b, cam, c), std::invalid_argument);
+    }
+  }
+}
