@@ -462,11 +462,13 @@ TEST(SimConfig, SimulateRejectsBadInput) {
   c = sim::SimConfig::defaults();
   EXPECT_THROW(sim::simulate_rays(b, std::vector<model::Ray>(3), 2, 2, c), std::invalid_argument);
   // A stack shallower than the tree: rejected up front, never overflowed.
-  if (b.depth > 0) {
-    c.stack_depth = b.depth - 1;
-    c.stack_entries = std::max(1u, c.stack_depth);
-    if (c.stack_depth >= 1) {
-      EXPECT_THROW(sim::simulate(b, cam, c), std::invalid_argument);
-    }
-  }
+  const Mesh big = scene_mesh(5, 12);
+  const bvh::Bvh deep = bvh::build(big.v, big.f);
+  ASSERT_GE(deep.depth, 3u);
+  c = sim::SimConfig::defaults();
+  c.stack_depth = deep.depth - 1;
+  c.stack_entries = 2;
+  EXPECT_THROW(sim::simulate(deep, cam, c), std::invalid_argument);
+  c.stack_depth = deep.depth;
+  EXPECT_NO_THROW(sim::simulate(deep, cam, c));
 }
