@@ -15,7 +15,8 @@ ctest --test-dir build/tests --output-on-failure -j "$JOBS"
 
 echo "== Python tests (pytest)"
 set +e
-"$PY" -m pytest -q tests
+# own temp dir: pytest prunes old /tmp/pytest-of-USER dirs, which breaks concurrent runs
+"$PY" -m pytest -q --basetemp "$PWD/build/pytest-tmp" tests
 rc=$?
 set -e
 # pytest exit 5 = no tests collected: that means a broken suite, not a pass
