@@ -8,7 +8,9 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/function.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
 
 #include <chrono>
 #include <cstring>
@@ -21,6 +23,7 @@
 #include "render/camera.hpp"
 #include "sim/config.hpp"
 #include "sim/sim.hpp"
+#include "sim/units.hpp"
 
 namespace nb = nanobind;
 using namespace trisect;
@@ -176,9 +179,30 @@ nb::dict iu_timing(const nb::dict& config) {
   return out;
 }
 
+// The simulator's IU component on a timed request stream: each request (offer cycle, is_cull)
+// is offered from its cycle on, in order, and accepted when the unit can accept; returns
+// (accept cycle, result cycle) per request. Used to compare with the RTL cycle for cycle.
+std::vector<std::pair<std::uint64_t, std::uint64_t>> iu_schedule(const nb::dict& config,
+                                                                 const std::vector<std::pair<std::uint64_t, bool>>& reqs) {
+  const sim::SimConfig cfg = config_from_dict(config);
+  sim::IntersectionUnit iu(cfg);
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> out;
+  out.reserve(reqs.size());
+  std::uint64_t now = 0;
+  for (const auto& [offer, cull] : reqs) {
+    now = std::max(now, offer);
+    while (!iu.can_accept(now)) ++now;
+    out.emplace_back(now, cull ? iu.send_cull(now) : iu.send_test(now));
+  }
+  return out;
+}
+
 }  // namespace
 
 void bind_sim(nb::module_& m) {
+  m.def("sim_iu_schedule", &iu_schedule, nb::arg("config"), nb::arg("requests"),
+        "The simulator's intersection unit on a timed stream [(offer_cycle, is_cull)]: "
+        "[(accept_cycle, result_cycle)].");
   m.def("sim_timing", &iu_timing, nb::arg("config"),
         "Timing the simulator derives from a configuration dict: IU latency (accept to result "
         "valid) and issue occupancy per test / cull, TU latency, DRAM latency and bytes per cycle.");
