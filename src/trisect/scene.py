@@ -620,6 +620,7 @@ class Scene:
         """Closest hit of each ray O + tD with tmin <= t < tmax (directions need not be unit).
 
         origins, directions: (n, 3) (converted to float32); tmin, tmax: scalars or (n,).
+        A ray with a zero or NaN direction never hits (its determinant is not finite non-zero).
         threads: worker threads (0 = all cores). Statistics of the call are in `last_stats`.
         """
         o = _as_array("origins", origins, np.float32, 3)
