@@ -499,14 +499,34 @@ def register(sub) -> None:
 
 # ---- trisect sweep ---------------------------------------------------------------------------
 
-SWEEPS = ("threads", "fold", "packet", "cache", "units", "scenes")
+SWEEPS = ("threads", "fold", "packet", "cache", "units", "scenes", "tessellation")
 SWEEP_HELP = """design-space sweeps (each point is one simulated frame):
   threads  sim.threads 1..64 (latency hiding: fps vs threads)
   fold     iu.fold 1, 2
   packet   sim.packet_width 1, 2, 4, 8 at ~32 rays in flight (threads = 32 / rays per packet)
   cache    all three caches scaled x1/8 .. x8 (MB/s vs cache size)
   units    1..32 units sharing one bus at the config's bus, 1..256 at 40 GB/s (where it saturates)
-  scenes   fps against triangle count over the six scenes (logarithmic cost)"""
+  scenes   fps against triangle count over the six scenes
+  tessellation  one generated surface (rolling terrain) tessellated from 2k to 2M triangles,
+           same camera: fps against triangle count with the picture unchanged (logarithmic cost)"""
+
+
+def terrain_mesh(n: int):
+    """A rolling height field of n x n quads (2 n^2 triangles) over [-1, 1]^2 with shared
+    vertices: the same surface at every n, only the tessellation changes."""
+    import numpy as np
+
+    from trisect.scene import Mesh
+
+    g = np.linspace(-1.0, 1.0, n + 1)
+    x, z = np.meshgrid(g, g)
+    y = 0.08 * np.sin(5.0 * x) * np.cos(4.0 * z) + 0.05 * np.sin(11.0 * x + 3.0 * z)
+    v = np.stack([x, y, z], axis=-1).reshape(-1, 3).astype(np.float32)
+    i = np.arange(n)
+    a = (i[:, None] * (n + 1) + i[None, :]).ravel()
+    b, c, d = a + 1, a + n + 1, a + n + 2
+    f = np.concatenate([np.stack([a, c, b], 1), np.stack([b, c, d], 1)]).astype(np.uint32)
+    return Mesh(vertices=v, faces=f, name=f"terrain{n}")
 
 
 def _sweep_points(what: str, cfg: dict) -> list[tuple[str, list[tuple[str, str, object]]]]:
@@ -581,7 +601,16 @@ def sweep_run(args) -> int:
     for w in whats:
         print(f"sweep {w}:")
         rows = []
-        if w == "scenes":
+        if w == "tessellation":
+            from trisect.scene import Camera
+
+            cam = Camera((0.0, 0.9, 1.6), (0.0, -0.1, -0.2), (0.0, 1.0, 0.0), 50.0)
+            for n in (32, 64, 128, 256, 512, 1024):
+                msh = terrain_mesh(n)
+                row = point(base, msh, cam, f"{2 * n * n} tris")
+                row["triangles"] = 2 * n * n
+                rows.append(row)
+        elif w == "scenes":
             for n in ("office", "conference", "bunny", "sponza", "sibenik", "dragon"):
                 e = manifest.get_scene(n)
                 if e.path is None or not e.path.exists():
@@ -666,17 +695,21 @@ def _sweep_plots(tables: dict, out: Path) -> list[Path]:
         ax.legend()
         ax.set_title("fps vs units (bandwidth saturation)")
         save(fig, "sweep_units.png")
-    if "scenes" in tables and tables["scenes"]:
-        rows = tables["scenes"]
+    for w, title in (("scenes", "fps vs scene size (six scenes)"),
+                     ("tessellation", "fps vs triangles, one surface tessellated finer")):
+        rows = tables.get(w)
+        if not rows:
+            continue
         fig, ax = plt.subplots(figsize=(6, 3.5))
-        ax.plot([r["triangles"] for r in rows], [r["fps"] for r in rows], "o")
-        for r in rows:
-            ax.annotate(r["point"], (r["triangles"], r["fps"]), fontsize=8)
+        ax.plot([r["triangles"] for r in rows], [r["fps"] for r in rows], "o-" if w == "tessellation" else "o")
+        if w == "scenes":
+            for r in rows:
+                ax.annotate(r["point"], (r["triangles"], r["fps"]), fontsize=8)
         ax.set_xscale("log")
-        ax.set_xlabel("triangles")
+        ax.set_xlabel("triangles (log)")
         ax.set_ylabel("fps")
-        ax.set_title("fps vs scene size")
-        save(fig, "sweep_scenes.png")
+        ax.set_title(title)
+        save(fig, f"sweep_{w}.png")
     for w in ("fold", "packet"):
         if w in tables:
             rows = tables[w]
