@@ -670,6 +670,7 @@ def _sweep_plots(tables: dict, out: Path) -> list[Path]:
         ax2.plot([int(r["point"]) for r in rows], [r["iu"] for r in rows], "s--", color="C1", label="IU util")
         ax2.plot([int(r["point"]) for r in rows], [r["tu"] for r in rows], "^--", color="C2", label="TU util")
         ax2.set_ylim(0, 1.05)
+        ax2.set_ylabel("utilization")
         ax2.legend(loc="lower right", fontsize=8)
         ax.set_title("latency hiding: fps vs threads")
         save(fig, "sweep_threads.png")
