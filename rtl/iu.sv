@@ -7,14 +7,14 @@
 //           phase of each request (phase A: P = D x E2, det = P.E1, u' = P.T; phase B:
 //           Q = T x E1, t' = Q.E2, v' = Q.D); one request every two cycles.
 // Cull = 1: a request with in_cull_i set is a frustum (4 planes, n.p + d >= 0 inside)
-//           against an axis-aligned box, on the cross modules' multipliers: p_k is the box
-//           corner furthest along n_k (chosen by the sign bits of n_k); one cross module in
-//           direct mode forms n.p of two planes (lanes 0, 1: the first two products summed by
-//           the lane subtractor with one operand negated; lane 2's two multipliers: the third
-//           products), and per plane one extra adder adds the third product, one adds d_k and
-//           a comparator tests s_k < 0. Fold 1 does planes 0-3 at once on its 2 cross
-//           modules; Fold 2 does planes 0, 1 in phase A and 2, 3 in phase B. The operands
-//           reach the cross module on the triangle's own lanes (see "carriers" below).
+//           against an axis-aligned box, on the core's own modules: p_k is the box corner
+//           furthest along n_k (chosen by the sign bits of n_k); a cross module in direct
+//           mode forms n0 p0 + n1 p1 of two planes on lanes 0, 1 (one operand negated) and
+//           the raw n2 p2 on lane 2's multipliers; the dot modules, idle in the culling
+//           request's slot, finish ((n0 p0 + n1 p1) + n2 p2) + d with multiplier operands 1.0;
+//           one comparator per dot module tests s_k < 0. No extra multiplier or adder. Fold 1
+//           does planes 0-3 at once; Fold 2 planes 0, 1 in phase A and 2, 3 in phase B. The
+//           operands reach the cross module on the triangle's own lanes ("carriers" below).
 //
 // Flow control: the datapath never stalls. A request is accepted when in_valid_i and
 // in_ready_o; its result leaves the pipeline exactly Latency cycles later and enters an
@@ -75,7 +75,6 @@ module iu #(
   localparam int unsigned RecWait = (Fold == 2 && RecStages == 0) ? 1 : RecStages;
   localparam int unsigned TScale = TNorm + RecWait;                 // t' inv, u' inv, v' inv
   localparam int unsigned TCmp   = TScale + MulStages + AddStages;  // t, u, v, u+v ready
-  localparam int unsigned TCullSum = TCross + MulStages + 2 * AddStages;  // cull n.p ready
   localparam int unsigned Latency = TCmp + CmpStages;               // result into the FIFO
   localparam int unsigned DefaultDepth = (Latency + 1 + Fold - 1) / Fold + 1;
   localparam int unsigned Depth = (OutDepth != 0) ? OutDepth : DefaultDepth;
@@ -201,24 +200,20 @@ module iu #(
     end
   end
 
-  // Side data that only waits: bounds to the comparators (tapped at TCullSum for d_a, d_b),
+  // Side data that only waits: bounds to the comparators (tapped at TDot for d_a, d_b),
   // id and tag to the result.
-  logic [31:0] tmin_c, tmax_c, id_r;
+  logic [31:0] tmin_c, tmax_c;
   logic [1:0][31:0] bounds_tap;
-  logic [TagBits-1:0] tag_r;
   logic [2:0] unused_side_valid;
-  trisect_pipe #(.Width(64), .Depth(TCullSum)) u_bounds_dly0 (
+  trisect_pipe #(.Width(64), .Depth(TDot)) u_bounds_dly0 (
     .clk_i, .rst_ni, .valid_i(1'b0), .data_i(car_bounds),
     .valid_o(unused_side_valid[0]), .data_o(bounds_tap)
   );
-  trisect_pipe #(.Width(64), .Depth(TCmp - TCullSum)) u_bounds_dly1 (
+  trisect_pipe #(.Width(64), .Depth(TCmp - TDot)) u_bounds_dly1 (
     .clk_i, .rst_ni, .valid_i(1'b0), .data_i(bounds_tap),
     .valid_o(unused_side_valid[1]), .data_o({tmin_c, tmax_c})
   );
-  trisect_pipe #(.Width(32 + TagBits), .Depth(Latency)) u_id_dly (
-    .clk_i, .rst_ni, .valid_i(1'b0), .data_i({tri_id_i, in_tag_i}),
-    .valid_o(unused_side_valid[2]), .data_o({id_r, tag_r})
-  );
+  assign unused_side_valid[2] = 1'b0;  // tag and id wait in the result FIFO entry
 
   // ---- preprocess: E1 = V1 - V0, E2 = V2 - V0, T = O - V0 (9 subtractors) ---------------
   vec3_t e1, e2, tv, d_x;
@@ -261,7 +256,9 @@ module iu #(
   logic  [NumCross-1:0] cross_direct;
   logic  [NumCross-1:0] cross_valid;
   logic  cross_in_valid;
-  logic  [NumCross-1:0][1:0][31:0] cull_d;   // d_a, d_b aligned to TCullSum per cross module
+  logic  [NumCross-1:0][1:0][31:0] cull_d;   // d_a, d_b aligned to TDot per cross module
+  vec3_t [NumDot-1:0] cull_a;                // culling operands of each dot module at TDot
+  logic  cull_at_dot;                        // the dot modules serve a culling request
 
   // normalize-stage signals: det at TNorm, t', u', v' and inv at TScale, products, u + v
   logic [31:0] det_n, tp_s, up_s, vp_s, inv_s, t_m, u_m, v_m, uv, t_c, u_c, v_c;
@@ -283,7 +280,7 @@ module iu #(
       trisect_pipe #(.Width(384), .Depth(TCross)) u_pair1_dly (
         .clk_i, .rst_ni, .valid_i(1'b0), .data_i({pair_in[1].x, pair_in[1].y}),
         .valid_o(unused_p1_valid[0]), .data_o({cross_x[1], cross_y[1]}));
-      trisect_pipe #(.Width(64), .Depth(TCullSum)) u_d23_dly (
+      trisect_pipe #(.Width(64), .Depth(TDot)) u_d23_dly (
         .clk_i, .rst_ni, .valid_i(1'b0), .data_i(pair_in[1].d),
         .valid_o(unused_p1_valid[1]), .data_o(cull_d[1]));
     end else begin : gen_no_pair1
@@ -302,8 +299,12 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(d_x), .valid_o(unused_dly_valid[3]), .data_o(d_d));
 
     // dot modules at TDot: det = P.E1, t' = Q.E2, u' = P.T, v' = Q.D
-    assign dot_a = {cross_c[1], cross_c[0], cross_c[1], cross_c[0]};
-    assign dot_b = {d_d, tv_d, e2_d, e1_d};
+    vec3_t [3:0] tri_a, tri_b;
+    assign tri_a = {cross_c[1], cross_c[0], cross_c[1], cross_c[0]};
+    assign tri_b = {d_d, tv_d, e2_d, e1_d};
+    assign cull_at_dot = req_cull[TDot];
+    assign dot_a = cull_at_dot ? cull_a : tri_a;
+    assign dot_b = cull_at_dot ? {4{One, One, One}} : tri_b;
     assign dot_in_valid = req_valid[TDot];
 
     // normalize inputs: det at TNorm; t', u', v' wait RecStages for the reciprocal
@@ -362,8 +363,12 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e2), .valid_o(unused_dly_valid[4]), .data_o(e2_d));
     trisect_pipe #(.Width(96), .Depth(MulStages + AddStages + 1)) u_d_dly2 (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(d_x), .valid_o(unused_dly_valid[5]), .data_o(d_d));
-    assign dot_a = {cross_c[0], cross_c[0]};
-    assign dot_b = dot_phase_b ? {d_d, e2_d} : {tv_d, e1_d};
+    vec3_t [1:0] tri_a, tri_b;
+    assign tri_a = {cross_c[0], cross_c[0]};
+    assign tri_b = dot_phase_b ? {d_d, e2_d} : {tv_d, e1_d};
+    assign cull_at_dot = dot_phase_b ? req_cull[TDot+1] : req_cull[TDot];
+    assign dot_a = cull_at_dot ? cull_a : tri_a;
+    assign dot_b = cull_at_dot ? {2{One, One, One}} : tri_b;
 
     // normalize inputs: det, u' at TNorm; t', v' at TNorm + 1. Two scaling multipliers:
     // phase A (TScale) u = u' inv and v = v' inv, phase B (TScale + 1) t = t' inv on the
@@ -417,11 +422,15 @@ module iu #(
   end
 
   // ---- culling: s = ((n0 p0 + n1 p1) + n2 p2) + d, outside when any s < 0 ----------------------
+  // The cross lanes give n0 p0 + n1 p1 (at TDot) and the raw n2 p2; the dot modules, idle in a
+  // culling request's slot, finish the sum with all multiplier operands b = 1.0:
+  // (L * 1 + P2 * 1) + d * 1 = (L + P2) + d bit for bit (x * 1 = x, and a NaN or subnormal
+  // operand reads the same in the adder whether or not it went through the multiplier), so
+  // culling needs no adder of its own.
   logic outside_r;
   if (Cull != 0) begin : gen_cull
-    localparam int unsigned TCullCmp = TCullSum + AddStages;          // s ready (phase A)
-    localparam int unsigned TCullOr  = TCullCmp + CmpStages + Fold - 1;  // outside bit ready
-    logic [NumCross-1:0][1:0] neg;
+    localparam int unsigned TCullOr = TNorm + CmpStages + Fold - 1;  // outside bit ready
+    logic [NumDot-1:0] neg;
     for (genvar c = 0; c < NumCross; c++) begin : gen_pair_sum
       // the lane-2 products wait while lanes 0 and 1 subtract
       logic [1:0][31:0] p2_d;
@@ -430,23 +439,19 @@ module iu #(
         .clk_i, .rst_ni, .valid_i(1'b0), .data_i(cross_prod[c][5:4]),
         .valid_o(unused_p2_valid), .data_o(p2_d));
       for (genvar k = 0; k < 2; k++) begin : gen_plane
-        logic [31:0] dp, s;
-        logic dp_valid, s_valid;
-        logic [5:0] unused_c;
-        logic [31:0] unused_mn, unused_mx;
-        logic unused_cmp;
-        fp_add #(.Stages(AddStages)) u_add_p2 (
-          .clk_i, .rst_ni, .valid_i(cross_valid[c]), .sub_i(1'b0), .a_i(cross_c[c][k]),
-          .b_i(p2_d[k]), .tag_i(1'b0), .valid_o(dp_valid), .y_o(dp), .tag_o(unused_c[0]));
-        fp_add #(.Stages(AddStages)) u_add_d (
-          .clk_i, .rst_ni, .valid_i(dp_valid), .sub_i(1'b0), .a_i(dp), .b_i(cull_d[c][k]),
-          .tag_i(1'b0), .valid_o(s_valid), .y_o(s), .tag_o(unused_c[1]));
-        fp_cmp #(.Stages(CmpStages)) u_lt0 (
-          .clk_i, .rst_ni, .valid_i(s_valid), .a_i(s), .b_i(Zero), .tag_i(1'b0),
-          .valid_o(unused_c[2]), .lt_o(neg[c][k]), .le_o(unused_c[3]), .eq_o(unused_c[4]),
-          .min_o(unused_mn), .max_o(unused_mx), .tag_o(unused_c[5]));
-        assign unused_cmp = ^{unused_mn, unused_mx, unused_c};
+        assign cull_a[2*c+k] = {cull_d[c][k], p2_d[k], cross_c[c][k]};
       end
+    end
+    for (genvar k = 0; k < NumDot; k++) begin : gen_sign
+      logic [5:0] unused_c;
+      logic [31:0] unused_mn, unused_mx;
+      logic unused_cmp;
+      fp_cmp #(.Stages(CmpStages)) u_lt0 (
+        .clk_i, .rst_ni, .valid_i(dot_valid[k]), .a_i(dot_y[k]), .b_i(Zero), .tag_i(1'b0),
+        .valid_o(unused_c[0]), .lt_o(neg[k]), .le_o(unused_c[1]), .eq_o(unused_c[2]),
+        .min_o(unused_mn), .max_o(unused_mx), .tag_o(unused_c[3]));
+      assign unused_c[5:4] = '0;
+      assign unused_cmp = ^{unused_mn, unused_mx, unused_c};
     end
     logic outside_d, unused_out_valid;
     if (Fold == 2) begin : gen_or2
@@ -464,7 +469,8 @@ module iu #(
       .data_o(outside_r));
   end else begin : gen_no_cull
     logic unused_cull;
-    assign unused_cull = ^{cull_d, cross_prod};
+    assign unused_cull = ^{cull_d, cross_prod, cull_at_dot};
+    assign cull_a = '0;
     assign outside_r = 1'b0;
   end
 
@@ -515,21 +521,33 @@ module iu #(
     .data_o({t_r, u_r, v_r}));
 
   // ---- result FIFO ---------------------------------------------------------------------------
+  // An entry is allocated at acceptance (the credit counter guarantees a free one) and takes
+  // the tag and id then; the computed fields are written Latency cycles later, in order.
   typedef struct packed {
     logic [TagBits-1:0] tag;
+    logic [31:0]        id;
+  } early_t;
+  typedef struct packed {
     logic               cull;
     logic               hit;
-    logic [31:0]        t, u, v, id;
+    logic [31:0]        t, u, v;
     logic               outside;
+  } late_t;
+  typedef struct packed {
+    early_t early;
+    late_t  late;
   } result_t;
 
-  result_t res_d, res_q;
+  early_t early_d;
+  late_t  res_d;
+  result_t res_q;
   logic res_cull;
+  assign early_d.tag = in_tag_i;
+  assign early_d.id  = ((Cull != 0) && in_cull_i) ? '0 : tri_id_i;
   assign res_cull = req_cull[Latency];
   always_comb begin
-    res_d         = '0;
-    res_d.tag     = tag_r;
-    res_d.cull    = res_cull;
+    res_d      = '0;
+    res_d.cull = res_cull;
     if (res_cull) begin
       res_d.outside = outside_r;
     end else begin
@@ -537,23 +555,23 @@ module iu #(
       res_d.t   = t_r;
       res_d.u   = u_r;
       res_d.v   = v_r;
-      res_d.id  = id_r;
     end
   end
 
   logic [$clog2(Depth + 1)-1:0] fifo_count;
-  trisect_fifo #(.Width($bits(result_t)), .Depth(Depth)) u_out_fifo (
-    .clk_i, .rst_ni, .push_i(req_valid[Latency]), .data_i(res_d), .pop_i(out_ready_i),
+  trisect_fifo #(.Width($bits(result_t)), .Depth(Depth), .EarlyWidth($bits(early_t))) u_out_fifo (
+    .clk_i, .rst_ni, .alloc_i(accept), .early_i(early_d),
+    .push_i(req_valid[Latency]), .data_i(res_d), .pop_i(out_ready_i),
     .valid_o(out_valid_o), .data_o(res_q), .count_o(fifo_count));
 
-  assign out_tag_o     = res_q.tag;
-  assign out_cull_o    = res_q.cull;
-  assign out_hit_o     = res_q.hit;
-  assign out_t_o       = res_q.t;
-  assign out_u_o       = res_q.u;
-  assign out_v_o       = res_q.v;
-  assign out_id_o      = res_q.id;
-  assign out_outside_o = res_q.outside;
+  assign out_tag_o     = res_q.early.tag;
+  assign out_id_o      = res_q.early.id;
+  assign out_cull_o    = res_q.late.cull;
+  assign out_hit_o     = res_q.late.hit;
+  assign out_t_o       = res_q.late.t;
+  assign out_u_o       = res_q.late.u;
+  assign out_v_o       = res_q.late.v;
+  assign out_outside_o = res_q.late.outside;
 
   logic unused_misc;
   assign unused_misc = ^{pre_valid, d_x_valid, cross_valid, dot_valid, unused_norm, unused_scale,

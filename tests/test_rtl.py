@@ -64,13 +64,12 @@ def test_resource_counts():
     assert (f1["core_multipliers"], f1["pre_core_adders"]) == (24, 23)
     # folding by 2 halves the core: 1 cross (6 mul, 3 sub) + 2 dot (3 mul, 2 add each)
     assert (f2["core_multipliers"], f2["pre_core_adders"]) == (12, 16)
-    # one REC per unit; culling adds no multiplier, and per plane computed in parallel one
-    # adder for the third product and one for d (Fold 2: 2 planes per phase)
+    # one REC per unit; culling runs on the cross and dot modules: no multiplier and no adder
+    # of its own, one sign comparator per dot module
     assert f1["rec"] == f2["rec"] == 1
-    assert f2["multipliers"] == f2n["multipliers"]
-    assert f2["adders"] - f2n["adders"] == 4
-    assert f2["by_stage"]["fp_add"]["cull"] == 4 and f1["by_stage"]["fp_add"]["cull"] == 8
-
+    assert f2["multipliers"] == f2n["multipliers"] and f2["adders"] == f2n["adders"]
+    assert "cull" not in f2["by_stage"].get("fp_add", {})
+    assert f2["by_stage"]["fp_cmp"]["cull"] == 2 and f1["by_stage"]["fp_cmp"]["cull"] == 4
 
 def test_cli_rejects_bad_config(capsys):
     from trisect.cli import main

@@ -203,12 +203,13 @@ def resources(fold: int, cull: int) -> dict:
 
 def resources_table(rows: list[dict]) -> str:
     lines = ["| config | multipliers (core / total) | adders+subtractors (pre+core / total) "
-             "| REC | comparators | cull extra adders |",
+             "| REC | comparators (cull) | cull extra adders |",
              "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| Fold {r['fold']}, Cull {'on' if r['cull'] else 'off'} | "
                      f"{r['core_multipliers']} / {r['multipliers']} | "
-                     f"{r['pre_core_adders']} / {r['adders']} | {r['rec']} | {r['comparators']} | "
+                     f"{r['pre_core_adders']} / {r['adders']} | {r['rec']} | {r['comparators']} "
+                     f"({r['by_stage'].get('fp_cmp', {}).get('cull', 0)}) | "
                      f"{r['by_stage'].get('fp_add', {}).get('cull', 0)} |")
     lines.append(f"| paper (unfolded pre+core) | {PAPER['multipliers']} | {PAPER['adders']} | "
                  f"{PAPER['dividers']} dividers | - | - |")
