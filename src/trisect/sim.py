@@ -408,7 +408,8 @@ def run(args) -> int:
         area = area_model(cfg, tuple(r["cache_bits"]))
         m["normalized_fps_per_mm2"] = normalized_fps_per_mm2(m["fps"], args.width, args.height, area["total_mm2"])
         print(format_report(f"{label} {args.width}x{args.height}", m, src, area))
-        print(f"  simulated in {r['wall_seconds']:.2f} s wall ({m['cycles'] / r['wall_seconds'] / 1e6:.1f} M cycles/s)")
+        print(f"  simulated in {r['sim_seconds']:.2f} s wall ({m['cycles'] / r['sim_seconds'] / 1e6:.1f} M cycles/s; "
+              f"BVH build {r['build_seconds']:.2f} s)")
         if args.output:
             _write_png(r, mesh, camera, args.width, args.height, args.output)
         if args.stats:
