@@ -205,8 +205,34 @@ def synthesized_iu(cfg: dict) -> dict | None:
     e = data.get("sky130hd", {}).get(key)
     if not e or "fmax_mhz" not in e or "area_um2" not in e:
         return None
-    return {"key": key, "fmax_mhz": float(e["fmax_mhz"]), "area_um2": float(e["area_um2"]),
-            "source": "synth/results/synth.json sky130hd." + key}
+    out = {"key": key, "fmax_mhz": float(e["fmax_mhz"]), "area_um2": float(e["area_um2"]),
+           "source": "synth/results/synth.json sky130hd." + key}
+    # Area of one instance of each FP module inside the IU (per_module is inclusive, by type).
+    per = e.get("per_module") or {}
+    unit = {}
+    for mod in ("fp_mul", "fp_add", "fp_cmp"):
+        m = per.get(mod)
+        if m and m.get("instances") and m.get("area_um2"):
+            unit[mod] = float(m["area_um2"]) / int(m["instances"])
+    if len(unit) == 3:
+        out["fp_unit_um2"] = unit
+    return out
+
+
+# Operations of one traversal-unit step (both child boxes, bvh::slab_test twice + the near
+# child choice): per box 6 subtractions, 6 multiplications by 1/D, 1 multiplication by the
+# slab scale, 12 min/max and 1 comparison; plus one comparison for the order.
+TU_OPS = {"fp_mul": 14, "fp_add": 12, "fp_cmp": 27}
+
+
+def tu_logic_um2(iu: dict) -> tuple[float, str]:
+    """Estimated standard-cell area of one traversal unit (it is not synthesized)."""
+    unit = iu.get("fp_unit_um2")
+    if unit:
+        a = sum(n * unit[m] for m, n in TU_OPS.items())
+        return a, ("TU estimated from the IU's synthesized FP modules: "
+                   + ", ".join(f"{n} x {m}" for m, n in TU_OPS.items()) + "; pipeline registers not counted")
+    return iu["area_um2"], "TU estimated = one IU: no per-module areas in the synthesis result"
 
 
 def clock(cfg: dict, clock_mhz: float | None) -> tuple[float, str]:
@@ -227,10 +253,10 @@ def clock(cfg: dict, clock_mhz: float | None) -> tuple[float, str]:
 def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
     """Area of one ray tracing unit at 130 nm, mm^2 (docs/simulator.md "Area model").
 
-    logic = (IU + TU) standard-cell area / placement utilization. The IU area is the
-    synthesized one; the traversal unit is not synthesized and is estimated as one more IU of
-    the same configuration (its slab test uses 12 multipliers and 12 adders, as many as the
-    Fold-2 IU core, plus comparators) - stated as an estimate. SRAM (caches incl. tags, the
+    logic = (IU + traversal_units x TU) standard-cell area / placement utilization. The IU
+    area is the synthesized one; the traversal unit is not synthesized and is estimated from
+    the IU's synthesized FP modules (TU_OPS: 14 mul, 12 add, 27 cmp), or as one IU when the
+    result has no per-module areas - stated in area_source. SRAM (caches incl. tags, the
     thread stacks and per-thread ray/hit registers) at sram_um2_per_bit.
     """
     s = cfg["sim"]
@@ -255,11 +281,12 @@ def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
         "sram_mm2": sram_bits * per_bit / 1e6,
     }
     if iu:
-        out["iu_logic_mm2"] = iu["area_um2"] / 1e6
         tus = s["traversal_units"]
-        out["tu_logic_mm2_estimate"] = tus * iu["area_um2"] / 1e6
-        out["logic_mm2"] = (1 + tus) * iu["area_um2"] / 1e6 / util
-        out["area_source"] = iu["source"] + f" (+ {tus} TU, each estimated = the IU)"
+        tu_um2, tu_note = tu_logic_um2(iu)
+        out["iu_logic_mm2"] = iu["area_um2"] / 1e6
+        out["tu_logic_mm2_estimate"] = tus * tu_um2 / 1e6
+        out["logic_mm2"] = (iu["area_um2"] + tus * tu_um2) / 1e6 / util
+        out["area_source"] = f"{iu['source']} + {tus} TU ({tu_note})"
         out["placeholder"] = False
     else:
         # No synthesis result: the paper's whole-chip area stands in for the logic (one TU;
