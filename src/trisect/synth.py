@@ -193,12 +193,31 @@ def _fmt_time(s: float) -> str:
     return f"{int(s // 60)}m{int(s % 60):02d}s" if s >= 60 else f"{s:.1f}s"
 
 
+def _yowasp_env(paths: list[Path]) -> dict:
+    """Environment for a YoWASP tool that can reach `paths` even under /tmp.
+
+    YoWASP maps every top-level host directory into the WebAssembly sandbox except /tmp,
+    which it replaces with a private temporary directory: a checkout (CI's clone) or a build
+    directory under /tmp would be invisible. With YOWASP_MOUNT set, it maps exactly the
+    listed directories, so list the usual top-level ones plus the /tmp subtrees we use."""
+    mounts = [f"/{d}" for d in sorted(os.listdir("/"))
+              if d != "tmp" and os.path.isdir(f"/{d}") and os.access(f"/{d}", os.R_OK)]
+    for p in paths:
+        parts = Path(p).resolve().parts
+        if len(parts) > 2 and parts[1] == "tmp":
+            mounts.append(f"/tmp/{parts[2]}")
+    env = dict(os.environ)
+    env["YOWASP_MOUNT"] = ":".join(f"{m}={m}" for m in dict.fromkeys(mounts))
+    return env
+
+
 def run_logged(cmd: list[str], log: Path, label: str, cwd: Path | None = None,
                heartbeat: float = 30.0) -> float:
     """Run a tool with its output in `log`; print a progress line every `heartbeat` s."""
     t0 = time.time()
+    env = _yowasp_env([log, Path(__file__)]) if "yowasp" in Path(cmd[0]).name else None
     with open(log, "w") as f:
-        proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=cwd)
+        proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=cwd, env=env)
         next_beat = t0 + heartbeat
         while proc.poll() is None:
             time.sleep(0.5)
