@@ -46,7 +46,8 @@ def test_default_scene_bit_identical():
     # The generated scene needs no files: always runs.
     _check_scene("default", 160, 120, [[], ["sim.packet_width=4", "sim.cull_min_rays=9", "sim.threads=8"],
                                        ["sim.packet_width=1", "sim.stack_entries=2", "sim.traversal_units=2"],
-                                       ["iu.fold=1", "sim.units=4", "cache.vertex.replacement=random"]])
+                                       ["iu.fold=1", "sim.units=4", "cache.vertex.replacement=random"],
+                                       ["sim.leaf_overlap=true", "sim.stack_entries=1"]])
 
 
 @pytest.mark.parametrize("name", ["bunny", "office"])
@@ -54,7 +55,8 @@ def test_manifest_scene_bit_identical(name):
     entry = manifest.get_scene(name)
     if not entry.path.exists():
         pytest.skip(f"{entry.path} not found: the meshes live in ../shared/data/meshes beside the checkout")
-    _check_scene(name, 512, 384, [[], ["sim.packet_width=4", "sim.threads=6", "sim.cull_min_rays=9"]])
+    _check_scene(name, 512, 384, [[], ["sim.packet_width=4", "sim.threads=6", "sim.cull_min_rays=9"],
+                                  ["sim.leaf_overlap=true", "sim.packet_width=1", "sim.threads=16"]])
 
 
 def test_named_configs_load_and_validate():

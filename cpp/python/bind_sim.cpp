@@ -76,6 +76,7 @@ sim::SimConfig config_from_dict(const nb::dict& d) {
     else if (key == "sim.units") c.units = as_u32(key, v);
     else if (key == "sim.stack_entries") c.stack_entries = as_u32(key, v);
     else if (key == "sim.traversal_units") c.traversal_units = as_u32(key, v);
+    else if (key == "sim.leaf_overlap") c.leaf_overlap = as_bool(key, v);
     else if (key == "sim.clock_mhz") c.clock_mhz = as_real(key, v);
     else if (key == "iu.fold") c.fold = as_u32(key, v);
     else if (key == "iu.cull") c.cull = as_bool(key, v);

@@ -75,6 +75,7 @@ SimConfig SimConfig::defaults() {
   c.units = cfg::kSimUnits;
   c.stack_entries = cfg::kSimStackEntries;
   c.traversal_units = cfg::kSimTraversalUnits;
+  c.leaf_overlap = cfg::kSimLeafOverlap;
   c.clock_mhz = cfg::kSimClockMhz;
   c.fold = cfg::kIuFold;
   c.cull = cfg::kIuCull;

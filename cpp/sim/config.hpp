@@ -32,6 +32,7 @@ struct SimConfig {
   // Entries of each thread's on-chip stack; deeper entries spill to external memory.
   std::uint32_t stack_entries = 0;
   std::uint32_t traversal_units = 0;  // TU pipelines per ray tracing unit
+  bool leaf_overlap = false;          // traverse on while a leaf's tests are in the IU
   double clock_mhz = 0.0;
   // [iu]: the RTL's parameters
   std::uint32_t fold = 0;

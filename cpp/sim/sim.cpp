@@ -45,7 +45,7 @@ class RingQueue {
 };
 
 enum class Phase : std::uint8_t {
-  kFree, kStart, kNodeFetched, kLeaderStepped, kCulled, kStepped, kIndexFetched, kVertexFetched, kTested, kPopped, kRefilled, kDone
+  kFree, kStart, kNodeFetched, kLeaderStepped, kCulled, kStepped, kIndexFetched, kVertexFetched, kTested, kIssued, kPopped, kRefilled, kDrain, kDone
 };
 
 struct Packet {
@@ -68,6 +68,10 @@ struct Thread {
   std::uint32_t culled = 0;            // child c outside the frustum: bit c
   std::uint64_t done_mask = 0;         // rays already stepped at this node (leader-first)
   std::vector<std::uint64_t> lines;    // cache request list (byte addresses, one per line)
+  // Leaf overlap: the tests of one leaf in flight while the thread traverses on.
+  bool pending = false;
+  std::uint32_t pending_ref = 0;
+  std::uint64_t pending_mask = 0, pending_ready = 0;
 };
 
 struct Wake {
@@ -132,6 +136,7 @@ class Simulator {
   void begin_visit(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint64_t now);
   void pop_or_finish(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint64_t now);
   void finish(Unit& u, std::uint32_t tid, std::uint64_t now);
+  void apply_leaf(const Thread& t, std::uint32_t ref, std::uint64_t mask);
   void serve_cache(Cache& cache, RingQueue& q, Unit& u, std::uint32_t uid, std::uint64_t now);
   void wake_at(std::uint32_t uid, std::uint32_t tid, std::uint64_t t) { wakes_.push({t, uid, tid}); }
   void add_lines(Thread& t, std::uint64_t lo, std::uint64_t hi, std::uint32_t line_bytes);
@@ -233,6 +238,7 @@ void Simulator::start_thread(Unit& u, std::uint32_t uid, std::uint32_t tid, std:
   t.nrays = p.count;
   t.sp = 0;
   t.onchip = 0;
+  t.pending = false;
   t.ref = 0;  // the root is an inner node (bvh.hpp)
   t.mask = p.count == 64 ? ~0ull : ((1ull << p.count) - 1);
   for (std::uint32_t r = 0; r < p.count; ++r) {
@@ -309,6 +315,11 @@ void Simulator::pop_or_finish(Unit& u, std::uint32_t uid, std::uint32_t tid, std
     wake_at(uid, tid, now + popped);
     return;
   }
+  if (t.pending) {  // stack exhausted: wait for the leaf results still in flight
+    t.phase = Phase::kDrain;
+    wake_at(uid, tid, std::max(t.pending_ready, now + popped));
+    return;
+  }
   if (popped > 0) {  // the failed pops still take their cycles before the slot is free
     t.phase = Phase::kDone;
     wake_at(uid, tid, now + popped);
@@ -328,9 +339,22 @@ void Simulator::finish(Unit& u, std::uint32_t tid, std::uint64_t now) {
   u.free_threads.push_back(tid);
 }
 
+void Simulator::apply_leaf(const Thread& t, std::uint32_t ref, std::uint64_t mask) {
+  const std::uint32_t first = bvh::leaf_first(ref), n = bvh::leaf_count(ref);
+  for (std::uint64_t m = mask; m; m &= m - 1) {
+    const std::uint32_t id = ray_of(t, std::countr_zero(m));
+    for (std::uint32_t i = 0; i < n; ++i) bvh::test_triangle<A>(bvh_, rays_[id], first + i, hits_[id]);
+  }
+}
+
 void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint64_t now) {
   Thread& t = u.threads[tid];
   const Packet& pk = packets_[t.packet];
+  // Leaf results in flight become visible (best t of the rays) once they are valid.
+  if (t.pending && t.pending_ready <= now) {
+    apply_leaf(t, t.pending_ref, t.pending_mask);
+    t.pending = false;
+  }
   switch (t.phase) {
     case Phase::kStart:
     case Phase::kPopped:
@@ -507,22 +531,34 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
       return;
     }
     case Phase::kVertexFetched:
+      if (t.pending) {  // one leaf in flight per thread: wait for the previous one's results
+        wake_at(uid, tid, t.pending_ready);
+        return;
+      }
       t.ops = std::popcount(t.mask) * bvh::leaf_count(t.ref);
       t.op_i = 0;
       t.ready = 0;
       t.phase = Phase::kTested;
       u.iu_q.push(tid);
       return;
-    case Phase::kTested: {
-      const std::uint32_t first = bvh::leaf_first(t.ref), n = bvh::leaf_count(t.ref);
-      for (std::uint64_t m = t.mask; m; m &= m - 1) {
-        const std::uint32_t id = ray_of(t, std::countr_zero(m));
-        for (std::uint32_t i = 0; i < n; ++i) bvh::test_triangle<A>(bvh_, rays_[id], first + i, hits_[id]);
-      }
+    case Phase::kTested:
+      apply_leaf(t, t.ref, t.mask);
       t.mask = 0;
       pop_or_finish(u, uid, tid, now);
       return;
-    }
+    case Phase::kIssued:
+      // Leaf overlap: the tests are issued; their results arrive at pending_ready while the
+      // thread pops on with the best t it has (conservative: it may visit more, never less).
+      t.pending = true;
+      t.pending_ref = t.ref;
+      t.pending_mask = t.mask;
+      t.pending_ready = t.ready;
+      t.mask = 0;
+      pop_or_finish(u, uid, tid, now);
+      return;
+    case Phase::kDrain:
+      finish(u, tid, now);
+      return;
     case Phase::kDone:
       finish(u, tid, now);
       return;
@@ -623,7 +659,12 @@ SimResult Simulator::run(const Progress& progress) {
           t.ready = t.phase == Phase::kCulled ? u.iu.send_cull(now) : u.iu.send_test(now);
           if (++t.op_i == t.ops) {
             u.iu_q.pop();
-            wake_at(uid, tid, t.ready);
+            if (t.phase == Phase::kTested && cfg_.leaf_overlap) {
+              t.phase = Phase::kIssued;  // continue next cycle, results still in flight
+              wake_at(uid, tid, now + 1);
+            } else {
+              wake_at(uid, tid, t.ready);
+            }
           }
         } else {
           ++u.c.iu_wait_cycles;

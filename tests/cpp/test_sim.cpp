@@ -162,6 +162,25 @@ TEST(SimEquivalence, ShortStackSpillsAndRefills) {
   }
 }
 
+TEST(SimEquivalence, LeafOverlapSameResults) {
+  const std::uint32_t seed = 13;
+  std::printf("seed %u\n", seed);
+  const Mesh m = scene_mesh(seed, 30);
+  const bvh::Bvh b = bvh::build(m.v, m.f);
+  const render::Camera cam = scene_camera(56, 40);
+  const render::Frame ref = render::render_frame(b, cam);
+  for (std::uint32_t packet : {1u, 2u, 4u}) {
+    sim::SimConfig c = sim::SimConfig::defaults();
+    c.leaf_overlap = true;
+    c.packet_width = packet;
+    c.cull_min_rays = 9;
+    c.stack_entries = 2;
+    std::string what = "leaf overlap, packet ";
+    what += std::to_string(packet);
+    expect_same(ref, sim::simulate(b, cam, c), b, what);
+  }
+}
+
 TEST(SimEquivalence, Deterministic) {
   const Mesh m = scene_mesh(3, 20);
   const bvh::Bvh b = bvh::build(m.v, m.f);
