@@ -269,6 +269,30 @@ def capture_stream(scene: str, rays: int, out: Path, seed: int = 1) -> int:
 
 
 # ---- co-simulation driver -------------------------------------------------------------------
+def summarize_log(text: str) -> str:
+    """Markdown table of a `trisect rtl cosim` log: vectors and mismatches per unit and
+    configuration, latency and throughput per IU configuration."""
+    import re
+    rows = ["| harness | vectors | mismatches | latency (cycles) | cycles / request |",
+            "|---|---:|---:|---:|---:|"]
+    for block in re.split(r"^== ", text, flags=re.M)[1:]:
+        title = re.sub(r" \((full|fast) counts.*$| \(latency formula.*$", "",
+                       block.splitlines()[0].strip())
+        if title in ("PASS", "FAIL"):
+            continue
+        for unit, n, bad in re.findall(r"^\s+(add|mul|rec|cmp) vectors\s+(\d+)\s+mismatches (\d+)",
+                                       block, flags=re.M):
+            rows.append(f"| {title}: {unit} | {int(n):,} | {bad} | - | - |")
+        m = re.search(r"tests (\d+) \(triangle (\d+), cull (\d+);.*mismatches (\d+)", block)
+        if m:
+            lat = re.search(r"latency: (\d+) cycles", block)
+            thr = re.search(r"throughput: \d+ requests, ([\d.]+) cycles", block)
+            rows.append(f"| {title} | {int(m.group(1)):,} ({int(m.group(2)):,} "
+                        f"tri + {int(m.group(3)):,} cull) | {m.group(4)} | "
+                        f"{lat.group(1) if lat else '?'} | {thr.group(1) if thr else '?'} |")
+    return "\n".join(rows)
+
+
 def _run(cmd: list[str], log) -> tuple[int, str]:
     log("  $ " + " ".join(cmd))
     t0 = time.perf_counter()
@@ -334,6 +358,18 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
     return 1 if rc else 0
 
 
+def cosim_logged(full: bool, seed: int, configs, streams: bool, fp_units: bool) -> int:
+    lines: list[str] = []
+
+    def log(msg: str) -> None:
+        print(msg, flush=True)
+        lines.append(msg)
+
+    rc = cosim(full=full, seed=seed, configs=configs, streams=streams, log=log, fp_units=fp_units)
+    print("\n" + summarize_log("\n".join(lines)))
+    return rc
+
+
 # ---- CLI ---------------------------------------------------------------------------------------
 def register(subparsers) -> None:
     p = subparsers.add_parser("rtl", help="lint, co-simulate and count the RTL intersection unit",
@@ -386,8 +422,8 @@ def _cmd_cosim(args) -> int:
     if args.seed < 0:
         from trisect.cli import UserError
         raise UserError("--seed must be >= 0")
-    return cosim(full=args.full, seed=args.seed, configs=_parse_configs(args.config),
-                 streams=not args.no_streams, fp_units=not args.no_fp)
+    return cosim_logged(full=args.full, seed=args.seed, configs=_parse_configs(args.config),
+                        streams=not args.no_streams, fp_units=not args.no_fp)
 
 
 def _cmd_resources(args) -> int:
