@@ -620,9 +620,11 @@ def sweep_run(args) -> int:
                "bus": m["utilization"]["dram_bus"], "node_hit": m["hit_rate"]["node"],
                "vertex_hit": m["hit_rate"]["vertex"], "area_mm2": area["total_mm2"],
                "norm": m["normalized_fps_per_mm2"], "culls_per_ray": m["per_ray"]["culls"],
+               "area_placeholder": area["placeholder"],
                "sim_s": r["sim_seconds"]}
         print(f"  {tag:>16s}: {m['cycles']:>10,d} cycles {m['fps']:8.2f} fps {m['external_mb_per_s']:8.1f} MB/s "
-              f"TU {row['tu']:.0%} IU {row['iu']:.0%} bus {row['bus']:.0%} area {row['area_mm2']:.2f} "
+              f"TU {row['tu']:.0%} IU {row['iu']:.0%} bus {row['bus']:.0%} area {row['area_mm2']:.2f}"
+              f"{' (PLACEHOLDER)' if area['placeholder'] else ''} "
               f"norm {row['norm']:.3f} ({r['sim_seconds']:.1f} s)", flush=True)
         return row
 
@@ -665,7 +667,8 @@ def sweep_run(args) -> int:
                "|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             md.append(f"| {r['point']} | {r['cycles']:,} | {r['fps']:.2f} | {r['mb_s']:.1f} | {r['tu']:.1%} | "
-                      f"{r['iu']:.1%} | {r['bus']:.1%} | {r['node_hit']:.1%} | {r['area_mm2']:.2f} | {r['norm']:.3f} |")
+                      f"{r['iu']:.1%} | {r['bus']:.1%} | {r['node_hit']:.1%} | {r['area_mm2']:.2f}"
+                      f"{' (placeholder)' if r['area_placeholder'] else ''} | {r['norm']:.3f} |")
         md.append("")
     (out / "sweep.md").write_text("\n".join(md))
     files = _sweep_plots(tables, out)
