@@ -611,8 +611,11 @@ def sweep_run(args) -> int:
     tables: dict[str, list[dict]] = {}
 
     def point(cfg, mesh_, cam_, tag):
+        # Each point at its own clock: the synthesized fmax of its IU variant when there is
+        # one (e.g. Fold 1 vs 2), else --clock-mhz / the placeholder, flagged in the table.
+        pmhz, psrc = clock(cfg, args.clock_mhz)
         r = simulate(mesh_, cam_, cfg, W, H)
-        m = metrics(r, cfg, mhz, W, H)
+        m = metrics(r, cfg, pmhz, W, H)
         area = area_model(cfg, tuple(r["cache_bits"]))
         m["normalized_fps_per_mm2"] = normalized_fps_per_mm2(m["fps"], W, H, area["total_mm2"])
         row = {"point": tag, "cycles": m["cycles"], "fps": m["fps"], "mb_s": m["external_mb_per_s"],
@@ -620,9 +623,11 @@ def sweep_run(args) -> int:
                "bus": m["utilization"]["dram_bus"], "node_hit": m["hit_rate"]["node"],
                "vertex_hit": m["hit_rate"]["vertex"], "area_mm2": area["total_mm2"],
                "norm": m["normalized_fps_per_mm2"], "culls_per_ray": m["per_ray"]["culls"],
-               "area_placeholder": area["placeholder"],
+               "area_placeholder": area["placeholder"], "clock_mhz": pmhz,
+               "clock_placeholder": psrc.startswith("PLACEHOLDER"),
                "sim_s": r["sim_seconds"]}
-        print(f"  {tag:>16s}: {m['cycles']:>10,d} cycles {m['fps']:8.2f} fps {m['external_mb_per_s']:8.1f} MB/s "
+        print(f"  {tag:>16s}: {m['cycles']:>10,d} cycles {pmhz:6.1f}{'*' if psrc.startswith('PLACEHOLDER') else ''} MHz "
+              f"{m['fps']:8.2f} fps {m['external_mb_per_s']:8.1f} MB/s "
               f"TU {row['tu']:.0%} IU {row['iu']:.0%} bus {row['bus']:.0%} area {row['area_mm2']:.2f}"
               f"{' (PLACEHOLDER)' if area['placeholder'] else ''} "
               f"norm {row['norm']:.3f} ({r['sim_seconds']:.1f} s)", flush=True)
@@ -663,10 +668,11 @@ def sweep_run(args) -> int:
                                                indent=1, sort_keys=True) + "\n")
     md = [f"# trisect sweep: {label} {W}x{H}, {mhz:.1f} MHz ({src})", ""]
     for w, rows in tables.items():
-        md += [f"## {w}", "", "| point | cycles | fps | MB/s | TU | IU | bus | node hit | area mm^2 | norm fps/mm^2 |",
-               "|---|---|---|---|---|---|---|---|---|---|"]
+        md += [f"## {w}", "", "| point | cycles | MHz | fps | MB/s | TU | IU | bus | node hit | area mm^2 | norm fps/mm^2 |",
+               "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
-            md.append(f"| {r['point']} | {r['cycles']:,} | {r['fps']:.2f} | {r['mb_s']:.1f} | {r['tu']:.1%} | "
+            md.append(f"| {r['point']} | {r['cycles']:,} | {r['clock_mhz']:.1f}"
+                      f"{' (placeholder)' if r['clock_placeholder'] else ''} | {r['fps']:.2f} | {r['mb_s']:.1f} | {r['tu']:.1%} | "
                       f"{r['iu']:.1%} | {r['bus']:.1%} | {r['node_hit']:.1%} | {r['area_mm2']:.2f}"
                       f"{' (placeholder)' if r['area_placeholder'] else ''} | {r['norm']:.3f} |")
         md.append("")
