@@ -11,24 +11,14 @@
 
 #include "bvh/bvh.hpp"
 
+#include "test_mesh.hpp"
+
 using namespace trisect;
+using test_util::Mesh;
 using bvh::Bvh;
 using fp::bits;
 
 namespace {
-
-struct Mesh {
-  std::vector<bits> v;
-  std::vector<std::uint32_t> f;
-  std::uint32_t add_vertex(float x, float y, float z) {
-    v.push_back(fp::from_float(x));
-    v.push_back(fp::from_float(y));
-    v.push_back(fp::from_float(z));
-    return std::uint32_t(v.size() / 3 - 1);
-  }
-  void add_tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) { f.insert(f.end(), {a, b, c}); }
-  std::size_t tris() const { return f.size() / 3; }
-};
 
 // Small random triangles in a cube, a few of them degenerate (repeated or collinear vertices).
 Mesh random_soup(std::uint32_t seed, std::size_t n) {

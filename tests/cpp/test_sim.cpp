@@ -20,22 +20,13 @@
 #include "sim/sim.hpp"
 #include "sim/units.hpp"
 
+#include "test_mesh.hpp"
+
 using namespace trisect;
+using test_util::Mesh;
 using fp::bits;
 
 namespace {
-
-struct Mesh {
-  std::vector<bits> v;
-  std::vector<std::uint32_t> f;
-  std::uint32_t vert(float x, float y, float z) {
-    v.push_back(fp::from_float(x));
-    v.push_back(fp::from_float(y));
-    v.push_back(fp::from_float(z));
-    return std::uint32_t(v.size() / 3 - 1);
-  }
-  void tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) { f.insert(f.end(), {a, b, c}); }
-};
 
 // A terrain (height field) with random blocks on it: depth, occlusion, shared vertices.
 Mesh scene_mesh(std::uint32_t seed, int n) {
@@ -44,21 +35,21 @@ Mesh scene_mesh(std::uint32_t seed, int n) {
   Mesh m;
   const std::uint32_t base = 0;
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) m.vert(-5.0f + 10.0f * i / n, h(rng), -5.0f + 10.0f * j / n);
+    for (int i = 0; i <= n; ++i) m.add_vertex(-5.0f + 10.0f * i / n, h(rng), -5.0f + 10.0f * j / n);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const std::uint32_t a = base + j * (n + 1) + i, b = a + 1, c = a + (n + 1), d = c + 1;
-      m.tri(a, c, b);
-      m.tri(b, c, d);
+      m.add_tri(a, c, b);
+      m.add_tri(b, c, d);
     }
   for (int k = 0; k < 40; ++k) {
     const float x = pos(rng), z = pos(rng), s = sz(rng), y1 = 0.3f + 2.0f * s;
     std::uint32_t q[8];
-    for (int c = 0; c < 8; ++c) q[c] = m.vert(x + ((c & 1) ? s : -s), (c & 2) ? y1 : 0.0f, z + ((c & 4) ? s : -s));
+    for (int c = 0; c < 8; ++c) q[c] = m.add_vertex(x + ((c & 1) ? s : -s), (c & 2) ? y1 : 0.0f, z + ((c & 4) ? s : -s));
     const int faces[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
     for (const auto& fc : faces) {
-      m.tri(q[fc[0]], q[fc[1]], q[fc[2]]);
-      m.tri(q[fc[0]], q[fc[2]], q[fc[3]]);
+      m.add_tri(q[fc[0]], q[fc[1]], q[fc[2]]);
+      m.add_tri(q[fc[0]], q[fc[2]], q[fc[3]]);
     }
   }
   return m;
@@ -406,8 +397,8 @@ TEST(SimTiming, SingleThreadKnownPathHandComputed) {
   // ray hits the left triangle only, so its path is: root node step -> left leaf (the right
   // child's box is missed) -> stack empty.
   Mesh m;
-  m.tri(m.vert(-3, -1, 5), m.vert(-1, -1, 5), m.vert(-2, 1, 5));
-  m.tri(m.vert(1, -1, 5), m.vert(3, -1, 5), m.vert(2, 1, 5));
+  m.add_tri(m.add_vertex(-3, -1, 5), m.add_vertex(-1, -1, 5), m.add_vertex(-2, 1, 5));
+  m.add_tri(m.add_vertex(1, -1, 5), m.add_vertex(3, -1, 5), m.add_vertex(2, 1, 5));
   bvh::BuildParams bp;
   bp.max_leaf_size = 1;
   const bvh::Bvh b = bvh::build(m.v, m.f, bp);
@@ -468,8 +459,8 @@ TEST(SimConfig, ValidationRejectsBadValues) {
 
 TEST(SimConfig, SimulateRejectsBadInput) {
   Mesh m;
-  m.tri(m.vert(0, 0, 1), m.vert(1, 0, 1), m.vert(0, 1, 1));
-  m.tri(m.vert(0, 0, 2), m.vert(1, 0, 2), m.vert(0, 1, 2));
+  m.add_tri(m.add_vertex(0, 0, 1), m.add_vertex(1, 0, 1), m.add_vertex(0, 1, 1));
+  m.add_tri(m.add_vertex(0, 0, 2), m.add_vertex(1, 0, 2), m.add_vertex(0, 1, 2));
   const bvh::Bvh b = bvh::build(m.v, m.f);
   const render::Camera cam({0.2, 0.2, 0.0}, {0.2, 0.2, 1.0}, {0.0, 1.0, 0.0}, 40.0, 4, 4);
   sim::SimConfig c = sim::SimConfig::defaults();

@@ -13,26 +13,16 @@
 #include "render/camera.hpp"
 #include "render/render.hpp"
 
+#include "test_mesh.hpp"
+
 using namespace trisect;
+using test_util::Mesh;
 using bvh::Bvh;
 using bvh::HitRecord;
 using fp::bits;
 using model::Ray;
 
 namespace {
-
-struct Mesh {
-  std::vector<bits> v;
-  std::vector<std::uint32_t> f;
-  std::uint32_t add_vertex(float x, float y, float z) {
-    v.push_back(fp::from_float(x));
-    v.push_back(fp::from_float(y));
-    v.push_back(fp::from_float(z));
-    return std::uint32_t(v.size() / 3 - 1);
-  }
-  void add_tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) { f.insert(f.end(), {a, b, c}); }
-  float coord(std::uint32_t vi, int k) const { return fp::to_float(v[3 * vi + k]); }
-};
 
 Mesh random_soup(std::mt19937& rng, std::size_t n) {
   std::uniform_real_distribution<float> pos(-1.0f, 1.0f), off(-0.15f, 0.15f);
