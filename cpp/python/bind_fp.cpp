@@ -19,34 +19,16 @@ using namespace trisect;
 namespace {
 
 using U32In = nb::ndarray<const std::uint32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using U32Out = nb::ndarray<nb::numpy, std::uint32_t, nb::ndim<1>>;
-using BoolOut = nb::ndarray<nb::numpy, bool, nb::ndim<1>>;
 using U32Rows = nb::ndarray<const std::uint32_t, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 
-template <class T>
-nb::ndarray<nb::numpy, T, nb::ndim<1>> owned(std::size_t n, T** data) {
-  T* p = new T[n];
-  *data = p;
-  nb::capsule del(p, [](void* q) noexcept { delete[] static_cast<T*>(q); });
-  return nb::ndarray<nb::numpy, T, nb::ndim<1>>(p, {n}, del);
-}
-
-template <class F>
-U32Out binary(U32In a, U32In b, F f) {
+// Element-wise a[i] op b[i]; R is the result type (uint32 bits or bool).
+template <class R, class F>
+nb::object elementwise(U32In a, U32In b, F f) {
   if (a.shape(0) != b.shape(0)) throw std::invalid_argument("operands must have the same length");
-  std::uint32_t* out;
-  auto res = owned<std::uint32_t>(a.shape(0), &out);
-  for (std::size_t i = 0; i < a.shape(0); ++i) out[i] = f(a(i), b(i));
-  return res;
-}
-
-template <class F>
-BoolOut predicate(U32In a, U32In b, F f) {
-  if (a.shape(0) != b.shape(0)) throw std::invalid_argument("operands must have the same length");
-  bool* out;
-  auto res = owned<bool>(a.shape(0), &out);
-  for (std::size_t i = 0; i < a.shape(0); ++i) out[i] = f(a(i), b(i));
-  return res;
+  const std::size_t n = a.shape(0);
+  OwnedArray<R> out(n);
+  for (std::size_t i = 0; i < n; ++i) out.data[i] = f(a(i), b(i));
+  return out.to_numpy({n});
 }
 
 void check_rows(const U32Rows& a, std::size_t n, std::size_t cols, const char* name) {
@@ -57,18 +39,17 @@ void check_rows(const U32Rows& a, std::size_t n, std::size_t cols, const char* n
 }  // namespace
 
 void bind_fp(nb::module_& m) {
-  m.def("fp_add", [](U32In a, U32In b) { return binary(a, b, fp::add); }, "binary32 a + b on bit patterns");
-  m.def("fp_sub", [](U32In a, U32In b) { return binary(a, b, fp::sub); }, "binary32 a - b on bit patterns");
-  m.def("fp_mul", [](U32In a, U32In b) { return binary(a, b, fp::mul); }, "binary32 a * b on bit patterns");
-  m.def("fp_min", [](U32In a, U32In b) { return binary(a, b, fp::min); });
-  m.def("fp_max", [](U32In a, U32In b) { return binary(a, b, fp::max); });
-  m.def("fp_lt", [](U32In a, U32In b) { return predicate(a, b, fp::lt); });
-  m.def("fp_le", [](U32In a, U32In b) { return predicate(a, b, fp::le); });
+  m.def("fp_add", [](U32In a, U32In b) { return elementwise<std::uint32_t>(a, b, fp::add); }, "binary32 a + b on bit patterns");
+  m.def("fp_sub", [](U32In a, U32In b) { return elementwise<std::uint32_t>(a, b, fp::sub); }, "binary32 a - b on bit patterns");
+  m.def("fp_mul", [](U32In a, U32In b) { return elementwise<std::uint32_t>(a, b, fp::mul); }, "binary32 a * b on bit patterns");
+  m.def("fp_min", [](U32In a, U32In b) { return elementwise<std::uint32_t>(a, b, fp::min); });
+  m.def("fp_max", [](U32In a, U32In b) { return elementwise<std::uint32_t>(a, b, fp::max); });
+  m.def("fp_lt", [](U32In a, U32In b) { return elementwise<bool>(a, b, fp::lt); });
+  m.def("fp_le", [](U32In a, U32In b) { return elementwise<bool>(a, b, fp::le); });
   m.def("fp_rec", [](U32In a) {
-    std::uint32_t* out;
-    auto res = owned<std::uint32_t>(a.shape(0), &out);
-    for (std::size_t i = 0; i < a.shape(0); ++i) out[i] = fp::rec(a(i));
-    return res;
+    OwnedArray<std::uint32_t> out(a.shape(0));
+    for (std::size_t i = 0; i < a.shape(0); ++i) out.data[i] = fp::rec(a(i));
+    return out.to_numpy({a.shape(0)});
   }, "reciprocal (table + Taylor) on bit patterns");
 
   // Batch datapath on bit patterns: rays (n, 8) = o.xyz d.xyz tmin tmax; tris (n, 9).
@@ -76,24 +57,25 @@ void bind_fp(nb::module_& m) {
     const std::size_t n = rays.shape(0);
     check_rows(rays, n, 8, "rays");
     check_rows(tris, n, 9, "tris");
-    bool* hit;
-    std::uint32_t *t, *u, *v, *det;
-    auto h = owned<bool>(n, &hit);
-    auto ta = owned<std::uint32_t>(n, &t), ua = owned<std::uint32_t>(n, &u);
-    auto va = owned<std::uint32_t>(n, &v), da = owned<std::uint32_t>(n, &det);
+    OwnedArray<bool> hit(n);
+    OwnedArray<std::uint32_t> t(n), u(n), v(n), det(n);
     for (std::size_t i = 0; i < n; ++i) {
       model::Ray r{{rays(i, 0), rays(i, 1), rays(i, 2)}, {rays(i, 3), rays(i, 4), rays(i, 5)}, rays(i, 6), rays(i, 7)};
       model::Tri tr{{tris(i, 0), tris(i, 1), tris(i, 2)}, {tris(i, 3), tris(i, 4), tris(i, 5)},
                     {tris(i, 6), tris(i, 7), tris(i, 8)}};
       const auto res = folded ? model::intersect_folded_ref(r, tr) : model::intersect_ref(r, tr);
-      hit[i] = res.hit;
-      t[i] = res.t;
-      u[i] = res.u;
-      v[i] = res.v;
-      det[i] = res.det;
+      hit.data[i] = res.hit;
+      t.data[i] = res.t;
+      u.data[i] = res.u;
+      v.data[i] = res.v;
+      det.data[i] = res.det;
     }
     nb::dict d;
-    d["hit"] = h; d["t"] = ta; d["u"] = ua; d["v"] = va; d["det"] = da;
+    d["hit"] = hit.to_numpy({n});
+    d["t"] = t.to_numpy({n});
+    d["u"] = u.to_numpy({n});
+    d["v"] = v.to_numpy({n});
+    d["det"] = det.to_numpy({n});
     return d;
   }, nb::arg("rays"), nb::arg("tris"), nb::arg("folded") = false,
      "Reference intersection unit on bit patterns: rays (n, 8), tris (n, 9) uint32.");
@@ -103,16 +85,15 @@ void bind_fp(nb::module_& m) {
     const std::size_t n = planes.shape(0);
     check_rows(planes, n, 16, "planes");
     check_rows(boxes, n, 6, "boxes");
-    bool* out;
-    auto res = owned<bool>(n, &out);
+    OwnedArray<bool> out(n);
     for (std::size_t i = 0; i < n; ++i) {
       model::Frustum f;
       for (int k = 0; k < 4; ++k)
         f.planes[k] = {{planes(i, 4 * k), planes(i, 4 * k + 1), planes(i, 4 * k + 2)}, planes(i, 4 * k + 3)};
       model::Box b{{boxes(i, 0), boxes(i, 1), boxes(i, 2)}, {boxes(i, 3), boxes(i, 4), boxes(i, 5)}};
-      out[i] = model::cull_ref(f, b).outside;
+      out.data[i] = model::cull_ref(f, b).outside;
     }
-    return res;
+    return out.to_numpy({n});
   }, "Reference frustum-vs-box culling: planes (n, 16), boxes (n, 6) uint32; True = outside.");
 
   m.def("check_host_equivalence", [](std::uint64_t pairs, std::uint64_t seed, unsigned threads) {

@@ -53,19 +53,6 @@ std::size_t check_array(const AnyArray& a, const char* name, std::size_t cols) {
   return a.shape(0);
 }
 
-// A fresh numpy array owning `n` elements of storage type S, exposed with dtype T.
-template <class T, class S = T>
-struct OwnedArray {
-  S* data;
-  std::unique_ptr<S[]> owner;
-  explicit OwnedArray(std::size_t n) : data(new S[n ? n : 1]), owner(data) {}
-  nb::object to_numpy(std::initializer_list<std::size_t> shape) {
-    S* p = owner.release();
-    nb::capsule del(p, [](void* q) noexcept { delete[] static_cast<S*>(q); });
-    return nb::cast(nb::ndarray<nb::numpy, T>(reinterpret_cast<T*>(p), shape, del));
-  }
-};
-
 // Per-ray outputs in numpy-ready storage (bits written as uint32, exposed as float32).
 struct Outputs {
   OwnedArray<bool, std::uint8_t> hit;
