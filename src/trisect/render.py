@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from trisect._config import CONFIG
+from trisect.cli import image_size, thread_count, vec3
 
 EPILOG = """examples:
   trisect render                          built-in default scene -> default.png
@@ -23,36 +24,6 @@ EPILOG = """examples:
 
 exit codes: 0 ok, 1 failure (e.g. the C++ extension is missing), 2 bad input (unknown scene,
 unreadable or malformed mesh, missing data, bad option)."""
-
-
-def _vec3(text: str) -> tuple[float, float, float]:
-    try:
-        v = tuple(float(x) for x in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y,Z numbers, got {text!r}") from None
-    if len(v) != 3:
-        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers, got {text!r}")
-    return v
-
-
-def _positive(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if not 1 <= n <= 16384:
-        raise argparse.ArgumentTypeError(f"must be between 1 and 16384, got {n}")
-    return n
-
-
-def _threads(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError("must be >= 0 (0 = all cores)")
-    return n
 
 
 def register(sub) -> None:
@@ -67,17 +38,17 @@ def register(sub) -> None:
                    help="manifest scene name or mesh file (.obj/.ply, optionally .gz); default: "
                         "the built-in generated scene")
     p.add_argument("--camera", metavar="NAME", help="camera from the manifest (default: the scene's first)")
-    p.add_argument("--width", type=_positive, default=CONFIG["render"]["width"], help="image width (default %(default)s)")
-    p.add_argument("--height", type=_positive, default=CONFIG["render"]["height"], help="image height (default %(default)s)")
+    p.add_argument("--width", type=image_size, default=CONFIG["render"]["width"], help="image width (default %(default)s)")
+    p.add_argument("--height", type=image_size, default=CONFIG["render"]["height"], help="image height (default %(default)s)")
     p.add_argument("-o", "--output", metavar="PNG", help="output image (default: SCENE.png)")
     p.add_argument("--stats", metavar="JSON", help="write statistics (rays, hits, node steps, tests, times, BVH size) as JSON")
     p.add_argument("--npy", metavar="DIR", help="also write raw buffers hit/t/u/v/triangle_id .npy into DIR")
-    p.add_argument("--threads", type=_threads, default=0, metavar="N", help="worker threads (default 0 = all cores)")
+    p.add_argument("--threads", type=thread_count, default=0, metavar="N", help="worker threads (default 0 = all cores)")
     p.add_argument("--reference", action="store_true",
                    help="use the pure-integer reference arithmetic (same bits, slower)")
-    p.add_argument("--eye", type=_vec3, metavar="X,Y,Z", help="override the camera position")
-    p.add_argument("--target", type=_vec3, metavar="X,Y,Z", help="override the look-at point")
-    p.add_argument("--up", type=_vec3, metavar="X,Y,Z", help="override the up vector")
+    p.add_argument("--eye", type=vec3, metavar="X,Y,Z", help="override the camera position")
+    p.add_argument("--target", type=vec3, metavar="X,Y,Z", help="override the look-at point")
+    p.add_argument("--up", type=vec3, metavar="X,Y,Z", help="override the up vector")
     p.add_argument("--vfov", type=float, metavar="DEG", help="override the vertical field of view")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--list", action="store_true", help="list the manifest scenes and cameras, then exit")

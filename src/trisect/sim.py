@@ -22,6 +22,7 @@ import tomllib
 from pathlib import Path
 
 from trisect._config import CONFIG
+from trisect.cli import image_size, positive_float
 
 # Sections and keys a simulator configuration may set (others belong to other parts of the
 # project and are not overridable here). Values are type-checked against config/trisect.toml.
@@ -470,26 +471,6 @@ def _write_png(r: dict, mesh, camera, width: int, height: int, path: str) -> Non
     shade.save_png(shade.shade(frame, mesh), path)
 
 
-def _positive(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if not 1 <= n <= 16384:
-        raise argparse.ArgumentTypeError(f"must be between 1 and 16384, got {n}")
-    return n
-
-
-def _mhz(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (x > 0 and math.isfinite(x)):
-        raise argparse.ArgumentTypeError("must be a positive number")
-    return x
-
-
 EPILOG = """examples:
   trisect sim                              built-in default scene, default configuration
   trisect sim conference --stats conf.json -o conf.png
@@ -504,7 +485,7 @@ def add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="NAME", help="named configuration config/sim/NAME.toml (or a .toml path)")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", default=[],
                    help="override one configuration value (repeatable), e.g. --set sim.threads=16")
-    p.add_argument("--clock-mhz", type=_mhz, metavar="F",
+    p.add_argument("--clock-mhz", type=positive_float, metavar="F",
                    help="unit clock (default: IU fmax from synth/results/synth.json, else sim.clock_mhz)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -515,8 +496,8 @@ def register(sub) -> None:
     p.add_argument("scene", nargs="?", default="default",
                    help="manifest scene name or mesh file; default: the built-in generated scene")
     p.add_argument("--camera", metavar="NAME", help="camera from the manifest")
-    p.add_argument("--width", type=_positive, default=CONFIG["render"]["width"], help="image width (default %(default)s)")
-    p.add_argument("--height", type=_positive, default=CONFIG["render"]["height"], help="image height (default %(default)s)")
+    p.add_argument("--width", type=image_size, default=CONFIG["render"]["width"], help="image width (default %(default)s)")
+    p.add_argument("--height", type=image_size, default=CONFIG["render"]["height"], help="image height (default %(default)s)")
     p.add_argument("-o", "--output", metavar="PNG", help="write the shaded image of the simulated results")
     p.add_argument("--stats", metavar="JSON", help="write every counter, the metrics, config and area as JSON")
     p.add_argument("--list-configs", action="store_true", help="list the named configurations, then exit")
@@ -767,7 +748,7 @@ def register_sweep(sub) -> None:
                    help="scene (default: conference when its data is present, else the built-in scene)")
     p.add_argument("--what", default=",".join(SWEEPS), help="comma-separated sweeps (default: all)")
     p.add_argument("--out", default="out/sweep", help="output directory (default %(default)s)")
-    p.add_argument("--width", type=_positive, default=CONFIG["render"]["width"])
-    p.add_argument("--height", type=_positive, default=CONFIG["render"]["height"])
+    p.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
+    p.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
     add_common(p)
     p.set_defaults(func=sweep_run)
