@@ -41,8 +41,8 @@ def test_iu_matches_model(fold, cull):
     exe = rtl.build_iu(fold, cull, log.append)
     cmd = [str(exe), "--seed", str(SEED), "--perf", str(rtl.FAST["iu_perf"]),
            "--random", str(rtl.FAST["iu_random"])]
-    data = rtl.repo_root().parent / "shared" / "data" / "meshes"
-    if data.exists():
+    from trisect.manifest import data_dir
+    if data_dir().exists():
         for scene in ("bunny", "conference"):
             path = rtl.build_root() / "streams" / f"{scene}_{rtl.FAST['stream_rays']}_s{SEED}.bin"
             if not path.exists():
