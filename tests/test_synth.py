@@ -142,6 +142,7 @@ def test_fp_units_gate_level_equivalence(tmp_path):
 
     print("seed", SEED)
     flow = synth.Flow(REPO, tmp_path / "build", period_ns=5.0)
+    flow.cxx_opt = "-O0"  # compile time dominates this test; the simulation is short
     gs = synth.gatesim_design("fp", 6)
     r = synth.run_gatesim(flow, "fp", vectors=20_000, seed=SEED, jobs=2)
     assert r["passed"], r

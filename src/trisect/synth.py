@@ -178,6 +178,22 @@ def rtl_files(repo: Path) -> list[Path]:
     return [repo / "generated" / "trisect_pkg.sv"] + [p for p in listed if p.is_file()] + rest
 
 
+def _read(path: Path) -> str | None:
+    """A small state file of the build directory (None if missing)."""
+    return path.read_text().strip() if path.is_file() else None
+
+
+def git_state(repo: Path) -> str:
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=repo, capture_output=True,
+                              text=True, timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "rtl", "verif", "generated"],
+                               cwd=repo, capture_output=True, text=True, timeout=30).stdout.strip()
+        return head + (" (rtl/verif modified)" if dirty else "") if head else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
 def _digest(*parts) -> str:
     h = hashlib.sha256()
     for p in parts:
@@ -252,6 +268,8 @@ def _template(repo: Path, name: str, **kw) -> str:
 class Flow:
     def __init__(self, repo: Path, build: Path, period_ns: float, mapper: str = "yowasp"):
         self.repo, self.build, self.period_ns = repo, build, period_ns
+        self.cxx_opt = "-O1"  # gate-level simulator C++ optimization (the test uses -O0)
+        self.booth = False    # radix-4 Booth multipliers (`synth -booth`): smaller, slower
         self.yosys = find_yosys()
         # Technology mapping: yowasp (default, newer ABC, better timing) or the native Yosys
         # (`--mapper native`, Debian 0.23: faster, its older ABC maps ~20 % slower logic).
@@ -274,16 +292,19 @@ class Flow:
         files = rtl_files(self.repo) + [self.repo / f for f in d.extra_files]
         params = " ".join(f"-G {k}={v}" for k, v in sorted(d.params.items()))
         script = _template(self.repo, "elaborate.ys", top=d.top, params=params,
-                           files=" ".join(str(f) for f in files), out=out, extra_generic="")
+                           files=" ".join(str(f) for f in files), out=out,
+                           synth_opts=" -booth" if self.booth else "")
         stamp = _digest(script, *files)
         if (out / "stamp").is_file() and (out / "stamp").read_text() == stamp:
             say(f"  [{d.key}] generic netlist up to date")
             return out
+        digest = _digest(*files)  # the sources as read now (they may change while we run)
         (out / "elaborate.ys").write_text(script)
         say(f"  [{d.key}] elaborate + generic synthesis ({d.top} {params or 'defaults'})")
         t = run_logged([self.yosys, "-q", "-l", str(out / "elaborate.log"), "-s",
                         str(out / "elaborate.ys")], out / "elaborate.out", f"{d.key} yosys")
         (out / "stamp").write_text(stamp)
+        (out / "rtl_digest").write_text(digest)
         (out / "runtime_s").write_text(f"{t:.1f}")
         say(f"  [{d.key}] generic synthesis done in {_fmt_time(t)}")
         return out
@@ -333,7 +354,8 @@ class Flow:
             mapped = self.map(d, ln, gen)
             timing = self.sta(d, ln, mapped)
             area = analyze_area(mapped / "netlist.v", self.lib(ln), d.top)
-            entry = {"top": d.top, "params": d.params, **area, **timing}
+            entry = {"top": d.top, "params": d.params, **area, **timing,
+                     "rtl_digest": _read(gen / "rtl_digest")}
             entry["period_target_ns"] = self.period_ns
             entry["cycles_per_test"] = d.cycles_per_test
             if d.cycles_per_test:
@@ -610,7 +632,9 @@ def write_markdown(res_dir: Path) -> Path:
     if meta:
         L += [f"Tools: {meta.get('tools', {}).get('yosys', '?')}; OpenSTA "
               f"{meta.get('tools', {}).get('opensta', '?')}. ABC delay target "
-              f"{meta.get('period_target_ns', '?')} ns. Last run {meta.get('date', '?')}.", ""]
+              f"{meta.get('period_target_ns', '?')} ns. Last run {meta.get('date', '?')} at commit "
+              f"{meta.get('git', '?')}; each entry carries the digest of its RTL sources "
+              "(`rtl_digest`).", ""]
     libs = _lib_keys(data)
     if libs:
         L += ["## Area and clock", "",
@@ -672,10 +696,15 @@ def write_markdown(res_dir: Path) -> Path:
         L += ["", "![pipeline sweep](sweep.png)", ""]
     if gls.get("runs"):
         L += ["## Gate-level equivalence (SKY130 HD netlist vs C++ model)", "",
-              "| design | harness | vectors | mismatches | result | seed |", "|---|---|---:|---:|---|---:|"]
+              "Verilator on the mapped netlist with cell models generated from the liberty, "
+              "driven by the RTL co-simulation harness (random gaps and backpressure, scoreboard "
+              "by tag, every output bit compared with the model).", "",
+              "| design | harness | vectors | mismatches | result | seed | commit | rtl_digest |",
+              "|---|---|---:|---:|---|---:|---|---|"]
         for r in gls["runs"]:
             L.append(f"| {r['design']} | {r['harness']} | {r['vectors']:,} | {r['mismatches']} | "
-                     f"{'PASS' if r['passed'] else '**FAIL**'} | {r['seed']} |")
+                     f"{'PASS' if r['passed'] else '**FAIL**'} | {r['seed']} | {r.get('git', '?')} | "
+                     f"{r.get('rtl_digest', '?')} |")
         L.append("")
     path = res_dir / "synth.md"
     path.write_text("\n".join(L) + "\n")
@@ -734,7 +763,7 @@ def build_gatesim(flow: Flow, gs: GateSim, jobs: int) -> Path:
     obj = mapped / "obj_gl"
     exe = obj / f"V{d.top}"
     srcs = [flow.repo / h for h in gs.harness] + sorted((flow.repo / "cpp" / "model").glob("*.cpp"))
-    cflags = (f"-std=c++20 -O1 -I{flow.repo / 'cpp'} -I{flow.repo / 'generated'} "
+    cflags = (f"-std=c++20 {flow.cxx_opt} -I{flow.repo / 'cpp'} -I{flow.repo / 'generated'} "
               + " ".join(f"-D{x}" for x in gs.defines))
     stamp = _digest(mapped / "netlist.v", models, cflags, *srcs,
                     *sorted((flow.repo / "cpp" / "model").glob("*.hpp")))
@@ -747,7 +776,8 @@ def build_gatesim(flow: Flow, gs: GateSim, jobs: int) -> Path:
     cmd = [verilator, "--cc", "--exe", "--build", "-j", str(max(1, jobs)),
            "--top-module", d.top, "--Mdir", str(obj), "-Wno-fatal", "-Wno-lint", "-Wno-style",
            "-Wno-MULTITOP", "--x-assign", "unique", "--x-initial", "unique",
-           "-CFLAGS", cflags, str(mapped / "netlist.v"), str(models)] + [str(s) for s in srcs]
+           "-CFLAGS", cflags, "-MAKEFLAGS", f"OPT_FAST={flow.cxx_opt} OPT_SLOW={flow.cxx_opt}",
+           str(mapped / "netlist.v"), str(models)] + [str(s) for s in srcs]
     say(f"  [{d.key}] verilating the SKY130 netlist ({len(used)} cell types) with {', '.join(gs.harness)}")
     t = run_logged(cmd, mapped / "verilator.log", f"{d.key} verilator")
     (obj / "stamp").write_text(stamp)
@@ -775,6 +805,8 @@ def run_gatesim(flow: Flow, name: str, vectors: int, seed: int, jobs: int) -> di
     if not passed:
         say("\n".join(text.splitlines()[-15:]))
     return {"design": gs.design.key, "top": gs.design.top, "harness": " ".join(gs.harness),
+            "rtl_digest": _read(flow.build / "generic" / gs.design.key / "rtl_digest"),
+            "git": git_state(flow.repo),
             "seed": seed, "requested": vectors,
             "vectors": sum(c[1] for c in counts), "mismatches": sum(c[2] for c in counts),
             "per_unit": {c[0]: {"vectors": c[1], "mismatches": c[2]} for c in counts},
@@ -786,7 +818,8 @@ def run_gatesim(flow: Flow, name: str, vectors: int, seed: int, jobs: int) -> di
 
 
 def run_sweep(flow: Flow, units: list[str], stages: list[int], lib: str, jobs: int) -> dict:
-    designs = [Design(f"{SWEEP_UNITS[u]}_s{s}", SWEEP_UNITS[u], {"Stages": s}) for u in units
+    sfx = "_booth" if flow.booth else ""
+    designs = [Design(f"{SWEEP_UNITS[u]}_s{s}{sfx}", SWEEP_UNITS[u], {"Stages": s}) for u in units
                for s in stages]
     results = _run_parallel(flow, designs, [lib], jobs)
     points = []
@@ -902,8 +935,11 @@ def main_synth(args) -> int:
         say(f"wrote {write_markdown(out)}")
         return 0
     flow = Flow(repo, build, args.period_ns, args.mapper)
+    flow.booth = args.booth
+    sfx = "_booth" if args.booth else ""
     meta = {"tools": tool_versions(flow.yosys, flow.mapper), "period_target_ns": args.period_ns,
             "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+            "git": git_state(repo),
             "libraries": {}}
     rc = 0
     try:
@@ -912,7 +948,7 @@ def main_synth(args) -> int:
             if args.mode == "iu":
                 if not (repo / "rtl" / "iu.sv").is_file():
                     raise UserError("rtl/iu.sv does not exist yet")
-                designs = [Design(f"iu_{c}", "iu", IU_CONFIGS[c],
+                designs = [Design(f"iu_{c}{sfx}", "iu", IU_CONFIGS[c],
                                   cycles_per_test=IU_CONFIGS[c]["Fold"])
                            for c in _parse_configs(args.configs)]
             else:
@@ -924,7 +960,7 @@ def main_synth(args) -> int:
                     if not sep or not re.fullmatch(r"[A-Za-z_]\w*", k) or not re.fullmatch(r"-?\w+", v):
                         raise UserError(f"-P expects Name=Value, got {p!r}")
                     params[k] = int(v) if re.fullmatch(r"-?\d+", v) else v
-                key = args.module + "".join(f"_{k}{v}" for k, v in sorted(params.items()))
+                key = args.module + "".join(f"_{k}{v}" for k, v in sorted(params.items())) + sfx
                 designs = [Design(key, args.module, params)]
             say(f"trisect synth: {len(designs)} design(s) x {len(libs)} library(ies), ABC target "
                 f"{args.period_ns} ns, {args.jobs} job(s); build dir {build}")
@@ -1007,6 +1043,8 @@ def register(sub) -> None:
     p.add_argument("--build-dir", help="work directory (default <repo>/build/synth)")
     p.add_argument("--mapper", choices=["yowasp", "native"], default="yowasp",
                    help="Yosys that runs the technology mapping (default yowasp)")
+    p.add_argument("--booth", action="store_true",
+                   help="radix-4 Booth multipliers (synth -booth); results keyed <name>_booth")
     p.add_argument("--repo", help="repository root (default: found from the current directory)")
     p.add_argument("--module", help="module mode: top module name")
     p.add_argument("-P", "--param", action="append", metavar="NAME=VALUE",
