@@ -347,12 +347,52 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e1), .valid_o(unused_dly_valid[0]), .data_o(e1_1));
     trisect_pipe #(.Width(96), .Depth(1)) u_tv_1 (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(tv), .valid_o(unused_dly_valid[1]), .data_o(tv_1));
-    assign cross_a[0] = cross_phase_b ? tv_1 : d_x;
-    assign cross_b[0] = cross_phase_b ? e1_1 : e2;
-    assign cross_x[0] = car_x;
-    assign cross_y[0] = car_y;
-    assign cross_direct[0] = cross_phase_b ? req_cull[TCross+1] : req_cull[TCross];
     assign cull_d[0] = bounds_tap;
+    // Operand selects of the cross and dot modules, registered one cycle ahead and one-hot
+    // (phase A triangle / phase B triangle / culling; all low when idle) so that one AND-OR
+    // level, not a chain of muxes behind select logic, sits in front of the multipliers.
+    logic sel_cross_a_q, sel_cross_b_q, sel_cross_d_q, sel_dot_a_q, sel_dot_b_q, sel_dot_d_q;
+    always_ff @(posedge clk_i) begin
+      if (!rst_ni) begin
+        sel_cross_a_q <= 1'b0;
+        sel_cross_b_q <= 1'b0;
+        sel_cross_d_q <= 1'b0;
+        sel_dot_a_q   <= 1'b0;
+        sel_dot_b_q   <= 1'b0;
+        sel_dot_d_q   <= 1'b0;
+      end else begin
+        sel_cross_a_q <= req_valid[TCross-1] && !req_cull[TCross-1];
+        sel_cross_b_q <= req_valid[TCross] && !req_cull[TCross];
+        sel_cross_d_q <= req_cull[TCross-1] || req_cull[TCross];
+        sel_dot_a_q   <= req_valid[TDot-1] && !req_cull[TDot-1];
+        sel_dot_b_q   <= req_valid[TDot] && !req_cull[TDot];
+        sel_dot_d_q   <= req_cull[TDot-1] || req_cull[TDot];
+      end
+    end
+    if (Cull != 0) begin : gen_cross_onehot
+      // the cross product's operand permutation applied here, cross3 always in direct mode
+      function automatic logic [5:0][31:0] perm_x(input vec3_t a);
+        return {a[1], a[0], a[0], a[2], a[2], a[1]};
+      endfunction
+      function automatic logic [5:0][31:0] perm_y(input vec3_t b);
+        return {b[0], b[1], b[2], b[0], b[1], b[2]};
+      endfunction
+      assign cross_x[0] = ({192{sel_cross_a_q}} & perm_x(d_x)) | ({192{sel_cross_b_q}} & perm_x(tv_1))
+                        | ({192{sel_cross_d_q}} & car_x);
+      assign cross_y[0] = ({192{sel_cross_a_q}} & perm_y(e2)) | ({192{sel_cross_b_q}} & perm_y(e1_1))
+                        | ({192{sel_cross_d_q}} & car_y);
+      assign cross_direct[0] = 1'b1;
+      assign cross_a[0] = '0;
+      assign cross_b[0] = '0;
+    end else begin : gen_cross_phase
+      assign cross_a[0] = cross_phase_b ? tv_1 : d_x;
+      assign cross_b[0] = cross_phase_b ? e1_1 : e2;
+      assign cross_x[0] = '0;
+      assign cross_y[0] = '0;
+      assign cross_direct[0] = 1'b0;
+      logic unused_sel;
+      assign unused_sel = ^{car_x, car_y, sel_cross_a_q, sel_cross_b_q, sel_cross_d_q};
+    end
 
     // dot modules: phase A det = P.E1, u' = P.T at TDot; phase B t' = Q.E2, v' = Q.D
     trisect_pipe #(.Width(96), .Depth(MulStages + AddStages - 1)) u_e1_dly (
@@ -363,12 +403,14 @@ module iu #(
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e2), .valid_o(unused_dly_valid[4]), .data_o(e2_d));
     trisect_pipe #(.Width(96), .Depth(MulStages + AddStages + 1)) u_d_dly2 (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(d_x), .valid_o(unused_dly_valid[5]), .data_o(d_d));
-    vec3_t [1:0] tri_a, tri_b;
-    assign tri_a = {cross_c[0], cross_c[0]};
-    assign tri_b = dot_phase_b ? {d_d, e2_d} : {tv_d, e1_d};
-    assign cull_at_dot = dot_phase_b ? req_cull[TDot+1] : req_cull[TDot];
-    assign dot_a = cull_at_dot ? cull_a : tri_a;
-    assign dot_b = cull_at_dot ? {2{One, One, One}} : tri_b;
+    assign cull_at_dot = sel_dot_d_q;
+    assign dot_a = cull_at_dot ? cull_a : {cross_c[0], cross_c[0]};
+    assign dot_b[0] = ({96{sel_dot_a_q}} & e1_d) | ({96{sel_dot_b_q}} & e2_d)
+                    | ({96{sel_dot_d_q}} & {One, One, One});
+    assign dot_b[1] = ({96{sel_dot_a_q}} & tv_d) | ({96{sel_dot_b_q}} & d_d)
+                    | ({96{sel_dot_d_q}} & {One, One, One});
+    logic unused_phase;
+    assign unused_phase = dot_phase_b ^ cross_phase_b;
 
     // normalize inputs: det, u' at TNorm; t', v' at TNorm + 1. Two scaling multipliers:
     // phase A (TScale) u = u' inv and v = v' inv, phase B (TScale + 1) t = t' inv on the
