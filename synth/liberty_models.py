@@ -493,13 +493,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-o", "--output", type=Path, required=True)
     ap.add_argument("--cells", help="comma-separated cell names (default: all modelable)")
     args = ap.parse_args(argv)
-    lib = read_liberty(args.liberty)
-    if args.cells:
-        cells = [c for c in args.cells.split(",") if c]
-    else:
-        excl = excluded_cells(lib, [])
-        cells = [c for c in lib.cells if c not in excl]
-    args.output.write_text(verilog_models(lib, cells))
+    try:
+        lib = read_liberty(args.liberty)
+        if args.cells:
+            cells = [c for c in args.cells.split(",") if c]
+        else:
+            excl = excluded_cells(lib, [])
+            cells = [c for c in lib.cells if c not in excl]
+        args.output.write_text(verilog_models(lib, cells))
+    except (OSError, ValueError) as exc:
+        print(f"liberty_models: error: {exc}", file=sys.stderr)
+        return 2
     print(f"wrote {len(cells)} cell models to {args.output}")
     return 0
 

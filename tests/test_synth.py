@@ -159,8 +159,25 @@ def test_fp_units_gate_level_equivalence(tmp_path):
     assert not cells & set(flow.lib("sky130hd").excluded)
     # Area and timing of the same netlist.
     timing = flow.sta(gs.design, "sky130hd", mapped)
-    area = synth.analyze_area(mapped / "stat.json", flow.lib("sky130hd"), "fp_cosim_top")
+    area = synth.analyze_area(mapped / "netlist.v", flow.lib("sky130hd"), "fp_cosim_top")
     assert 0.5 < timing["critical_path_ns"] < 50
     assert area["flops"] > 0 and area["area_um2"] > 10_000
     assert {"fp_add", "fp_mul", "fp_rec", "fp_cmp"} <= set(area["per_module"])
     assert area["nand2_eq"] == pytest.approx(area["area_um2"] / 3.7536, rel=1e-3)
+
+
+@pytest.mark.parametrize("argv", [
+    ["synth", "--configs", "fold3"],
+    ["synth", "--lib", "tsmc7"],
+    ["synth", "--period-ns", "-1"],
+    ["synth", "sweep", "--stages", "1,x"],
+    ["synth", "gatesim", "--design", "nope"],
+    ["synth", "gatesim", "--vectors", "0"],
+    ["synth", "module"],
+])
+def test_bad_input_is_a_usage_error(argv, capsys):
+    from trisect import cli
+
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("trisect: error:") and len(err.strip().splitlines()) == 1

@@ -130,7 +130,10 @@ def prepare_library(repo: Path, name: str, build: Path) -> LibSetup:
     if not src.is_file():
         raise UserError(f"liberty file missing: {src} (expected beside the checkout in ../shared)")
     lm = _liberty_tools(repo)
-    lib = lm.read_liberty(src)
+    try:
+        lib = lm.read_liberty(src)
+    except ValueError as exc:
+        raise UserError(f"{src}: {exc}") from None
     d = build / "lib"
     d.mkdir(parents=True, exist_ok=True)
     full = d / f"{name}.lib"
@@ -295,10 +298,12 @@ class Flow:
                            files=" ".join(str(f) for f in files), out=out,
                            synth_opts=" -booth" if self.booth else "")
         stamp = _digest(script, *files)
+        digest = _digest(*files)  # the sources as read now (they may change while we run)
         if (out / "stamp").is_file() and (out / "stamp").read_text() == stamp:
             say(f"  [{d.key}] generic netlist up to date")
+            if not (out / "rtl_digest").is_file():  # stamp matched: these are its sources
+                (out / "rtl_digest").write_text(digest)
             return out
-        digest = _digest(*files)  # the sources as read now (they may change while we run)
         (out / "elaborate.ys").write_text(script)
         say(f"  [{d.key}] elaborate + generic synthesis ({d.top} {params or 'defaults'})")
         t = run_logged([self.yosys, "-q", "-l", str(out / "elaborate.log"), "-s",
@@ -669,6 +674,25 @@ def write_markdown(res_dir: Path) -> Path:
                 L.append(f"| {t['target']} | {t['measured']} | {t['goal']} | "
                          f"{'yes' if t['met'] else '**no**'} | {t['note']} |")
             L.append("")
+        sky = data.get("sky130hd", {})
+        for fold in (1, 2):
+            c0, c1 = sky.get(f"iu_fold{fold}_cull0"), sky.get(f"iu_fold{fold}_cull1")
+            if not (c0 and c1):
+                continue
+            L += [f"### Cost of culling, Fold {fold} (SKY130 HD, cull1 - cull0 per module type)", "",
+                  "| module | instances | area cull0 (um2) | area cull1 (um2) | delta (um2) | "
+                  "delta flops |", "|---|---:|---:|---:|---:|---:|"]
+            z = {"instances": 0, "area_um2": 0.0, "flops": 0}
+            for m in sorted(set(c0["per_module"]) | set(c1["per_module"])):
+                a, b = c0["per_module"].get(m, z), c1["per_module"].get(m, z)
+                L.append(f"| {m} | {a['instances']} -> {b['instances']} | {a['area_um2']:,.0f} | "
+                         f"{b['area_um2']:,.0f} | {b['area_um2'] - a['area_um2']:+,.0f} | "
+                         f"{b['flops'] - a['flops']:+,} |")
+            la = c0["per_instance"].get("(top-level logic)", {}).get("area_um2", 0.0)
+            lb = c1["per_instance"].get("(top-level logic)", {}).get("area_um2", 0.0)
+            L += [f"| (iu top-level logic) | | {la:,.0f} | {lb:,.0f} | {lb - la:+,.0f} | |",
+                  f"| **IU total** | | {c0['area_um2']:,.0f} | {c1['area_um2']:,.0f} | "
+                  f"**{c1['area_um2'] - c0['area_um2']:+,.0f}** | {c1['flops'] - c0['flops']:+,} |", ""]
         for lib in libs:
             for key, e in sorted(data[lib].items()):
                 if not key.startswith("iu_") or lib != "sky130hd":
@@ -927,6 +951,19 @@ def main_synth(args) -> int:
         raise UserError(f"--period-ns must be in (0, 1000), got {args.period_ns}")
     if args.jobs < 1:
         raise UserError("--jobs must be >= 1")
+    # Validate every option before any tool starts (the first yowasp call takes ~40 s).
+    if args.mode in ("iu", "module", "sweep"):
+        _parse_libs(args.lib, repo)
+    if args.mode == "iu":
+        _parse_configs(args.configs)
+    if args.mode == "module" and not args.module:
+        raise UserError("mode 'module' needs --module NAME")
+    if args.mode == "sweep":
+        _int_list(args.stages)
+    if args.mode == "gatesim":
+        gatesim_design(args.design, 6)
+        if args.vectors < 1:
+            raise UserError("--vectors must be >= 1")
     out = Path(args.out) if args.out else repo / "synth" / "results"
     build = Path(args.build_dir) if args.build_dir else repo / "build" / "synth"
     build.mkdir(parents=True, exist_ok=True)
