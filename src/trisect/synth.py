@@ -812,6 +812,8 @@ def build_gatesim(flow: Flow, gs: GateSim, jobs: int) -> Path:
 def run_gatesim(flow: Flow, name: str, vectors: int, seed: int, jobs: int) -> dict:
     from trisect._config import CONFIG
     gs = gatesim_design(name, CONFIG["iu"]["tag_bits"])
+    if flow.booth:  # same netlist as `trisect synth --booth`
+        gs.design.key += "_booth"
     exe = build_gatesim(flow, gs, jobs)
     args = [str(exe), *gs.args, "--random", str(vectors), "--seed", str(seed)]
     say(f"  [{gs.design.key}] running {exe.name} {' '.join(args[1:])}")
