@@ -967,7 +967,8 @@ def main_synth(args) -> int:
         if args.vectors < 1:
             raise UserError("--vectors must be >= 1")
     out = Path(args.out) if args.out else repo / "synth" / "results"
-    build = Path(args.build_dir) if args.build_dir else repo / "build" / "synth"
+    # absolute: YoWASP only sees the directories it mounts (_yowasp_env), not the cwd
+    build = Path(args.build_dir).resolve() if args.build_dir else repo / "build" / "synth"
     build.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     if args.mode == "report":
