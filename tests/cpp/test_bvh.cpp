@@ -45,21 +45,6 @@ Mesh random_soup(std::uint32_t seed, std::size_t n) {
   return m;
 }
 
-// Height-field grid, shared vertices, 2 (n-1)^2 triangles.
-Mesh grid(std::uint32_t n) {
-  Mesh m;
-  for (std::uint32_t j = 0; j < n; ++j)
-    for (std::uint32_t i = 0; i < n; ++i)
-      m.add_vertex(float(i), float(j), std::sin(0.3f * float(i)) * std::cos(0.2f * float(j)));
-  for (std::uint32_t j = 0; j + 1 < n; ++j)
-    for (std::uint32_t i = 0; i + 1 < n; ++i) {
-      const std::uint32_t a = j * n + i;
-      m.add_tri(a, a + 1, a + n + 1);
-      m.add_tri(a, a + n + 1, a + n);
-    }
-  return m;
-}
-
 bool box_bits_equal(const bits* a, const bits* b) { return std::memcmp(a, b, 6 * sizeof(bits)) == 0; }
 
 // Exact box of BVH-order triangles [first, first + count).
@@ -215,7 +200,7 @@ TEST(Bvh, RandomSoupInvariants) {
 }
 
 TEST(Bvh, GridInvariantsAndSahBeatsMedian) {
-  const Mesh m = grid(80);
+  const Mesh m = test_util::grid(80, 1.0f);
   bvh::BuildParams p;
   const Bvh b = bvh::build(m.v, m.f, p);
   check_invariants(b, m, p);

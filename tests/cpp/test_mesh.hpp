@@ -2,6 +2,7 @@
 // index triples, the layout bvh::build takes.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -22,5 +23,21 @@ struct Mesh {
   std::size_t tris() const { return f.size() / 3; }
   float coord(std::uint32_t vi, int k) const { return fp::to_float(v[3 * vi + k]); }
 };
+
+// Height field z = amplitude * sin(0.3 x) cos(0.2 y) on an n x n vertex grid: shared vertices,
+// 2 (n-1)^2 triangles.
+inline Mesh grid(std::uint32_t n, float amplitude) {
+  Mesh m;
+  for (std::uint32_t j = 0; j < n; ++j)
+    for (std::uint32_t i = 0; i < n; ++i)
+      m.add_vertex(float(i), float(j), amplitude * std::sin(0.3f * float(i)) * std::cos(0.2f * float(j)));
+  for (std::uint32_t j = 0; j + 1 < n; ++j)
+    for (std::uint32_t i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = j * n + i;
+      m.add_tri(a, a + 1, a + n + 1);
+      m.add_tri(a, a + n + 1, a + n);
+    }
+  return m;
+}
 
 }  // namespace trisect::test_util

@@ -38,20 +38,6 @@ Mesh random_soup(std::mt19937& rng, std::size_t n) {
   return m;
 }
 
-Mesh grid(std::uint32_t n) {
-  Mesh m;
-  for (std::uint32_t j = 0; j < n; ++j)
-    for (std::uint32_t i = 0; i < n; ++i)
-      m.add_vertex(float(i), float(j), 2.0f * std::sin(0.3f * float(i)) * std::cos(0.2f * float(j)));
-  for (std::uint32_t j = 0; j + 1 < n; ++j)
-    for (std::uint32_t i = 0; i + 1 < n; ++i) {
-      const std::uint32_t a = j * n + i;
-      m.add_tri(a, a + 1, a + n + 1);
-      m.add_tri(a, a + n + 1, a + n);
-    }
-  return m;
-}
-
 // Unit cube [0,1]^3, each face split into k x k squares (2 triangles each).
 Mesh cube(std::uint32_t k) {
   Mesh m;
@@ -226,7 +212,7 @@ TEST(Trace, GridMatchesBruteForce) {
   const std::uint32_t seed = 21;
   std::printf("Grid seed=%u\n", seed);
   std::mt19937 rng(seed);
-  const Mesh m = grid(60);
+  const Mesh m = test_util::grid(60, 2.0f);
   const Bvh b = bvh::build(m.v, m.f);
   std::uniform_real_distribution<float> xy(-5.0f, 65.0f), tilt(-0.5f, 0.5f), h(-2.5f, 2.5f);
   std::vector<Ray> rays;
@@ -242,7 +228,7 @@ TEST(Trace, GridMatchesBruteForce) {
 }
 
 TEST(Trace, AxisParallelAndTinyDirections) {
-  const Mesh m = grid(20);
+  const Mesh m = test_util::grid(20, 2.0f);
   const Bvh b = bvh::build(m.v, m.f);
   std::vector<Ray> rays;
   // Zero, clamped (|d| < 2^-64) and subnormal components: the parallel-axis slab rule.
@@ -264,7 +250,7 @@ TEST(Trace, NearParallelRaysOnSharedEdges) {
   // face. With exact boxes, the intersection test of the triangle across the face accepts
   // such rays while the slab test rejects its box (17% of these rays differed); the builder's
   // 1-ulp outward padding of every stored box (docs/bvh.md) makes them agree.
-  const Mesh m = grid(20);
+  const Mesh m = test_util::grid(20, 2.0f);
   const Bvh b = bvh::build(m.v, m.f);
   fp::FpEnvGuard guard;
   for (float oz : {5.0f, 5000.0f})
@@ -390,7 +376,7 @@ TEST(Render, ThreadsAndArithmeticDoNotChangeTheFrame) {
   const std::uint32_t seed = 31;
   std::printf("Render seed=%u\n", seed);
   std::mt19937 rng(seed);
-  Mesh m = grid(40);
+  Mesh m = test_util::grid(40, 2.0f);
   const Mesh soup = random_soup(rng, 800);
   // Soup floating above the terrain, scaled up, for occlusion.
   const std::uint32_t base = std::uint32_t(m.v.size() / 3);
@@ -451,7 +437,7 @@ TEST(Render, PacketModeGivesTheSameFrame) {
   const std::uint32_t seed = 61;
   std::printf("Packet seed=%u\n", seed);
   std::mt19937 rng(seed);
-  Mesh m = grid(48);
+  Mesh m = test_util::grid(48, 2.0f);
   const Mesh soup = random_soup(rng, 1500);
   const std::uint32_t base = std::uint32_t(m.v.size() / 3);
   for (std::size_t i = 0; i < soup.v.size(); i += 3)
