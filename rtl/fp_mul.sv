@@ -33,9 +33,12 @@ module fp_mul #(
   localparam int unsigned OutStages = Stages - MidStages;
 
   // Front half ---------------------------------------------------------------------------
+  // A special result is canonical NaN, +-Inf or +-0 (sign = the product's): two bits of
+  // class instead of the whole word cross the register.
+  typedef enum logic [1:0] {SpNone, SpNan, SpInf, SpZero} special_e;
+
   typedef struct packed {
-    logic                  special;   // result fully decided by the operand classes
-    logic [Width-1:0]      special_y;
+    special_e              special;   // result fully decided by the operand classes
     logic                  sign;
     logic [ExpW-1:0]       exp;       // ea + eb - bias, signed
     logic [ProdBits-1:0]   prod;      // exact significand product in [2^(2M), 2^(2M+2))
@@ -67,14 +70,11 @@ module fp_mul #(
     mid_d.exp       = ExpW'(ea) + ExpW'(eb) - Bias;
     mid_d.prod      = ProdBits'({1'b1, fa}) * ProdBits'({1'b1, fb});
     if (a_nan || b_nan || (a_zero && b_inf) || (a_inf && b_zero)) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = CanonNan;
+      mid_d.special = SpNan;
     end else if (a_inf || b_inf) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {mid_d.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+      mid_d.special = SpInf;
     end else if (a_zero || b_zero) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {mid_d.sign, {(Width-1){1'b0}}};
+      mid_d.special = SpZero;
     end
   end
 
@@ -109,8 +109,12 @@ module fp_mul #(
     exp_r    = sig_r[SigBits] ? exp_n + ExpW'(1) : exp_n;
 
     y_d = {mid_q.sign, exp_r[ExpBits-1:0], sig_r[ManBits-1:0]};
-    if (mid_q.special) begin
-      y_d = mid_q.special_y;
+    if (mid_q.special == SpNan) begin
+      y_d = CanonNan;
+    end else if (mid_q.special == SpInf) begin
+      y_d = {mid_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (mid_q.special == SpZero) begin
+      y_d = {mid_q.sign, {(Width-1){1'b0}}};
     end else if (!exp_r[ExpW-1] && (exp_r >= ExpMax)) begin
       y_d = {mid_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};      // overflow
     end else if (exp_r[ExpW-1] || (exp_r == '0)) begin

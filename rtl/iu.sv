@@ -154,9 +154,10 @@ module iu #(
 
   // ---- carriers: the preprocess subtractors and the D and bounds delay lines ----------------
   // A culling request has no triangle, so its operands travel to the cross module on the
-  // triangle's own lanes: the 12 words of a pair pass through the 9 subtractors as x - (+0)
-  // (which only flushes subnormals and canonicalizes NaNs: the same products) and the D line;
-  // d_a, d_b ride the bounds line, which is tapped where they are added. Fold 2 sends pair 1
+  // triangle's own lanes: the 12 words of a pair pass through the subtractors as x - (+0)
+  // (which only flushes subnormals and canonicalizes NaNs: the same products), the D line and
+  // (Fold 2) a line of their own for the 3 words of Fold 1's T lane; d_a, d_b ride the bounds
+  // line, which is tapped where they are added. Fold 2 sends pair 1
   // one cycle later (the phase-B cycle, when no request can be accepted) from a hold register;
   // Fold 1 sends pair 1 on a dedicated line to its second cross module.
   logic [2:0][31:0] car_v1, car_v2, car_o, car_v0, car_d;
@@ -215,25 +216,61 @@ module iu #(
   );
   assign unused_side_valid[2] = 1'b0;  // tag and id wait in the result FIFO entry
 
-  // ---- preprocess: E1 = V1 - V0, E2 = V2 - V0, T = O - V0 (9 subtractors) ---------------
-  vec3_t e1, e2, tv, d_x;
+  // ---- preprocess: E1 = V1 - V0, E2 = V2 - V0, T = O - V0 ---------------------------------
+  // Fold 1: 9 subtractors. Fold 2: 6, folded like the core: lane A forms E2 in phase A (the
+  // acceptance cycle) and T from held copies of O and V0 in phase B, when the phase-B cross
+  // product first needs it; lane B forms E1 in phase A. A culling request uses both lanes for
+  // its 6 x words in both phases; the 3 y words that take Fold 1's T lane ride a delay line.
+  vec3_t e1, e2, tv, d_x, car_y_lo;
   logic [8:0] pre_valid;
   logic       pre_in_valid;
   assign pre_in_valid = accept || car_cull;
-  for (genvar i = 0; i < 3; i++) begin : gen_pre
-    logic [2:0] unused_tag;
-    fp_add #(.Stages(AddStages)) u_e1 (
-      .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_v1[i]), .b_i(car_v0[i]),
-      .tag_i(1'b0), .valid_o(pre_valid[3*i]), .y_o(e1[i]), .tag_o(unused_tag[0])
-    );
-    fp_add #(.Stages(AddStages)) u_e2 (
-      .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_v2[i]), .b_i(car_v0[i]),
-      .tag_i(1'b0), .valid_o(pre_valid[3*i+1]), .y_o(e2[i]), .tag_o(unused_tag[1])
-    );
-    fp_add #(.Stages(AddStages)) u_t (
-      .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_o[i]), .b_i(car_v0[i]),
-      .tag_i(1'b0), .valid_o(pre_valid[3*i+2]), .y_o(tv[i]), .tag_o(unused_tag[2])
-    );
+  if (Fold == 2) begin : gen_pre_fold2
+    vec3_t o_q, v0_q, lane_a_x, lane_a_y, lane_a;
+    logic  t_phase;  // phase B of a triangle request: lane A computes T
+    always_ff @(posedge clk_i) begin
+      o_q  <= ray_o_i;
+      v0_q <= tri_v0_i;
+    end
+    assign t_phase  = req_valid[1] && !req_cull[1];
+    assign lane_a_x = t_phase ? o_q : car_v2;
+    assign lane_a_y = t_phase ? v0_q : car_v0;
+    for (genvar i = 0; i < 3; i++) begin : gen_pre
+      logic [1:0] unused_tag;
+      fp_add #(.Stages(AddStages)) u_e2t (
+        .clk_i, .rst_ni, .valid_i(pre_in_valid || t_phase), .sub_i(1'b1), .a_i(lane_a_x[i]),
+        .b_i(lane_a_y[i]), .tag_i(1'b0), .valid_o(pre_valid[3*i]), .y_o(lane_a[i]),
+        .tag_o(unused_tag[0])
+      );
+      fp_add #(.Stages(AddStages)) u_e1 (
+        .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_v1[i]), .b_i(car_v0[i]),
+        .tag_i(1'b0), .valid_o(pre_valid[3*i+1]), .y_o(e1[i]), .tag_o(unused_tag[1])
+      );
+      assign pre_valid[3*i+2] = 1'b0;
+    end
+    assign e2 = lane_a;  // at TCross
+    assign tv = lane_a;  // at TCross + 1
+    logic cy_valid_unused;
+    trisect_pipe #(.Width(96), .Depth(TCross)) u_cy_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(car_o), .valid_o(cy_valid_unused),
+      .data_o(car_y_lo));
+  end else begin : gen_pre_fold1
+    for (genvar i = 0; i < 3; i++) begin : gen_pre
+      logic [2:0] unused_tag;
+      fp_add #(.Stages(AddStages)) u_e1 (
+        .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_v1[i]), .b_i(car_v0[i]),
+        .tag_i(1'b0), .valid_o(pre_valid[3*i]), .y_o(e1[i]), .tag_o(unused_tag[0])
+      );
+      fp_add #(.Stages(AddStages)) u_e2 (
+        .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_v2[i]), .b_i(car_v0[i]),
+        .tag_i(1'b0), .valid_o(pre_valid[3*i+1]), .y_o(e2[i]), .tag_o(unused_tag[1])
+      );
+      fp_add #(.Stages(AddStages)) u_t (
+        .clk_i, .rst_ni, .valid_i(pre_in_valid), .sub_i(1'b1), .a_i(car_o[i]), .b_i(car_v0[i]),
+        .tag_i(1'b0), .valid_o(pre_valid[3*i+2]), .y_o(tv[i]), .tag_o(unused_tag[2])
+      );
+    end
+    assign car_y_lo = tv;
   end
   logic d_x_valid;
   trisect_pipe #(.Width(96), .Depth(TCross)) u_d_dly (
@@ -242,7 +279,7 @@ module iu #(
   // The pair as it reaches the cross module (TCross, and TCross + 1 for Fold 2's pair 1).
   logic [5:0][31:0] car_x, car_y;
   assign car_x = {e2, e1};
-  assign car_y = {d_x, tv};
+  assign car_y = {d_x, car_y_lo};
 
   // core module operands and results (Fold 1: 2 cross + 4 dot modules, Fold 2: 1 + 2)
   localparam int unsigned NumDot = 4 / Fold;
@@ -345,8 +382,8 @@ module iu #(
     logic [5:0] unused_dly_valid;
     trisect_pipe #(.Width(96), .Depth(1)) u_e1_1 (
       .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e1), .valid_o(unused_dly_valid[0]), .data_o(e1_1));
-    trisect_pipe #(.Width(96), .Depth(1)) u_tv_1 (
-      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(tv), .valid_o(unused_dly_valid[1]), .data_o(tv_1));
+    assign tv_1 = tv;  // lane A forms T one cycle after E2 (gen_pre_fold2)
+    assign unused_dly_valid[1] = 1'b0;
     assign cull_d[0] = bounds_tap;
     // Operand selects of the cross and dot modules, registered one cycle ahead and one-hot
     // (phase A triangle / phase B triangle / culling; all low when idle) so that one AND-OR

@@ -17,10 +17,24 @@ pytestmark = pytest.mark.skipif(shutil.which("verilator") is None,
 SEED = int(os.environ.get("TRISECT_RTL_SEED", "1"))
 
 
-@pytest.mark.parametrize("fold,cull", rtl.CONFIGS)
+@pytest.mark.parametrize("fold,cull", [*rtl.CONFIGS, (None, None)])
 def test_lint_clean(fold, cull):
     ok, text = rtl.lint(fold, cull)
-    assert ok, f"verilator -Wall warnings for Fold {fold} Cull {cull}:\n{text}"
+    what = "the TU node step" if fold is None else f"Fold {fold} Cull {cull}"
+    assert ok, f"verilator -Wall warnings for {what}:\n{text}"
+
+
+def test_tu_step_matches_model():
+    """Every output bit of the traversal node step against bvh::slab_test / node_step, and its
+    latency equal to traversal.latency (config/trisect.toml)."""
+    log = []
+    exe = rtl.build_tu(log.append)
+    code, text = rtl._run([str(exe), "--seed", str(SEED), "--random", str(rtl.FAST["tu_random"])],
+                          log.append)
+    print(f"seed {SEED}\n" + "\n".join(log))
+    assert code == 0, text
+    assert f"latency: {rtl.CONFIG['traversal']['latency']} cycles" in text
+    assert f"compared {rtl.FAST['tu_random']} mismatches 0" in text
 
 
 def test_fp_units_match_model():
@@ -62,8 +76,10 @@ def test_resource_counts():
     f2n = rtl.resources(2, 0)
     # unfolded preprocess + core: the paper's 24 multipliers and 23 adders/subtractors
     assert (f1["core_multipliers"], f1["pre_core_adders"]) == (24, 23)
-    # folding by 2 halves the core: 1 cross (6 mul, 3 sub) + 2 dot (3 mul, 2 add each)
-    assert (f2["core_multipliers"], f2["pre_core_adders"]) == (12, 16)
+    # folding by 2 halves the core: 1 cross (6 mul, 3 sub) + 2 dot (3 mul, 2 add each), and
+    # the preprocess: 6 subtractors (E2 then T on one lane, E1 on the other) instead of 9
+    assert (f2["core_multipliers"], f2["pre_core_adders"]) == (12, 13)
+    assert f2["by_stage"]["fp_add"]["preprocess"] == 6 and f1["by_stage"]["fp_add"]["preprocess"] == 9
     # one REC per unit; culling runs on the cross and dot modules: no multiplier and no adder
     # of its own, one sign comparator per dot module
     assert f1["rec"] == f2["rec"] == 1

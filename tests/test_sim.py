@@ -174,7 +174,8 @@ def test_synthesis_results_give_clock_and_area(monkeypatch):
     a = sim.area_model(cfg, (1000, 2000, 3000))
     assert not a["placeholder"]
     assert a["logic_mm2"] == pytest.approx(2 * 0.4 / cfg["sim"]["placement_utilization"])
-    assert a["sram_mm2"] == pytest.approx((6000 + a["stack_bits"] + a["ray_state_bits"]) * 17.37 / 1e6)
+    # caches at the single-port macro's density, stacks and ray state at the two-port one's
+    assert a["sram_mm2"] == pytest.approx((6000 * 9.63 + (a["stack_bits"] + a["ray_state_bits"]) * 17.37) / 1e6)
     # With per-module areas the TU is estimated from the IU's FP modules.
     fake["sky130hd"]["iu_fold2_cull1"]["per_module"] = {
         "fp_mul": {"instances": 15, "area_um2": 15 * 9000.0}, "fp_add": {"instances": 20, "area_um2": 20 * 4000.0},
@@ -182,7 +183,16 @@ def test_synthesis_results_give_clock_and_area(monkeypatch):
     a = sim.area_model(cfg, (1000, 2000, 3000))
     tu = 14 * 9000.0 + 12 * 4000.0 + 27 * 500.0
     assert a["logic_mm2"] == pytest.approx((400000.0 + tu) / 1e6 / cfg["sim"]["placement_utilization"])
-    assert "FP modules" in a["area_source"]
+    assert "FP modules" in a["area_source"] and not a["tu_synthesized"]
+    # A synthesized TU node step replaces the estimate, and a slower TU sets the unit clock.
+    fake["sky130hd"]["tu_step"] = {"fmax_mhz": 111.0, "area_um2": 250000.0}
+    a = sim.area_model(cfg, (1000, 2000, 3000))
+    assert a["tu_synthesized"] and "tu_step" in a["area_source"]
+    assert a["logic_mm2"] == pytest.approx((400000.0 + 250000.0) / 1e6 / cfg["sim"]["placement_utilization"])
+    mhz, src = sim.clock(sim.load_config(), None)
+    assert mhz == 111.0 and "TU fmax" in src
+    fake["sky130hd"]["tu_step"]["fmax_mhz"] = 200.0
+    assert sim.clock(sim.load_config(), None)[0] == 123.4
     # --clock-mhz wins over the synthesis result; no result at all is a labelled placeholder.
     assert sim.clock(sim.load_config(), 50.0) == (50.0, "--clock-mhz")
     monkeypatch.setattr(sim, "synthesis_results", lambda: None)

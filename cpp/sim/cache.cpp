@@ -12,6 +12,7 @@ Cache::Cache(const CacheConfig& cfg, Dram& dram) : cfg_(cfg), dram_(dram) {
   bank_mask_ = cfg_.banks - 1;
   ways_.resize(std::size_t(cfg_.sets()) * cfg_.ways);
   bank_cycle_.assign(cfg_.banks, 0);
+  fill_writes_.assign(cfg_.banks, {});
   inflight_.reserve(cfg_.mshrs);
 }
 
@@ -20,6 +21,14 @@ Cache::Access Cache::access(std::uint64_t now, std::uint64_t addr) {
   const std::uint32_t bank = std::uint32_t(line) & bank_mask_;
   if (bank_cycle_[bank] == now + 1) {
     ++bank_conflicts;
+    return {Outcome::kBankConflict, 0};
+  }
+  auto& writes = fill_writes_[bank];
+  writes.erase(std::remove_if(writes.begin(), writes.end(), [now](std::uint64_t t) { return t < now; }),
+               writes.end());
+  if (std::find(writes.begin(), writes.end(), now) != writes.end()) {
+    ++bank_conflicts;
+    ++fill_conflicts;
     return {Outcome::kBankConflict, 0};
   }
   // Retire finished fills from the miss-status registers.
@@ -73,6 +82,11 @@ Cache::Access Cache::access(std::uint64_t now, std::uint64_t addr) {
   victim->fill_done = ready;
   victim->stamp = ++clock_;
   inflight_.push_back(ready);
+  // The fill takes the bank's single port in its arrival cycle, or the next one no other fill
+  // of this bank has (the requester is served from the arriving line at `ready` either way).
+  std::uint64_t write = ready;
+  while (std::find(writes.begin(), writes.end(), write) != writes.end()) ++write;
+  writes.push_back(write);
   return {Outcome::kMiss, ready};
 }
 
@@ -84,6 +98,7 @@ void Cache::register_stats(StatRegistry& reg, const std::string& prefix) {
   reg.add(prefix + ".bank_conflicts", &bank_conflicts);
   reg.add(prefix + ".mshr_stalls", &mshr_stalls);
   reg.add(prefix + ".fill_bytes", &fill_bytes);
+  reg.add(prefix + ".fill_conflicts", &fill_conflicts);
 }
 
 }  // namespace trisect::sim

@@ -5,9 +5,11 @@
 // policy among lines that are not being filled), reads it from DRAM, and is ready when the
 // line has arrived. A later access to a line still being filled merges with that miss (no
 // second DRAM read) and is ready at the same cycle. Lines are interleaved over the banks
-// (bank = line number mod banks); each bank takes one access per cycle, a second access to a
-// bank in the same cycle is a bank conflict and must retry. At most `mshrs` distinct lines
-// may be in flight; a new miss beyond that must retry.
+// (bank = line number mod banks); each bank is single-ported (its area is that of a 1rw SRAM
+// macro, docs/simulator.md "Area model"): it takes one access per cycle, and a line arriving
+// from DRAM is written in its `ready` cycle (or the next free one), so a second access or an
+// access meeting a fill write is a bank conflict and must retry. At most `mshrs` distinct
+// lines may be in flight; a new miss beyond that must retry.
 #pragma once
 
 #include <cstdint>
@@ -36,7 +38,7 @@ class Cache {
   std::uint32_t line_bytes() const { return cfg_.line_bytes; }
 
   std::uint64_t accesses = 0, hits = 0, misses = 0, merged = 0, bank_conflicts = 0, mshr_stalls = 0,
-                fill_bytes = 0;
+                fill_bytes = 0, fill_conflicts = 0;
 
  private:
   struct Way {
@@ -50,6 +52,7 @@ class Cache {
   std::vector<Way> ways_;                  // sets x ways
   std::vector<std::uint64_t> bank_cycle_;  // last cycle each bank took an access (+1; 0 = never)
   std::vector<std::uint64_t> inflight_;    // fill_done of lines being filled
+  std::vector<std::vector<std::uint64_t>> fill_writes_;  // per bank: cycles of pending fill writes
   std::uint64_t clock_ = 0;                // use counter for LRU stamps
   std::uint64_t lcg_ = 0x2545F4914F6CDD1Dull;
 };

@@ -717,6 +717,7 @@ SimResult Simulator::run(const Progress& progress) {
       acc(p + ".bank_conflicts", cc->bank_conflicts);
       acc(p + ".mshr_stalls", cc->mshr_stalls);
       acc(p + ".fill_bytes", cc->fill_bytes);
+      acc(p + ".fill_conflicts", cc->fill_conflicts);
     }
     acc("tu.steps", u.tu.steps);
     acc("iu.tests", u.iu.tests);

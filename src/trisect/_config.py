@@ -23,7 +23,7 @@ CONFIG = {
         'tag_bits': 6,
     },
     'bvh': {
-        'max_leaf_size': 4,
+        'max_leaf_size': 6,
         'sah_bins': 16,
         'cost_traversal': 1.0,
         'cost_intersect': 1.0,
@@ -34,7 +34,7 @@ CONFIG = {
     },
     'traversal': {
         'stack_depth': 64,
-        'latency': 8,
+        'latency': 9,
     },
     'render': {
         'width': 512,
@@ -51,12 +51,13 @@ CONFIG = {
         'stack_entries': 8,
         'clock_mhz': 100.0,
         'placement_utilization': 0.7,
-        'sram_um2_per_bit': 17.37,
+        'sram_um2_per_bit': 9.63,
+        'sram_2p_um2_per_bit': 17.37,
     },
     'cache': {
         'node': {'size_bytes': 4096, 'line_bytes': 64, 'ways': 4, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
         'index': {'size_bytes': 1024, 'line_bytes': 32, 'ways': 4, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
-        'vertex': {'size_bytes': 2048, 'line_bytes': 32, 'ways': 4, 'banks': 2, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
+        'vertex': {'size_bytes': 1024, 'line_bytes': 32, 'ways': 4, 'banks': 2, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8},
     },
     'dram': {
         'latency_ns': 60.0,

@@ -95,8 +95,9 @@ def markdown(results: list[dict], cfg_name: str, clock_mhz: float, clock_src: st
          f"Configuration `{cfg_name}`; clock {clock_mhz:.1f} MHz ({clock_src}). "
          f"Area {area['total_mm2']:.3f} mm^2 = logic {area['logic_mm2']:.3f} ({area['area_source']}; "
          f"placement utilization {area['placement_utilization']}) + SRAM {area['sram_mm2']:.3f} "
-         f"({sum(area['cache_bits']) + area['stack_bits'] + area['ray_state_bits']:,} bits at "
-         f"{area['sram_um2_per_bit']} um^2/bit: {area['sram_source']}).", "",
+         f"(caches {sum(area['cache_bits']):,} bits at {area['sram_um2_per_bit']} um^2/bit, stacks and ray "
+         f"state {area['stack_bits'] + area['ray_state_bits']:,} bits at {area['sram_2p_um2_per_bit']} "
+         f"um^2/bit; {area['sram_source']}).", "",
          "The paper's human body, tree and skull could not be obtained; sponza, sibenik and dragon stand in "
          "(their paper columns are the originals' numbers, not the same scenes).", "",
          "## Table 1: frame rate and external bandwidth", "",

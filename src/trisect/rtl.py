@@ -1,9 +1,9 @@
 """`trisect rtl`: lint, co-simulation and resource report of the SystemVerilog intersection
-unit (rtl/), driving Verilator. Needs a checkout (the RTL and harness sources) and
+unit and traversal node step (rtl/), driving Verilator. Needs a checkout (the RTL and harness sources) and
 `verilator` on PATH.
 
     trisect rtl lint                    # verilator --lint-only -Wall, every configuration
-    trisect rtl cosim [--full]          # FP-unit and IU harnesses against the C++ model
+    trisect rtl cosim [--full]          # FP-unit, IU and TU-step harnesses against the C++ model
     trisect rtl resources               # FP units instantiated per configuration vs paper
     trisect rtl capture SCENE -o FILE   # ray/triangle pairs from a rendered scene
 
@@ -29,15 +29,17 @@ CONFIGS = ((1, 1), (1, 0), (2, 1), (2, 0))
 PAPER = {"multipliers": 24, "adders": 23, "dividers": 6}
 RTL_FILES = ("trisect_pipe.sv", "trisect_fifo.sv", "fp_add.sv", "fp_mul.sv", "fp_rec.sv",
              "fp_cmp.sv", "cross3.sv", "dot3.sv", "iu.sv")
+# The traversal unit's node step (its own top; the IU's sources do not include it).
+TU_FILES = ("tu_step.sv",)
 MODEL_CPP = ("fp32.cpp", "fp32_verify.cpp", "intersect.cpp")
 STREAM_WORDS = 18  # ray o,d,tmin,tmax; v0,v1,v2; id (little-endian uint32 each)
 
 # Full counts (docs/rtl.md) and the fast subset of the default test suite. 11.2 M random IU
 # requests with 10 % culling = >= 10^7 random ray/triangle pairs (+ the scene streams).
 FULL = {"fp_random": 10_000_000, "rec_exps": "1,2,64,126,127,128,200,253,254",
-        "iu_random": 11_200_000, "iu_perf": 10_000, "stream_rays": 40_000}
+        "iu_random": 11_200_000, "iu_perf": 10_000, "stream_rays": 40_000, "tu_random": 10_000_000}
 FAST = {"fp_random": 300_000, "rec_exps": "127", "iu_random": 100_000, "iu_perf": 2_000,
-        "stream_rays": 2_000}
+        "stream_rays": 2_000, "tu_random": 100_000}
 
 
 def repo_root() -> Path:
@@ -67,6 +69,13 @@ def rtl_sources(root: Path | None = None) -> list[Path]:
             + [root / "rtl" / f for f in RTL_FILES])
 
 
+def tu_sources(root: Path | None = None) -> list[Path]:
+    root = root or repo_root()
+    units = ("trisect_pipe.sv", "fp_add.sv", "fp_mul.sv", "fp_cmp.sv")
+    return ([root / "rtl" / "lint.vlt", root / "generated" / "trisect_pkg.sv"]
+            + [root / "rtl" / f for f in units + TU_FILES])
+
+
 def iu_latency(fold: int, cfg: dict = CONFIG) -> int:
     """Cycles from acceptance (in_valid_i && in_ready_o) to out_valid_o with an empty output
     FIFO; the formula of rtl/iu.sv (TNorm + RecWait + Mul + Add + Cmp, + 1 for the FIFO)."""
@@ -81,10 +90,14 @@ def _gparams(fold: int, cull: int) -> list[str]:
     return [f"-GFold={fold}", f"-GCull={cull}"]
 
 
-def lint(fold: int, cull: int) -> tuple[bool, str]:
+def lint(fold: int | None, cull: int | None) -> tuple[bool, str]:
+    """verilator -Wall of one IU configuration, or of the TU node step (fold None)."""
     root = repo_root()
-    cmd = [verilator(), "--lint-only", "-Wall", *_gparams(fold, cull), "--top-module", "iu",
-           *map(str, rtl_sources(root))]
+    if fold is None:
+        cmd = [verilator(), "--lint-only", "-Wall", "--top-module", "tu_step", *map(str, tu_sources(root))]
+    else:
+        cmd = [verilator(), "--lint-only", "-Wall", *_gparams(fold, cull), "--top-module", "iu",
+               *map(str, rtl_sources(root))]
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=root)
     return p.returncode == 0 and not p.stderr.strip(), p.stderr
 
@@ -103,6 +116,7 @@ def _build(name: str, top: str, sv: list[Path], cpp: list[Path], defines: list[s
            *map(str, sv), *map(str, cpp), "-CFLAGS", cflags, "-LDFLAGS", "-pthread"]
     h = hashlib.sha256(" ".join(cmd).encode())
     for f in [*sv, *cpp, *sorted((root / "cpp" / "model").glob("*.hpp")),
+              *sorted((root / "cpp" / "bvh").glob("*.hpp")), *sorted((root / "verif").glob("*.hpp")),
               root / "generated" / "trisect_config.hpp"]:
         h.update(f.read_bytes())
     stamp = out / "inputs.sha256"
@@ -157,6 +171,12 @@ def build_iu(fold: int, cull: int, log=print, stages=None) -> Path:
     return _build(name, "iu", rtl_sources(root), cpp, defines, gp, log)
 
 
+def build_tu(log=print) -> Path:
+    root = repo_root()
+    cpp = [root / "verif" / "tu" / "tu_cosim.cpp"] + [root / "cpp" / "model" / f for f in MODEL_CPP]
+    return _build("tu_cosim", "tu_step", tu_sources(root), cpp, [], [], log)
+
+
 # ---- resource report ------------------------------------------------------------------------
 def resources(fold: int, cull: int) -> dict:
     """FP units instantiated in the elaborated IU (Verilator --xml-only cell tree), by stage."""
@@ -178,7 +198,7 @@ def resources(fold: int, cull: int) -> dict:
         if kind:
             if any(a.startswith(("cross3", "dot3")) for a in ancestors):
                 stage = "core"
-            elif cell.get("name") in ("u_e1", "u_e2", "u_t"):
+            elif cell.get("name") in ("u_e1", "u_e2", "u_t", "u_e2t"):
                 stage = "preprocess"
             elif cell.get("name") in ("u_add_p2", "u_add_d", "u_lt0"):
                 stage = "cull"
@@ -283,6 +303,11 @@ def summarize_log(text: str) -> str:
         for unit, n, bad in re.findall(r"^\s+(add|mul|rec|cmp) vectors\s+(\d+)\s+mismatches (\d+)",
                                        block, flags=re.M):
             rows.append(f"| {title}: {unit} | {int(n):,} | {bad} | - | - |")
+        m = re.search(r"^\s*steps (\d+) \(.*mismatches (\d+)", block, flags=re.M)
+        if m:
+            lat = re.search(r"latency: (\d+) cycles", block)
+            rows.append(f"| {title} | {int(m.group(1)):,} node steps | {m.group(2)} | "
+                        f"{lat.group(1) if lat else '?'} | 1 |")
         m = re.search(r"tests (\d+) \(triangle (\d+), cull (\d+);.*mismatches (\d+)", block)
         if m:
             lat = re.search(r"latency: (\d+) cycles", block)
@@ -305,7 +330,7 @@ def _run(cmd: list[str], log) -> tuple[int, str]:
 
 
 def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True, log=print,
-          fp_units: bool = True) -> int:
+          fp_units: bool = True, tu: bool = True) -> int:
     """Builds and runs every harness; returns 0 when all pass with zero mismatches."""
     counts = FULL if full else FAST
     only = configs is not None
@@ -354,18 +379,24 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
             log(f"  FAIL: measured latency differs from the formula ({lat} cycles)")
             code = 1
         rc |= code
+    if tu:
+        log(f"== TU node step ({'full' if full else 'fast'} counts, seed {seed}; "
+            f"traversal.latency {CONFIG['traversal']['latency']})")
+        exe = build_tu(log)
+        code, _ = _run([str(exe), "--seed", str(seed), "--random", str(counts["tu_random"])], log)
+        rc |= code
     log("== " + ("PASS" if rc == 0 else "FAIL"))
     return 1 if rc else 0
 
 
-def cosim_logged(full: bool, seed: int, configs, streams: bool, fp_units: bool) -> int:
+def cosim_logged(full: bool, seed: int, configs, streams: bool, fp_units: bool, tu: bool = True) -> int:
     lines: list[str] = []
 
     def log(msg: str) -> None:
         print(msg, flush=True)
         lines.append(msg)
 
-    rc = cosim(full=full, seed=seed, configs=configs, streams=streams, log=log, fp_units=fp_units)
+    rc = cosim(full=full, seed=seed, configs=configs, streams=streams, log=log, fp_units=fp_units, tu=tu)
     print("\n" + summarize_log("\n".join(lines)))
     return rc
 
@@ -382,11 +413,12 @@ def register(subparsers) -> None:
                    help="only this configuration, e.g. 2,1 (repeatable)")
     c.add_argument("--no-streams", action="store_true", help="skip the bunny/conference streams")
     c.add_argument("--no-fp", action="store_true", help="skip the FP-unit harness")
+    c.add_argument("--no-tu", action="store_true", help="skip the traversal node-step harness")
     c.set_defaults(func=_cmd_cosim)
     r = sub.add_parser("resources", help="FP units per configuration beside the paper's counts")
     r.add_argument("--json", metavar="FILE", help="also write the counts as JSON")
     r.set_defaults(func=_cmd_resources)
-    li = sub.add_parser("lint", help="verilator --lint-only -Wall on every configuration")
+    li = sub.add_parser("lint", help="verilator --lint-only -Wall on every IU configuration and the TU step")
     li.set_defaults(func=_cmd_lint)
     ca = sub.add_parser("capture", help="write ray/triangle pairs of a manifest scene")
     ca.add_argument("scene")
@@ -423,7 +455,7 @@ def _cmd_cosim(args) -> int:
         from trisect.cli import UserError
         raise UserError("--seed must be >= 0")
     return cosim_logged(full=args.full, seed=args.seed, configs=_parse_configs(args.config),
-                        streams=not args.no_streams, fp_units=not args.no_fp)
+                        streams=not args.no_streams, fp_units=not args.no_fp, tu=not args.no_tu)
 
 
 def _cmd_resources(args) -> int:
@@ -440,9 +472,10 @@ def _cmd_resources(args) -> int:
 
 def _cmd_lint(args) -> int:
     bad = 0
-    for fold, cull in CONFIGS:
+    for fold, cull in [*CONFIGS, (None, None)]:
         ok, text = lint(fold, cull)
-        print(f"Fold {fold} Cull {cull}: {'clean' if ok else 'WARNINGS'}")
+        name = "TU node step" if fold is None else f"Fold {fold} Cull {cull}"
+        print(f"{name}: {'clean' if ok else 'WARNINGS'}")
         if not ok:
             print(text)
             bad += 1

@@ -37,7 +37,7 @@ SIM_KEYS = {
     "dram": tuple(CONFIG["dram"]),
 }
 # Used by the Python area model only, never sent to the C++ core.
-PY_ONLY = {("sim", "placement_utilization"), ("sim", "sram_um2_per_bit")}
+PY_ONLY = {("sim", "placement_utilization"), ("sim", "sram_um2_per_bit"), ("sim", "sram_2p_um2_per_bit")}
 POW2 = {("sim", "packet_width")} | {(f"cache.{c}", k) for c in ("node", "index", "vertex")
                                      for k in ("size_bytes", "line_bytes", "ways", "banks")}
 REPLACEMENTS = ("lru", "fifo", "random")
@@ -115,6 +115,9 @@ def validate(cfg: dict, where: str = "config") -> None:
         raise ValueError(f"{where}: [sim] placement_utilization must be in (0, 1]")
     if s["clock_mhz"] <= 0:
         raise ValueError(f"{where}: [sim] clock_mhz must be > 0")
+    for k in ("sram_um2_per_bit", "sram_2p_um2_per_bit"):
+        if not s[k] > 0:
+            raise ValueError(f"{where}: [sim] {k} must be > 0, got {s[k]}")
 
 
 def _overlay(cfg: dict, data: dict, where: str) -> None:
@@ -226,8 +229,23 @@ def synthesized_iu(cfg: dict) -> dict | None:
 TU_OPS = {"fp_mul": 14, "fp_add": 12, "fp_cmp": 27}
 
 
+def synthesized_tu() -> dict | None:
+    """The SKY130 HD entry of the traversal unit's node step (rtl/tu_step.sv), if synthesized."""
+    data = synthesis_results()
+    e = (data or {}).get("sky130hd", {}).get("tu_step")
+    if not e or "fmax_mhz" not in e or "area_um2" not in e:
+        return None
+    return {"fmax_mhz": float(e["fmax_mhz"]), "area_um2": float(e["area_um2"]),
+            "source": "synth/results/synth.json sky130hd.tu_step"}
+
+
 def tu_logic_um2(iu: dict) -> tuple[float, str]:
-    """Estimated standard-cell area of one traversal unit (it is not synthesized)."""
+    """Standard-cell area of one traversal unit: the synthesized node-step datapath, else an
+    estimate from the IU's synthesized FP modules."""
+    tu = synthesized_tu()
+    if tu:
+        return tu["area_um2"], (f"TU node-step datapath synthesized, rtl/tu_step.sv ({tu['source']}); "
+                                "its stack and ray state are SRAM below, its sequencing logic is not counted")
     unit = iu.get("fp_unit_um2")
     if unit:
         a = sum(n * unit[m] for m, n in TU_OPS.items())
@@ -245,6 +263,9 @@ def clock(cfg: dict, clock_mhz: float | None) -> tuple[float, str]:
         mhz, src = float(clock_mhz), "--clock-mhz"
     elif (iu := synthesized_iu(cfg)) is not None:
         mhz, src = iu["fmax_mhz"], f"IU fmax, {iu['source']}"
+        tu = synthesized_tu()
+        if tu and tu["fmax_mhz"] < mhz:  # one clock for the unit: the slower block sets it
+            mhz, src = tu["fmax_mhz"], f"TU fmax ({tu['source']}), below the IU's {iu['fmax_mhz']:.1f} MHz"
     else:
         mhz, src = float(cfg["sim"]["clock_mhz"]), "PLACEHOLDER: config sim.clock_mhz (no synthesis result)"
     cfg["sim"]["clock_mhz"] = mhz
@@ -255,37 +276,42 @@ def area_model(cfg: dict, cache_bits: tuple[int, int, int]) -> dict:
     """Area of one ray tracing unit at 130 nm, mm^2 (docs/simulator.md "Area model").
 
     logic = (IU + traversal_units x TU) standard-cell area / placement utilization. The IU
-    area is the synthesized one; the traversal unit is not synthesized and is estimated from
-    the IU's synthesized FP modules (TU_OPS: 14 mul, 12 add, 27 cmp), or as one IU when the
-    result has no per-module areas - stated in area_source. SRAM (caches incl. tags, the
-    thread stacks and per-thread ray/hit registers) at sram_um2_per_bit.
+    area is the synthesized one; the traversal unit's is the synthesized node step
+    (rtl/tu_step.sv) when synth.json has it, else estimated from the IU's synthesized FP
+    modules (TU_OPS: 14 mul, 12 add, 27 cmp), or as one IU when the result has no
+    per-module areas - stated in area_source. SRAM: the caches incl. tags
+    (single-ported) at sram_um2_per_bit, the thread stacks and per-thread ray/hit state (two
+    ports) at sram_2p_um2_per_bit.
     """
     s = cfg["sim"]
     iu = synthesized_iu(cfg)
     util = s["placement_utilization"]
-    per_bit = s["sram_um2_per_bit"]
+    per_bit, per_bit_2p = s["sram_um2_per_bit"], s["sram_2p_um2_per_bit"]
     threads, depth, pw = s["threads"], s["stack_entries"], s["packet_width"]
     rays_per_thread = pw * pw
     # on-chip stack entry: child reference (32) + ray mask (rays) + tnear per ray (32 each)
     stack_bits = threads * depth * (32 + rays_per_thread + 32 * rays_per_thread)
     # per ray: O, D, 1/D, tmin, tmax (11 x 32) + hit record t, u, v, prim (4 x 32) + hit bit
     ray_bits = threads * rays_per_thread * (15 * 32 + 1)
-    sram_bits = sum(cache_bits) + stack_bits + ray_bits
     out = {
         "placement_utilization": util,
         "sram_um2_per_bit": per_bit,
-        "sram_source": "OpenRAM SKY130 sky130_sram_2kbyte_1rw1r_32x512_8: LEF SIZE 683.1 x 416.54 um "
-                       "= 284,538 um^2 / 16,384 bits (VLSIDA/sky130_sram_macros)",
+        "sram_2p_um2_per_bit": per_bit_2p,
+        "sram_source": "OpenRAM SKY130 macros (VLSIDA/sky130_sram_macros): caches at "
+                       "sky130_sram_2kbyte_1rw_32x512_8, LEF SIZE 483.86 x 326.1 um = 157,787 um^2 / "
+                       "16,384 bits; stacks and ray state at sky130_sram_2kbyte_1rw1r_32x512_8, "
+                       "LEF SIZE 683.1 x 416.54 um = 284,538 um^2 / 16,384 bits",
         "cache_bits": list(cache_bits),
         "stack_bits": stack_bits,
         "ray_state_bits": ray_bits,
-        "sram_mm2": sram_bits * per_bit / 1e6,
+        "sram_mm2": (sum(cache_bits) * per_bit + (stack_bits + ray_bits) * per_bit_2p) / 1e6,
     }
     if iu:
         tus = s["traversal_units"]
         tu_um2, tu_note = tu_logic_um2(iu)
         out["iu_logic_mm2"] = iu["area_um2"] / 1e6
-        out["tu_logic_mm2_estimate"] = tus * tu_um2 / 1e6
+        out["tu_logic_mm2"] = tus * tu_um2 / 1e6
+        out["tu_synthesized"] = synthesized_tu() is not None
         out["logic_mm2"] = (iu["area_um2"] + tus * tu_um2) / 1e6 / util
         out["area_source"] = f"{iu['source']} + {tus} TU ({tu_note})"
         out["placeholder"] = False

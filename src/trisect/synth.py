@@ -171,13 +171,15 @@ class Design:
 def rtl_files(repo: Path) -> list[Path]:
     """generated package first, then rtl/ in the order of `trisect.rtl.RTL_FILES` (the RTL
     owner's list, also in rtl/README.md); any rtl/*.sv it does not list yet is appended, so
-    a new module is never silently left out."""
+    a new module is never silently left out. The TU node step (`TU_FILES`) is a top of its
+    own, read only by its Design (extra_files), so that it does not change the IU's digest."""
     try:
-        from trisect.rtl import RTL_FILES
+        from trisect.rtl import RTL_FILES, TU_FILES
         listed = [repo / "rtl" / f for f in RTL_FILES]
+        others = {repo / "rtl" / f for f in TU_FILES}  # other tops: a Design's extra_files
     except ImportError:
-        listed = []
-    rest = sorted(p for p in (repo / "rtl").glob("*.sv") if p not in listed)
+        listed, others = [], set()
+    rest = sorted(p for p in (repo / "rtl").glob("*.sv") if p not in listed and p not in others)
     return [repo / "generated" / "trisect_pkg.sv"] + [p for p in listed if p.is_file()] + rest
 
 
@@ -272,7 +274,7 @@ class Flow:
     def __init__(self, repo: Path, build: Path, period_ns: float, mapper: str = "yowasp"):
         self.repo, self.build, self.period_ns = repo, build, period_ns
         self.cxx_opt = "-O1"  # gate-level simulator C++ optimization (the test uses -O0)
-        self.booth = False    # radix-4 Booth multipliers (`synth -booth`): smaller, slower
+        self.booth = True     # radix-4 Booth multipliers (`synth -booth`); False: array
         self.yosys = find_yosys()
         # Technology mapping: yowasp (default, newer ABC, better timing) or the native Yosys
         # (`--mapper native`, Debian 0.23: faster, its older ABC maps ~20 % slower logic).
@@ -281,6 +283,10 @@ class Flow:
             self.mapper = find_tool("yosys", "yosys")
         self.libs: dict[str, LibSetup] = {}
         self._lib_lock = threading.Lock()
+
+    def key_suffix(self) -> str:
+        """Results of the non-default multiplier are keyed apart from the default's."""
+        return "" if self.booth else "_array"
 
     def lib(self, name: str) -> LibSetup:
         with self._lib_lock:
@@ -754,9 +760,12 @@ def gatesim_design(name: str, tag_bits: int) -> GateSim:
         return GateSim(Design("gl_fp_cosim_top", "fp_cosim_top", {}, ["verif/fp/fp_cosim_top.sv"]),
                        ["verif/fp/fp_cosim.cpp"], ["--special"], [],
                        r"^\s*(\w+)\s+vectors\s+(\d+)\s+mismatches\s+(\d+)")
+    if name in ("tu", "tu_step"):
+        return GateSim(tu_design(""), ["verif/tu/tu_cosim.cpp"], [], [],
+                       r"^steps \d+ \(.*?\) (compared) (\d+) mismatches (\d+)")
     cfg = name.removeprefix("iu_") if name != "iu" else "fold2_cull1"
     if cfg not in IU_CONFIGS:
-        raise UserError(f"unknown gate-level design {name!r} (choose from fp, iu, "
+        raise UserError(f"unknown gate-level design {name!r} (choose from fp, tu, iu, "
                         f"{', '.join('iu_' + c for c in IU_CONFIGS)})")
     p = IU_CONFIGS[cfg]
     return GateSim(Design(f"iu_{cfg}", "iu", p, cycles_per_test=p["Fold"]),
@@ -790,7 +799,8 @@ def build_gatesim(flow: Flow, gs: GateSim, jobs: int) -> Path:
     cflags = (f"-std=c++20 {flow.cxx_opt} -I{flow.repo / 'cpp'} -I{flow.repo / 'generated'} "
               + " ".join(f"-D{x}" for x in gs.defines))
     stamp = _digest(mapped / "netlist.v", models, cflags, *srcs,
-                    *sorted((flow.repo / "cpp" / "model").glob("*.hpp")))
+                    *sorted((flow.repo / "cpp" / "model").glob("*.hpp")),
+                    *sorted((flow.repo / "cpp" / "bvh").glob("*.hpp")), *sorted((flow.repo / "verif").glob("*.hpp")))
     if exe.exists() and (obj / "stamp").is_file() and (obj / "stamp").read_text() == stamp:
         say(f"  [{d.key}] gate-level simulator up to date")
         return exe
@@ -812,8 +822,7 @@ def build_gatesim(flow: Flow, gs: GateSim, jobs: int) -> Path:
 def run_gatesim(flow: Flow, name: str, vectors: int, seed: int, jobs: int) -> dict:
     from trisect._config import CONFIG
     gs = gatesim_design(name, CONFIG["iu"]["tag_bits"])
-    if flow.booth:  # same netlist as `trisect synth --booth`
-        gs.design.key += "_booth"
+    gs.design.key += flow.key_suffix()  # the netlist of `trisect synth` with the same --mult
     exe = build_gatesim(flow, gs, jobs)
     args = [str(exe), *gs.args, "--random", str(vectors), "--seed", str(seed)]
     say(f"  [{gs.design.key}] running {exe.name} {' '.join(args[1:])}")
@@ -844,7 +853,7 @@ def run_gatesim(flow: Flow, name: str, vectors: int, seed: int, jobs: int) -> di
 
 
 def run_sweep(flow: Flow, units: list[str], stages: list[int], lib: str, jobs: int) -> dict:
-    sfx = "_booth" if flow.booth else ""
+    sfx = flow.key_suffix()
     designs = [Design(f"{SWEEP_UNITS[u]}_s{s}{sfx}", SWEEP_UNITS[u], {"Stages": s}) for u in units
                for s in stages]
     results = _run_parallel(flow, designs, [lib], jobs)
@@ -912,18 +921,26 @@ def _run_parallel(flow: Flow, designs: list[Design], libs: list[str], jobs: int)
     return results
 
 
+def tu_design(sfx: str) -> Design:
+    """The traversal unit's node step (rtl/tu_step.sv), read by the simulator's area model."""
+    from trisect.rtl import TU_FILES
+    return Design(f"tu_step{sfx}", "tu_step", {}, [f"rtl/{f}" for f in TU_FILES])
+
+
 def _parse_configs(text: str) -> list[str]:
     out = []
     for tok in (t.strip() for t in text.split(",") if t.strip()):
         tok = tok.removeprefix("iu_")
         if tok == "all":
-            out += list(IU_CONFIGS)
+            out += list(IU_CONFIGS) + ["tu"]
+        elif tok in ("tu", "tu_step"):
+            out.append("tu")
         elif tok in IU_CONFIGS:
             out.append(tok)
         elif tok in ("fold1", "fold2"):
             out += [f"{tok}_cull0", f"{tok}_cull1"]
         else:
-            raise UserError(f"unknown config {tok!r} (choose from all, fold1, fold2, "
+            raise UserError(f"unknown config {tok!r} (choose from all, fold1, fold2, tu, "
                             f"{', '.join(IU_CONFIGS)})")
     return list(dict.fromkeys(out))
 
@@ -975,8 +992,8 @@ def main_synth(args) -> int:
         say(f"wrote {write_markdown(out)}")
         return 0
     flow = Flow(repo, build, args.period_ns, args.mapper)
-    flow.booth = args.booth
-    sfx = "_booth" if args.booth else ""
+    flow.booth = args.mult == "booth"
+    sfx = flow.key_suffix()
     meta = {"tools": tool_versions(flow.yosys, flow.mapper), "period_target_ns": args.period_ns,
             "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "git": git_state(repo),
@@ -988,8 +1005,8 @@ def main_synth(args) -> int:
             if args.mode == "iu":
                 if not (repo / "rtl" / "iu.sv").is_file():
                     raise UserError("rtl/iu.sv does not exist yet")
-                designs = [Design(f"iu_{c}{sfx}", "iu", IU_CONFIGS[c],
-                                  cycles_per_test=IU_CONFIGS[c]["Fold"])
+                designs = [tu_design(sfx) if c == "tu" else
+                           Design(f"iu_{c}{sfx}", "iu", IU_CONFIGS[c], cycles_per_test=IU_CONFIGS[c]["Fold"])
                            for c in _parse_configs(args.configs)]
             else:
                 if not args.module:
@@ -1001,7 +1018,8 @@ def main_synth(args) -> int:
                         raise UserError(f"-P expects Name=Value, got {p!r}")
                     params[k] = int(v) if re.fullmatch(r"-?\d+", v) else v
                 key = args.module + "".join(f"_{k}{v}" for k, v in sorted(params.items())) + sfx
-                designs = [Design(key, args.module, params)]
+                extra = tu_design("").extra_files if args.module == "tu_step" else []
+                designs = [Design(key, args.module, params, extra)]
             say(f"trisect synth: {len(designs)} design(s) x {len(libs)} library(ies), ABC target "
                 f"{args.period_ns} ns, {args.jobs} job(s); build dir {build}")
             res = _run_parallel(flow, designs, libs, args.jobs)
@@ -1075,7 +1093,8 @@ def register(sub) -> None:
     p.add_argument("--lib", default="both", help="sky130hd, sg13g2 or both (default both; sweep: "
                    "sky130hd)")
     p.add_argument("--configs", default="all",
-                   help="IU configs: all, fold1, fold2, fold1_cull0, fold1_cull1, fold2_cull0, fold2_cull1")
+                   help="designs: all (the four IU configurations and the TU node step), fold1, "
+                        "fold2, fold1_cull0, fold1_cull1, fold2_cull0, fold2_cull1, tu")
     p.add_argument("--period-ns", type=float, default=5.0,
                    help="clock period for ABC's delay target and STA (default 5.0)")
     p.add_argument("--jobs", type=int, default=1, help="parallel synthesis jobs (default 1)")
@@ -1083,15 +1102,16 @@ def register(sub) -> None:
     p.add_argument("--build-dir", help="work directory (default <repo>/build/synth)")
     p.add_argument("--mapper", choices=["yowasp", "native"], default="yowasp",
                    help="Yosys that runs the technology mapping (default yowasp)")
-    p.add_argument("--booth", action="store_true",
-                   help="radix-4 Booth multipliers (synth -booth); results keyed <name>_booth")
+    p.add_argument("--mult", choices=["booth", "array"], default="booth",
+                   help="significand multipliers: radix-4 Booth (default, `synth -booth`) or "
+                        "Yosys' array multiplier (results keyed <name>_array)")
     p.add_argument("--repo", help="repository root (default: found from the current directory)")
     p.add_argument("--module", help="module mode: top module name")
     p.add_argument("-P", "--param", action="append", metavar="NAME=VALUE",
                    help="module mode: parameter override (repeatable)")
     p.add_argument("--units", default="mul,add,rec", help="sweep: FP units (default mul,add,rec)")
     p.add_argument("--stages", default="1,2,3", help="sweep: Stages values (default 1,2,3)")
-    p.add_argument("--design", default="fp", help="gatesim: design (fp, iu)")
+    p.add_argument("--design", default="fp", help="gatesim: design (fp, tu, iu, iu_fold1_cull1, ...)")
     p.add_argument("--vectors", type=int, default=100000, help="gatesim: random vectors (default 1e5)")
     p.add_argument("--seed", type=int, default=1, help="gatesim: random seed (default 1)")
     p.set_defaults(func=_dispatch)

@@ -202,6 +202,7 @@ TEST(Bvh, RandomSoupInvariants) {
 TEST(Bvh, GridInvariantsAndSahBeatsMedian) {
   const Mesh m = test_util::grid(80, 1.0f);
   bvh::BuildParams p;
+  p.max_leaf_size = 4;  // the property was measured at this leaf size, not the default's
   const Bvh b = bvh::build(m.v, m.f, p);
   check_invariants(b, m, p);
   // Very few bins still has to give a valid tree.
@@ -239,6 +240,7 @@ TEST(Bvh, DepthBudgetForcesMedianSplits) {
     EXPECT_LE(b.depth, max_depth);
   }
   bvh::BuildParams p;
+  p.max_leaf_size = 4;
   p.max_depth = 6;  // 300 triangles in leaves of 4 need 7 levels
   EXPECT_THROW(bvh::build(m.v, m.f, p), std::invalid_argument);
 }

@@ -186,6 +186,20 @@ TEST(SimEquivalence, Deterministic) {
 
 // ---- timing model validation -----------------------------------------------------------
 
+// An LRU cache configuration for the hand-computed cache tests.
+static sim::CacheConfig lru_cache(std::uint32_t size, std::uint32_t line, std::uint32_t ways, std::uint32_t banks,
+                                  std::uint32_t hit_latency, std::uint32_t mshrs) {
+  sim::CacheConfig cc;
+  cc.size_bytes = size;
+  cc.line_bytes = line;
+  cc.ways = ways;
+  cc.banks = banks;
+  cc.replacement = sim::Replacement::kLru;
+  cc.hit_latency = hit_latency;
+  cc.mshrs = mshrs;
+  return cc;
+}
+
 TEST(SimTiming, IntersectionUnitThroughputIsOneOverFold) {
   for (std::uint32_t fold : {1u, 2u}) {
     sim::SimConfig c = sim::SimConfig::defaults();
@@ -294,14 +308,7 @@ TEST(SimTiming, CacheHitMissCountsHandComputed) {
   // 4 sets x 2 ways x 32-byte lines = 256 bytes, LRU, 1 bank. Lines a, b, c map to set 0
   // (line numbers 0, 4, 8). Pattern (one access per cycle, each after the previous fill):
   // a b a c b a  ->  miss miss hit miss(evicts b, LRU) miss(evicts a) miss(evicts c)
-  sim::CacheConfig cc;
-  cc.size_bytes = 256;
-  cc.line_bytes = 32;
-  cc.ways = 2;
-  cc.banks = 1;
-  cc.replacement = sim::Replacement::kLru;
-  cc.hit_latency = 1;
-  cc.mshrs = 4;
+  sim::CacheConfig cc = lru_cache(256, 32, 2, 1, 1, 4);
   {
     sim::Dram d(5, 32000);  // 32 B/cycle: a line in one cycle, ready 6 cycles after issue
     sim::Cache c(cc, d);
@@ -355,14 +362,7 @@ TEST(SimTiming, CacheHitMissCountsHandComputed) {
 }
 
 TEST(SimTiming, CacheMergesBanksAndMshrs) {
-  sim::CacheConfig cc;
-  cc.size_bytes = 1024;
-  cc.line_bytes = 32;
-  cc.ways = 4;
-  cc.banks = 2;
-  cc.replacement = sim::Replacement::kLru;
-  cc.hit_latency = 2;
-  cc.mshrs = 2;
+  sim::CacheConfig cc = lru_cache(1024, 32, 4, 2, 2, 2);
   sim::Dram d(10, 32000);
   sim::Cache c(cc, d);
   using O = sim::Cache::Outcome;
@@ -380,16 +380,42 @@ TEST(SimTiming, CacheMergesBanksAndMshrs) {
   EXPECT_EQ(int(r2.outcome), int(O::kMerged));
   EXPECT_EQ(r2.ready, 11u);
   EXPECT_EQ(int(c.access(1, 96).outcome), int(O::kMshrFull));
-  // Cycle 11: line 0 has arrived: hit with latency 2; an MSHR is free again for line 3.
-  auto r3 = c.access(11, 0);
-  EXPECT_EQ(int(r3.outcome), int(O::kHit));
-  EXPECT_EQ(r3.ready, 13u);
+  // Cycle 11: line 0 arrives and is written into bank 0, whose single port then has no room
+  // for a read; bank 1 is free, and an MSHR is free again for line 3.
+  EXPECT_EQ(int(c.access(11, 0).outcome), int(O::kBankConflict));
   EXPECT_EQ(int(c.access(11, 96).outcome), int(O::kMiss));
+  // Cycle 12: line 0 hits with latency 2; line 1 arrives and takes bank 1.
+  auto r3 = c.access(12, 0);
+  EXPECT_EQ(int(r3.outcome), int(O::kHit));
+  EXPECT_EQ(r3.ready, 14u);
+  EXPECT_EQ(int(c.access(12, 32).outcome), int(O::kBankConflict));
   EXPECT_EQ(c.misses, 3u);
   EXPECT_EQ(c.merged, 1u);
   EXPECT_EQ(c.hits, 1u);
-  EXPECT_EQ(c.bank_conflicts, 1u);
+  EXPECT_EQ(c.bank_conflicts, 3u);
+  EXPECT_EQ(c.fill_conflicts, 2u);
   EXPECT_EQ(c.mshr_stalls, 1u);
+}
+
+TEST(SimTiming, CacheFillWritesShareTheBankPort) {
+  // One bank: each arriving line takes the port in exactly its arrival cycle; a read of
+  // another (resident) line conflicts then and only then.
+  sim::CacheConfig cc = lru_cache(1024, 32, 4, 1, 1, 4);
+  sim::Dram d(10, 32000);
+  sim::Cache c(cc, d);
+  using O = sim::Cache::Outcome;
+  ASSERT_EQ(int(c.access(0, 64).outcome), int(O::kMiss));  // line 2, resident from cycle 11
+  auto a = c.access(20, 0);
+  auto b = c.access(21, 32);
+  ASSERT_EQ(int(a.outcome), int(O::kMiss));
+  ASSERT_EQ(int(b.outcome), int(O::kMiss));
+  EXPECT_EQ(a.ready, 31u);
+  EXPECT_EQ(b.ready, 32u);
+  for (std::uint64_t t = 22; t < 35; ++t) {
+    const bool fill = t == a.ready || t == b.ready;
+    EXPECT_EQ(int(c.access(t, 64).outcome), int(fill ? O::kBankConflict : O::kHit)) << "cycle " << t;
+  }
+  EXPECT_EQ(c.fill_conflicts, 2u);
 }
 
 TEST(SimTiming, SingleThreadKnownPathHandComputed) {

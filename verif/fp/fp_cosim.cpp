@@ -10,12 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "../cosim_util.hpp"
 #include "Vfp_cosim_top.h"
 #include "model/fp32.hpp"
 #include "model/fp32_verify.hpp"
 #include "verilated.h"
 
 using trisect::fp::bits;
+namespace verif = trisect::verif;
 namespace fp = trisect::fp;
 
 namespace {
@@ -182,30 +184,23 @@ int main(int argc, char** argv) {
   unsigned gap = 20;
   bool special = false;
   std::vector<int> rec_exps;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) { std::fprintf(stderr, "missing value after %s\n", a.c_str()); std::exit(2); }
-      return argv[++i];
-    };
-    if (a == "--seed") seed = std::strtoull(next(), nullptr, 0);
-    else if (a == "--random") random_n = std::strtoull(next(), nullptr, 0);
-    else if (a == "--special") special = true;
-    else if (a == "--rec-exp") rec_exps = parse_list(next());
-    else if (a == "--gap") gap = static_cast<unsigned>(std::strtoul(next(), nullptr, 0));
-    else if (a == "--replay") {
-      if (i + 3 >= argc) { std::fprintf(stderr, "--replay OP A B\n"); return 2; }
-      const std::string op = argv[i + 1];
-      const bits x = static_cast<bits>(std::strtoul(argv[i + 2], nullptr, 16));
-      const bits y = static_cast<bits>(std::strtoul(argv[i + 3], nullptr, 16));
+  for (verif::ArgWalk a(argc, argv); a.more(); a.step()) {
+    if (a.is("--seed")) seed = a.u64();
+    else if (a.is("--random")) random_n = a.u64();
+    else if (a.is("--special")) special = true;
+    else if (a.is("--rec-exp")) rec_exps = parse_list(a.value());
+    else if (a.is("--gap")) gap = a.u32();
+    else if (a.is("--replay")) {
+      const std::string op = a.value();
+      const bits x = static_cast<bits>(std::strtoul(a.value(), nullptr, 16));
+      const bits y = static_cast<bits>(std::strtoul(a.value(), nullptr, 16));
       Bench bench(argv[0]);
       const Vec v{x, y, op == "sub", 0};
       bench.cycle(&v);
       bench.drain();
       std::printf("replay %s a=0x%08x b=0x%08x\n", op.c_str(), x, y);
       return bench.report(true);
-    } else if (a.rfind("+verilator", 0) == 0) continue;
-    else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return 2; }
+    } else if (!a.verilator_arg()) a.unknown();
   }
   std::printf("fp_cosim: seed %llu gap %u%%\n", static_cast<unsigned long long>(seed), gap);
   Bench bench(argv[0]);

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "../cosim_util.hpp"
 #include "Viu.h"
 #include "model/fp32.hpp"
 #include "model/fp32_verify.hpp"
@@ -36,6 +37,7 @@
 
 namespace fp = trisect::fp;
 namespace model = trisect::model;
+namespace verif = trisect::verif;
 using fp::bits;
 
 namespace {
@@ -73,29 +75,8 @@ Expect expected(const Req& r) {
   return {m.hit, false, m.t, m.u, m.v, r.w[17]};
 }
 
-std::string words_hex(const Req& r) {
-  std::string s;
-  char buf[16];
-  for (std::size_t i = 0; i < r.w.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%s%08x", i ? "," : "", r.w[i]);
-    s += buf;
-  }
-  return s;
-}
-
 // ---- stimulus -------------------------------------------------------------------------
-struct Gen {
-  fp::SplitMix64 rng;
-  std::uint64_t u64() { return rng.next(); }
-  double uni() { return (u64() >> 11) * 0x1p-53; }
-  float f(double lo, double hi) { return static_cast<float>(lo + (hi - lo) * uni()); }
-  bits b(float x) { return fp::from_float(x); }
-
-  bits special() {
-    static const std::vector<bits> sv = fp::special_values();
-    return sv[u64() % sv.size()];
-  }
-
+struct Gen : verif::Rand {
   // A value of a random class: mostly tame, sometimes huge/tiny/special/raw bits.
   bits coord(double scale) {
     const unsigned c = u64() % 100;
@@ -317,7 +298,7 @@ class Bench {
                   "  replay: %s --replay %s %s\n",
                   r.cull ? "cull" : "tri", tag, top_->out_hit_o, top_->out_outside_o, top_->out_t_o,
                   top_->out_u_o, top_->out_v_o, top_->out_id_o, top_->out_cull_o, e.hit, e.outside,
-                  e.t, e.u, e.v, e.id, argv0_, r.cull ? "cull" : "tri", words_hex(r).c_str());
+                  e.t, e.u, e.v, e.id, argv0_, r.cull ? "cull" : "tri", verif::words_hex(r.w).c_str());
     }
   }
 
@@ -354,17 +335,6 @@ bool load_stream(const std::string& path, std::vector<Req>& out) {
   return true;
 }
 
-std::vector<bits> parse_words(const char* s) {
-  std::vector<bits> w;
-  for (const char* p = s; *p;) {
-    char* end;
-    w.push_back(static_cast<bits>(std::strtoul(p, &end, 16)));
-    if (end == p) break;
-    p = *end ? end + 1 : end;
-  }
-  return w;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -372,25 +342,20 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1, random_n = 0, perf_n = 0, xrand = 12345;
   unsigned gap = 25, stall = 30, cull_frac = 10;
   std::vector<std::string> streams;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> const char* {
-      if (i + 1 >= argc) { std::fprintf(stderr, "missing value after %s\n", a.c_str()); std::exit(2); }
-      return argv[++i];
-    };
-    if (a == "--seed") seed = std::strtoull(next(), nullptr, 0);
-    else if (a == "--random") random_n = std::strtoull(next(), nullptr, 0);
-    else if (a == "--perf") perf_n = std::strtoull(next(), nullptr, 0);
-    else if (a == "--gap") gap = static_cast<unsigned>(std::strtoul(next(), nullptr, 0));
-    else if (a == "--stall") stall = static_cast<unsigned>(std::strtoul(next(), nullptr, 0));
-    else if (a == "--cull-frac") cull_frac = static_cast<unsigned>(std::strtoul(next(), nullptr, 0));
-    else if (a == "--xrand") xrand = std::strtoull(next(), nullptr, 0);
-    else if (a == "--stream") streams.push_back(next());
-    else if (a == "--replay") {
-      const std::string kind = next();
+  for (verif::ArgWalk a(argc, argv); a.more(); a.step()) {
+    if (a.is("--seed")) seed = a.u64();
+    else if (a.is("--random")) random_n = a.u64();
+    else if (a.is("--perf")) perf_n = a.u64();
+    else if (a.is("--gap")) gap = a.u32();
+    else if (a.is("--stall")) stall = a.u32();
+    else if (a.is("--cull-frac")) cull_frac = a.u32();
+    else if (a.is("--xrand")) xrand = a.u64();
+    else if (a.is("--stream")) streams.push_back(a.value());
+    else if (a.is("--replay")) {
+      const std::string kind = a.value();
       Req r;
       r.cull = kind == "cull";
-      r.w = parse_words(next());
+      r.w = verif::parse_words(a.value());
       if (r.w.size() != (r.cull ? 22u : 18u)) {
         std::fprintf(stderr, "--replay %s needs %d hex words\n", kind.c_str(), r.cull ? 22 : 18);
         return 2;
@@ -404,8 +369,7 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(bench.compared),
                   static_cast<unsigned long long>(bench.mismatches));
       return bench.mismatches ? 1 : 0;
-    } else if (a.rfind("+verilator", 0) == 0) continue;
-    else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return 2; }
+    } else if (!a.verilator_arg()) a.unknown();
   }
   if (!IU_CULL) cull_frac = 0;
   std::printf("iu_cosim Fold=%d Cull=%d: seed %llu gap %u%% stall %u%% cull %u%% xrand %llu\n",
@@ -416,7 +380,7 @@ int main(int argc, char** argv) {
   // Throughput and latency: no gaps, no backpressure, back-to-back requests.
   if (perf_n) {
     Bench bench(argv[0], xrand);
-    Gen gen{fp::SplitMix64{seed ^ 0xf00dull}};
+    Gen gen{{fp::SplitMix64{seed ^ 0xf00dull}}};
     Driver drv{bench, fp::SplitMix64{seed}, 0, 0};
     bench.record_accepts = true;
     for (std::uint64_t n = 0; n < perf_n; ++n) drv.send(IU_CULL && n % 7 == 3 ? gen.cull() : gen.triangle());
@@ -434,7 +398,7 @@ int main(int argc, char** argv) {
   }
 
   Bench bench(argv[0], xrand);
-  Gen gen{fp::SplitMix64{seed ^ 0x5eedull}};
+  Gen gen{{fp::SplitMix64{seed ^ 0x5eedull}}};
   Driver drv{bench, fp::SplitMix64{seed}, gap, stall};
   for (std::uint64_t n = 0; n < random_n; ++n)
     drv.send(cull_frac && gen.u64() % 100 < cull_frac ? gen.cull() : gen.triangle());
