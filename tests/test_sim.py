@@ -198,3 +198,22 @@ def test_synthesis_results_give_clock_and_area(monkeypatch):
     monkeypatch.setattr(sim, "synthesis_results", lambda: None)
     mhz, src = sim.clock(sim.load_config(), None)
     assert "PLACEHOLDER" in src and sim.area_model(sim.load_config(), (0, 0, 0))["placeholder"]
+
+
+def test_paper_targets_say_by_how_much_and_why():
+    from trisect import paper
+    area = {"total_mm2": 3.0, "logic_mm2": 2.0, "iu_logic_mm2": 0.8, "tu_logic_mm2": 0.6,
+            "tu_synthesized": True, "placement_utilization": 0.7, "sram_mm2": 1.0, "placeholder": False}
+    metrics = {"fps": 20.0, "normalized_fps_per_mm2": 20.0 * 0.25 / 3.0, "cycles": 10**6,
+               "utilization": {"intersection": 0.80, "traversal": 0.9},
+               "ratio_traversal_intersection_culling": [2.2, 1.0, 0.0], "external_mb_per_s": 300.0,
+               "external_bytes": 10**7}
+    res = [{"scene": "conference", "metrics": metrics, "area": area, "sim_seconds": 1.0,
+            "sim_seconds_runs": [1.0, 1.0, 1.0], "build_seconds": 0.1, "load_seconds": 1.0}]
+    t = {x["target"]: x for x in paper.conference_targets(res)}
+    norm = t["normalized fps/mm^2"]
+    assert not norm["met"] and "0.76x of the target" in norm["note"]
+    # the area the frame rate allows (20 fps: 2.27 mm^2) against the unit's, with its parts
+    assert "allows 2.27 mm^2, the unit is 3.00" in norm["note"] and "TU 0.600" in norm["note"]
+    assert not t["IU utilization"]["met"] and "traversal:intersection = 2.20:1" in t["IU utilization"]["note"]
+    assert not t["external bandwidth"]["met"] and t["simulation wall time"]["met"]

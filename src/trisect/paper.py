@@ -193,9 +193,19 @@ def conference_targets(results: list[dict]) -> list[dict]:
                 "met": wall <= TARGET_WALL_S, "note": note})
     n = m["normalized_fps_per_mm2"]
     placeholder = conf["area"]["placeholder"]
+    a = conf["area"]
+    # why: the area this frame rate allows against the unit's area and what it is made of
+    allowed = n and a["total_mm2"] * n / TARGET_NORM
+    why = (f"; at {m['fps']:.2f} fps the target allows {allowed:.2f} mm^2, the unit is {a['total_mm2']:.2f} "
+           f"(logic {a['logic_mm2']:.2f}")
+    if "iu_logic_mm2" in a:
+        why += (f" = (IU {a['iu_logic_mm2']:.3f} + TU {a['tu_logic_mm2']:.3f}"
+                f"{'' if a.get('tu_synthesized') else ' estimated'}) / {a['placement_utilization']}")
+    why += f", SRAM {a['sram_mm2']:.2f})"
     out.append({"target": "normalized fps/mm^2", "measured": f"{n:.3f}", "goal": f">= {TARGET_NORM:.3f} (2 x 1.101)",
                 "met": n >= TARGET_NORM,
-                "note": f"{n / TARGET_NORM:.2f}x of the target" + (" (PLACEHOLDER area/clock)" if placeholder else "")})
+                "note": f"{n / TARGET_NORM:.2f}x of the target" + (" (PLACEHOLDER area/clock)" if placeholder else "")
+                        + ("" if n >= TARGET_NORM else why)})
     iu = m["utilization"]["intersection"]
     out.append({"target": "IU utilization", "measured": f"{iu:.1%}", "goal": ">= 85 %", "met": iu >= TARGET_IU,
                 "note": f"TU {m['utilization']['traversal']:.1%}; traversal:intersection = "
