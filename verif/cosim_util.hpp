@@ -10,6 +10,7 @@
 
 #include "model/fp32.hpp"
 #include "model/fp32_verify.hpp"
+#include "verilated.h"
 
 namespace trisect::verif {
 
@@ -51,6 +52,27 @@ struct Rand {
     return sv[u64() % sv.size()];
   }
 };
+
+// Registers without reset start from random values (the harnesses are built with
+// --x-initial unique), seeded so that a run can be repeated: any that leaks into an output
+// after reset shows up as a mismatch.
+inline void randomize_unreset_state(std::uint64_t xrand) {
+  Verilated::randReset(2);
+  Verilated::randSeed(static_cast<int>(xrand & 0x7fffffff));
+}
+
+// `cycles` clock edges with the inputs as they are, then reset released (rst_ni, active low).
+template <class Top>
+void reset(Top* top, int cycles) {
+  top->rst_ni = 0;
+  for (int i = 0; i < cycles; ++i) {
+    top->clk_i = 0;
+    top->eval();
+    top->clk_i = 1;
+    top->eval();
+  }
+  top->rst_ni = 1;
+}
 
 // for (ArgWalk a(argc, argv); a.more(); a.step()) { if (a.is("--seed")) seed = a.u64(); ... }
 class ArgWalk {

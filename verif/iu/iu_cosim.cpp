@@ -172,16 +172,11 @@ struct Gen : verif::Rand {
 class Bench {
  public:
   Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0) {
-    // Registers without reset start from random values (built with --x-initial unique):
-    // any that leaks into an output after reset shows up as a mismatch.
-    Verilated::randReset(2);
-    Verilated::randSeed(static_cast<int>(xrand & 0x7fffffff));
+    verif::randomize_unreset_state(xrand);
     top_ = new Viu;
-    top_->rst_ni = 0;
     top_->in_valid_i = 0;
     top_->out_ready_i = 0;
-    for (int i = 0; i < 3; ++i) edge();
-    top_->rst_ni = 1;
+    verif::reset(top_, 3);
     tag_q_.resize(1u << IU_TAG_BITS);
   }
   ~Bench() { delete top_; }
@@ -229,13 +224,6 @@ class Bench {
   bool idle() const { return order_.empty(); }
 
  private:
-  void edge() {
-    top_->clk_i = 0;
-    top_->eval();
-    top_->clk_i = 1;
-    top_->eval();
-  }
-
   void drive(const Req& r) {
     top_->in_tag_i = r.tag;
     top_->in_cull_i = r.cull;

@@ -122,13 +122,10 @@ struct Gen : verif::Rand {
 class Bench {
  public:
   Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0) {
-    Verilated::randReset(2);
-    Verilated::randSeed(static_cast<int>(xrand & 0x7fffffff));
+    verif::randomize_unreset_state(xrand);
     top_ = new Vtu_step;
-    top_->rst_ni = 0;
     top_->valid_i = 0;
-    for (int i = 0; i < 3; ++i) edge();
-    top_->rst_ni = 1;
+    verif::reset(top_, 3);
   }
   ~Bench() { delete top_; }
 
@@ -161,13 +158,6 @@ class Bench {
   }
 
  private:
-  void edge() {
-    top_->clk_i = 0;
-    top_->eval();
-    top_->clk_i = 1;
-    top_->eval();
-  }
-
   void drive(const Step& s) {
     const model::Ray ray{{s.w[0], s.w[1], s.w[2]}, {s.w[3], s.w[4], s.w[5]}, s.w[6], s.w[7]};
     const auto rs = bvh::setup_ray<Arith>(ray);  // the thread's per-ray constants
