@@ -7,7 +7,8 @@ module from the liberty cell areas. Results go to synth/results/synth.json (read
 simulator for the clock and the area) and synth/results/synth.md.
 
 Modes:
-  iu       (default) the intersection unit, Fold 1/2 x culling off/on, per library
+  iu       (default) the intersection unit, Fold 1/2 x culling off/on, and the traversal
+           unit's node step (rtl/tu_step.sv), per library
   module   any module: --module NAME [-P Name=Value ...]
   sweep    pipeline-depth sweep of the FP units (Stages 1..N): clock/area trade-off + PNG
   gatesim  gate-level equivalence: Verilator on the mapped SKY130 netlist with cell models
