@@ -34,10 +34,14 @@ module fp_add #(
   localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
   localparam int unsigned OutStages = Stages - MidStages;
 
+  // A zero (or subnormal, DAZ) operand enters the datapath with significand 0, so x + 0 = x
+  // leaves the normal path exactly (no shift, no rounding): only NaN, Inf and 0 + 0 are
+  // special, and two bits of class instead of a whole word cross the register.
+  typedef enum logic [1:0] {SpNone, SpNan, SpInf, SpZero} special_e;
+
   typedef struct packed {
-    logic                special;
-    logic [Width-1:0]    special_y;
-    logic                sign;       // sign of the larger magnitude operand
+    special_e            special;    // result fully decided by the operand classes
+    logic                sign;       // sign of the larger magnitude operand (of a special)
     logic [ExpBits-1:0]  exp;        // its exponent
     logic [SumBits-1:0]  sum;        // exact up to the sticky bit
     logic [TagBits-1:0]  tag;
@@ -55,7 +59,8 @@ module fp_add #(
   logic [ExpBits-1:0] ea, eb, d_ab, d_ba, shift;
   logic [ManBits-1:0] fa, fb;
   logic a_zero, b_zero, a_inf, b_inf, a_nan, b_nan;
-  logic [ExtBits-1:0] m_big, m_small, m_aligned;
+  logic [ExtBits-1:0] m_a, m_b, m_big, m_small, m_aligned;
+  logic               small_zero;
   logic [LzBits-1:0]  tz_a, tz_b, tz_small;
   logic               sticky_al;
   logic [SumBits-1:0] sum_main, sum_rev;
@@ -91,13 +96,16 @@ module fp_add #(
     d_ab     = ea - eb;
     d_ba     = eb - ea;
     shift    = a_big ? d_ab : d_ba;
-    m_big    = a_big ? {1'b1, fa, 3'b000} : {1'b1, fb, 3'b000};
-    m_small  = a_big ? {1'b1, fb, 3'b000} : {1'b1, fa, 3'b000};
+    m_a      = a_zero ? '0 : {1'b1, fa, 3'b000};
+    m_b      = b_zero ? '0 : {1'b1, fb, 3'b000};
+    m_big    = a_big ? m_a : m_b;
+    m_small  = a_big ? m_b : m_a;
+    small_zero = a_big ? b_zero : a_zero;
     tz_a     = ext_tz(fa);
     tz_b     = ext_tz(fb);
     tz_small = a_big ? tz_b : tz_a;
     // a bit is lost when the shift exceeds the trailing zeros (always once shift >= ExtBits)
-    sticky_al = ExpBits'(tz_small) < shift;
+    sticky_al = !small_zero && (ExpBits'(tz_small) < shift);
     m_aligned = (shift >= ExpBits'(ExtBits)) ? '0 : (m_small >> shift);
     m_aligned[0] = m_aligned[0] | sticky_al;
     sum_main = eff_sub ? ({1'b0, m_big} - {1'b0, m_aligned})
@@ -113,23 +121,16 @@ module fp_add #(
     mid_d.sum  = rev ? sum_rev : sum_main;
 
     if (a_nan || b_nan || (a_inf && b_inf && (sa != sb))) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = CanonNan;
+      mid_d.special = SpNan;
     end else if (a_inf) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {sa, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+      mid_d.special = SpInf;
+      mid_d.sign    = sa;
     end else if (b_inf) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {sb, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+      mid_d.special = SpInf;
+      mid_d.sign    = sb;
     end else if (a_zero && b_zero) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {sa && sb, {(Width-1){1'b0}}};
-    end else if (b_zero) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {sa, ea, fa};
-    end else if (a_zero) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {sb, eb, fb};
+      mid_d.special = SpZero;
+      mid_d.sign    = sa && sb;
     end
   end
 
@@ -167,8 +168,12 @@ module fp_add #(
     exp_r    = sig_r[SigBits] ? exp_n + ExpW'(1) : exp_n;
 
     y_d = {mid_q.sign, exp_r[ExpBits-1:0], sig_r[ManBits-1:0]};
-    if (mid_q.special) begin
-      y_d = mid_q.special_y;
+    if (mid_q.special == SpNan) begin
+      y_d = CanonNan;
+    end else if (mid_q.special == SpInf) begin
+      y_d = {mid_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (mid_q.special == SpZero) begin
+      y_d = {mid_q.sign, {(Width-1){1'b0}}};
     end else if (mid_q.sum == '0) begin
       y_d = '0;                                                  // x + (-x) = +0
     end else if (!exp_r[ExpW-1] && (exp_r >= ExpMax)) begin

@@ -3,8 +3,10 @@
 // does. Not IEEE-rounded (within 1 ulp). Binary32 only: the table is generated for the
 // 23-bit significand from config/trisect.toml (trisect_pkg::rec_c0/rec_c1/rec_c2).
 //
-// Front half: table lookup, c1*dx and dx^2. Back half: c2*dx^2, sum, round, pack. With
-// Stages >= 1 the first register sits between the halves, the rest at the output.
+// Front half: table lookup, c1*dx and dx^2. Back half: c2*dx^2 and the sum, then round and
+// pack. With Stages >= 1 the first register sits between the halves; with Stages >= 2 the
+// second splits the back half after the sum (its product and three-term sum alone are as
+// long as a multiplier half); the rest follow at the output.
 module fp_rec #(
   parameter int unsigned Stages  = trisect_pkg::IuRecStages,
   parameter int unsigned TagBits = 1,
@@ -41,11 +43,14 @@ module fp_rec #(
   localparam int unsigned ExpW = ExpBits + 2;
   localparam logic [Width-1:0] CanonNan = {1'b0, {ExpBits{1'b1}}, 1'b1, {(ManBits-1){1'b0}}};
   localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
-  localparam int unsigned OutStages = Stages - MidStages;
+  localparam int unsigned SumStages = (Stages > 1) ? 1 : 0;
+  localparam int unsigned OutStages = Stages - MidStages - SumStages;
+
+  // Special results: canonical NaN (NaN in), +-Inf (zero or subnormal in), +-0 (Inf in).
+  typedef enum logic [1:0] {SpNone, SpNan, SpInf, SpZero} special_e;
 
   typedef struct packed {
-    logic                   special;
-    logic [Width-1:0]       special_y;
+    special_e               special;
     logic                   sign;
     logic [ExpBits-1:0]     exp;
     logic                   pow2;      // fraction zero: exact power of two
@@ -89,14 +94,11 @@ module fp_rec #(
     mid_d.t1   = p1 >>> Sh1;
     mid_d.sq   = (SqW+1)'(dx2 >> S);
     if ((ea == '1) && (fa != '0)) begin
-      mid_d.special   = 1'b1;
-      mid_d.special_y = CanonNan;
+      mid_d.special = SpNan;
     end else if (ea == '0) begin                     // zero or subnormal: 1/0
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {a_i[Width-1], {ExpBits{1'b1}}, {ManBits{1'b0}}};
+      mid_d.special = SpInf;
     end else if (ea == '1) begin                     // infinity: 1/inf
-      mid_d.special   = 1'b1;
-      mid_d.special_y = {a_i[Width-1], {(Width-1){1'b0}}};
+      mid_d.special = SpZero;
     end
   end
 
@@ -107,39 +109,69 @@ module fp_rec #(
     .valid_o(mid_valid), .data_o(mid_q)
   );
 
-  // Back half ----------------------------------------------------------------------------
-  logic [P2W-1:0]       p2;
-  logic signed [YW-1:0] y;
+  // Back half, first part: c2*dx^2 and the three-term sum ------------------------------
+  typedef struct packed {
+    special_e               special;
+    logic                   sign;
+    logic [ExpBits-1:0]     exp;
+    logic                   pow2;
+    logic signed [YW-1:0]   y;
+    logic [TagBits-1:0]     tag;
+  } sum_t;
+
+  logic [P2W-1:0] p2;
+  sum_t sum_d, sum_q;
+
+  always_comb begin
+    p2 = P2W'(mid_q.c2) * P2W'(mid_q.sq);
+    sum_d.special = mid_q.special;
+    sum_d.sign    = mid_q.sign;
+    sum_d.exp     = mid_q.exp;
+    sum_d.pow2    = mid_q.pow2;
+    sum_d.y       = $signed(YW'(mid_q.c0)) - YW'($signed(mid_q.t1)) + $signed(YW'(p2 >> Sh2));
+    sum_d.tag     = mid_q.tag;
+  end
+
+  logic sum_valid;
+  trisect_pipe #(.Width($bits(sum_t)), .Depth(SumStages)) u_sum (
+    .clk_i, .rst_ni,
+    .valid_i(mid_valid), .data_i(sum_d),
+    .valid_o(sum_valid), .data_o(sum_q)
+  );
+
+  // Back half, second part: round and pack -----------------------------------------------
   logic [YW-1:0]        q;
   logic [ManBits-1:0]   frac;
   logic [ExpW-1:0]      exp_r;
   logic [Width-1:0]     y_d;
 
   always_comb begin
-    p2 = P2W'(mid_q.c2) * P2W'(mid_q.sq);
-    y  = $signed(YW'(mid_q.c0)) - YW'($signed(mid_q.t1)) + $signed(YW'(p2 >> Sh2));
     // q = (y + 2^(W0-25)) >> (W0-24): 24-bit significand of 1/m, round half up.
-    q  = YW'($unsigned(y + $signed(YW'(1 << (W0 - ManBits - 2)))) >> (W0 - ManBits - 1));
-    if (mid_q.pow2 || q[ManBits+1]) begin
+    q  = YW'($unsigned(sum_q.y + $signed(YW'(1 << (W0 - ManBits - 2)))) >> (W0 - ManBits - 1));
+    if (sum_q.pow2 || q[ManBits+1]) begin
       // exact power of two, or the rounded significand reached 2.0 (q = 2^24): 1.0 * 2^+1
       frac  = '0;
-      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1)) - ExpW'(mid_q.exp);
+      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1)) - ExpW'(sum_q.exp);
     end else begin
       frac  = q[ManBits-1:0];
-      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1) - 1) - ExpW'(mid_q.exp);
+      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1) - 1) - ExpW'(sum_q.exp);
     end
 
-    y_d = {mid_q.sign, exp_r[ExpBits-1:0], frac};
-    if (mid_q.special) begin
-      y_d = mid_q.special_y;
+    y_d = {sum_q.sign, exp_r[ExpBits-1:0], frac};
+    if (sum_q.special == SpNan) begin
+      y_d = CanonNan;
+    end else if (sum_q.special == SpInf) begin
+      y_d = {sum_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (sum_q.special == SpZero) begin
+      y_d = {sum_q.sign, {(Width-1){1'b0}}};
     end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
-      y_d = {mid_q.sign, {(Width-1){1'b0}}};        // 2^-127 and below flush to zero
+      y_d = {sum_q.sign, {(Width-1){1'b0}}};        // 2^-127 and below flush to zero
     end
   end
 
   trisect_pipe #(.Width(Width + TagBits), .Depth(OutStages)) u_out (
     .clk_i, .rst_ni,
-    .valid_i(mid_valid), .data_i({y_d, mid_q.tag}),
+    .valid_i(sum_valid), .data_i({y_d, sum_q.tag}),
     .valid_o(valid_o), .data_o({y_o, tag_o})
   );
 

@@ -210,11 +210,30 @@ module iu #(
     .clk_i, .rst_ni, .valid_i(1'b0), .data_i(car_bounds),
     .valid_o(unused_side_valid[0]), .data_o(bounds_tap)
   );
-  trisect_pipe #(.Width(64), .Depth(TCmp - TDot)) u_bounds_dly1 (
-    .clk_i, .rst_ni, .valid_i(1'b0), .data_i(bounds_tap),
-    .valid_o(unused_side_valid[1]), .data_o({tmin_c, tmax_c})
-  );
-  assign unused_side_valid[2] = 1'b0;  // tag and id wait in the result FIFO entry
+  if (Fold == 2) begin : gen_bounds_fold2
+    // Past TDot only a triangle's tmin, tmax remain, one pair every two cycles: they share one
+    // 32-bit line, tmin first and tmax (held one cycle) behind it, and tmin waits one cycle
+    // at the end so that both meet t at TCmp.
+    logic [31:0] tmax_1, tb_in, tb_out;
+    logic        unused_tb_valid;
+    trisect_pipe #(.Width(32), .Depth(1)) u_tmax_hold (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(bounds_tap[0]),
+      .valid_o(unused_side_valid[1]), .data_o(tmax_1));
+    assign tb_in = req_valid[TDot+1] ? tmax_1 : bounds_tap[1];
+    trisect_pipe #(.Width(32), .Depth(TCmp - TDot - 1)) u_bounds_dly1 (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(tb_in), .valid_o(unused_tb_valid),
+      .data_o(tb_out));
+    trisect_pipe #(.Width(32), .Depth(1)) u_tmin_hold (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(tb_out), .valid_o(unused_side_valid[2]),
+      .data_o(tmin_c));
+    assign tmax_c = tb_out;
+  end else begin : gen_bounds_fold1
+    trisect_pipe #(.Width(64), .Depth(TCmp - TDot)) u_bounds_dly1 (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(bounds_tap),
+      .valid_o(unused_side_valid[1]), .data_o({tmin_c, tmax_c})
+    );
+    assign unused_side_valid[2] = 1'b0;  // tag and id wait in the result FIFO entry
+  end
 
   // ---- preprocess: E1 = V1 - V0, E2 = V2 - V0, T = O - V0 ---------------------------------
   // Fold 1: 9 subtractors. Fold 2: 6, folded like the core: lane A forms E2 in phase A (the
@@ -378,12 +397,23 @@ module iu #(
 
     // cross module: phase A (D, E2) at TCross, phase B (T, E1) at TCross + 1; culling:
     // pair 0 in phase A, pair 1 in phase B, both straight from the carriers
-    vec3_t e1_1, tv_1, e1_d, tv_d, e2_d, d_d;
-    logic [5:0] unused_dly_valid;
-    trisect_pipe #(.Width(96), .Depth(1)) u_e1_1 (
-      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e1), .valid_o(unused_dly_valid[0]), .data_o(e1_1));
+    // The dot modules' b operands travel on two delay lines, each carrying its phase-A vector
+    // and, one cycle behind it, its phase-B vector, so that no register idles in the other
+    // phase: line 0 E1 (from TCross) then E2 (held one cycle), to TDot and TDot + 1; line 1
+    // T (from TCross + 1, lane A) then D (held two cycles). Line 0's first register is also
+    // the E1 the phase-B cross product needs at TCross + 1.
+    vec3_t e1_1, tv_1, e2_1, d_2, b0_in, b1_in, b0_d, b1_d;
+    logic [3:0] unused_dly_valid;
+    trisect_pipe #(.Width(96), .Depth(1)) u_e2_hold (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e2), .valid_o(unused_dly_valid[0]), .data_o(e2_1));
+    trisect_pipe #(.Width(96), .Depth(2)) u_d_hold (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(d_x), .valid_o(unused_dly_valid[1]), .data_o(d_2));
+    assign b0_in = req_valid[TCross+1] ? e2_1 : e1;
+    assign b1_in = req_valid[TCross+2] ? d_2 : tv;
+    trisect_pipe #(.Width(96), .Depth(1)) u_b0_head (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(b0_in), .valid_o(unused_dly_valid[2]),
+      .data_o(e1_1));
     assign tv_1 = tv;  // lane A forms T one cycle after E2 (gen_pre_fold2)
-    assign unused_dly_valid[1] = 1'b0;
     assign cull_d[0] = bounds_tap;
     // Operand selects of the cross and dot modules, registered one cycle ahead and one-hot
     // (phase A triangle / phase B triangle / culling; all low when idle) so that one AND-OR
@@ -432,22 +462,17 @@ module iu #(
     end
 
     // dot modules: phase A det = P.E1, u' = P.T at TDot; phase B t' = Q.E2, v' = Q.D
-    trisect_pipe #(.Width(96), .Depth(MulStages + AddStages - 1)) u_e1_dly (
-      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e1_1), .valid_o(unused_dly_valid[2]), .data_o(e1_d));
-    trisect_pipe #(.Width(96), .Depth(MulStages + AddStages - 1)) u_tv_dly (
-      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(tv_1), .valid_o(unused_dly_valid[3]), .data_o(tv_d));
-    trisect_pipe #(.Width(96), .Depth(MulStages + AddStages + 1)) u_e2_dly (
-      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e2), .valid_o(unused_dly_valid[4]), .data_o(e2_d));
-    trisect_pipe #(.Width(96), .Depth(MulStages + AddStages + 1)) u_d_dly2 (
-      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(d_x), .valid_o(unused_dly_valid[5]), .data_o(d_d));
+    trisect_pipe #(.Width(96), .Depth(MulStages + AddStages - 1)) u_b0_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(e1_1), .valid_o(unused_dly_valid[3]), .data_o(b0_d));
+    logic b1_valid_unused;
+    trisect_pipe #(.Width(96), .Depth(MulStages + AddStages - 1)) u_b1_dly (
+      .clk_i, .rst_ni, .valid_i(1'b0), .data_i(b1_in), .valid_o(b1_valid_unused), .data_o(b1_d));
     assign cull_at_dot = sel_dot_d_q;
     assign dot_a = cull_at_dot ? cull_a : {cross_c[0], cross_c[0]};
-    assign dot_b[0] = ({96{sel_dot_a_q}} & e1_d) | ({96{sel_dot_b_q}} & e2_d)
-                    | ({96{sel_dot_d_q}} & {One, One, One});
-    assign dot_b[1] = ({96{sel_dot_a_q}} & tv_d) | ({96{sel_dot_b_q}} & d_d)
-                    | ({96{sel_dot_d_q}} & {One, One, One});
+    assign dot_b[0] = ({96{sel_dot_a_q || sel_dot_b_q}} & b0_d) | ({96{sel_dot_d_q}} & {One, One, One});
+    assign dot_b[1] = ({96{sel_dot_a_q || sel_dot_b_q}} & b1_d) | ({96{sel_dot_d_q}} & {One, One, One});
     logic unused_phase;
-    assign unused_phase = dot_phase_b ^ cross_phase_b;
+    assign unused_phase = dot_phase_b ^ cross_phase_b ^ b1_valid_unused;
 
     // normalize inputs: det, u' at TNorm; t', v' at TNorm + 1. Two scaling multipliers:
     // phase A (TScale) u = u' inv and v = v' inv, phase B (TScale + 1) t = t' inv on the
