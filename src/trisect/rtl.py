@@ -27,8 +27,8 @@ from trisect._config import CONFIG
 # Every IU configuration the project ships: (Fold, Cull).
 CONFIGS = ((1, 1), (1, 0), (2, 1), (2, 0))
 PAPER = {"multipliers": 24, "adders": 23, "dividers": 6}
-RTL_FILES = ("trisect_pipe.sv", "trisect_fifo.sv", "fp_add.sv", "fp_mul.sv", "fp_rec.sv",
-             "fp_cmp.sv", "cross3.sv", "dot3.sv", "iu.sv")
+RTL_FILES = ("fp_pkg.sv", "trisect_pipe.sv", "trisect_fifo.sv", "fp_special.sv", "fp_add.sv",
+             "fp_mul.sv", "fp_rec.sv", "fp_cmp.sv", "cross3.sv", "dot3.sv", "iu.sv")
 # The traversal unit's node step (its own top; the IU's sources do not include it).
 TU_FILES = ("tu_step.sv",)
 MODEL_CPP = ("fp32.cpp", "fp32_verify.cpp", "intersect.cpp")
@@ -71,7 +71,7 @@ def rtl_sources(root: Path | None = None) -> list[Path]:
 
 def tu_sources(root: Path | None = None) -> list[Path]:
     root = root or repo_root()
-    units = ("trisect_pipe.sv", "fp_add.sv", "fp_mul.sv", "fp_cmp.sv")
+    units = ("fp_pkg.sv", "trisect_pipe.sv", "fp_special.sv", "fp_add.sv", "fp_mul.sv", "fp_cmp.sv")
     return ([root / "rtl" / "lint.vlt", root / "generated" / "trisect_pkg.sv"]
             + [root / "rtl" / f for f in units + TU_FILES])
 
@@ -342,8 +342,8 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
         code, _ = _run([str(fp), "--seed", str(seed), "--special", "--random",
                         str(counts["fp_random"]), "--rec-exp", counts["rec_exps"]], log)
         rc |= code
-    if full and fp_units:  # other pipeline depths: 0, 1 and 3 registers
-        for st in ((0, 0, 0, 0), (1, 1, 1, 1), (3, 3, 3, 2)):
+    if full and fp_units:  # other pipeline depths (with the default 2, 2, 3, 0: REC at 0-3)
+        for st in ((0, 0, 0, 0), (1, 1, 1, 1), (3, 3, 2, 2)):
             log(f"== FP units, stages add/mul/rec/cmp {st}")
             exe = build_fp(log, st)
             code, _ = _run([str(exe), "--seed", str(seed), "--special", "--random",

@@ -534,12 +534,13 @@ def register(sub) -> None:
 
 # ---- trisect sweep ---------------------------------------------------------------------------
 
-SWEEPS = ("threads", "fold", "packet", "cache", "units", "scenes", "tessellation")
+SWEEPS = ("threads", "fold", "packet", "cache", "stack", "units", "scenes", "tessellation")
 SWEEP_HELP = """design-space sweeps (each point is one simulated frame):
   threads  sim.threads 1..64 (latency hiding: fps vs threads)
   fold     iu.fold 1, 2
   packet   sim.packet_width 1, 2, 4, 8 at ~32 rays in flight (threads = 32 / rays per packet)
   cache    all three caches scaled x1/8 .. x8 (MB/s vs cache size)
+  stack    sim.stack_entries 1..16 on-chip entries per thread stack (spill traffic vs SRAM)
   units    1..32 units sharing one bus at the config's bus, 1..256 at 40 GB/s (where it saturates)
   scenes   fps against triangle count over the six scenes
   tessellation  one generated surface (rolling terrain) tessellated from 2k to 2M triangles,
@@ -583,6 +584,8 @@ def _sweep_points(what: str, cfg: dict) -> list[tuple[str, list[tuple[str, str, 
             total = sum(s[2] for s in sets)
             pts.append((f"{total}", sets))
         return pts
+    if what == "stack":
+        return [(str(n), [("sim", "stack_entries", n)]) for n in (1, 2, 4, 8, 16)]
     if what == "units":
         pts = []
         for bus in (cfg["dram"]["bandwidth_gbps"], 40.0):
@@ -703,30 +706,36 @@ def _sweep_plots(tables: dict, out: Path) -> list[Path]:
         plt.close(fig)
         files.append(out / name)
 
+    def log2_plot(rows, xlabel, key, ylabel, title, name, right=(), right_label="", right_ylim=None, x=None):
+        """One series over a log2 x axis; `right` = (key, label) series on a twin axis."""
+        xs = [x(r) for r in rows] if x else [int(r["point"]) for r in rows]
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax.plot(xs, [r[key] for r in rows], "o-")
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        if right:
+            ax2 = ax.twinx()
+            for (k, label), style in zip(right, ("s--", "^--")):
+                ax2.plot(xs, [r[k] for r in rows], style, color=f"C{1 + right.index((k, label))}", label=label)
+            if right_ylim:
+                ax2.set_ylim(*right_ylim)
+            ax2.set_ylabel(right_label)
+            ax2.legend(loc="best", fontsize=8)
+        ax.set_title(title)
+        save(fig, name)
+
     if "threads" in tables:
-        rows = tables["threads"]
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        ax.plot([int(r["point"]) for r in rows], [r["fps"] for r in rows], "o-", label="fps")
-        ax.set_xscale("log", base=2)
-        ax.set_xlabel("threads in flight")
-        ax.set_ylabel("fps")
-        ax2 = ax.twinx()
-        ax2.plot([int(r["point"]) for r in rows], [r["iu"] for r in rows], "s--", color="C1", label="IU util")
-        ax2.plot([int(r["point"]) for r in rows], [r["tu"] for r in rows], "^--", color="C2", label="TU util")
-        ax2.set_ylim(0, 1.05)
-        ax2.set_ylabel("utilization")
-        ax2.legend(loc="lower right", fontsize=8)
-        ax.set_title("latency hiding: fps vs threads")
-        save(fig, "sweep_threads.png")
+        log2_plot(tables["threads"], "threads in flight", "fps", "fps", "latency hiding: fps vs threads",
+                  "sweep_threads.png", right=(("iu", "IU util"), ("tu", "TU util")),
+                  right_label="utilization", right_ylim=(0, 1.05))
     if "cache" in tables:
-        rows = tables["cache"]
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        ax.plot([int(r["point"]) / 1024 for r in rows], [r["mb_s"] for r in rows], "o-")
-        ax.set_xscale("log", base=2)
-        ax.set_xlabel("total cache size (KiB: node + index + vertex)")
-        ax.set_ylabel("external MB/s")
-        ax.set_title("bandwidth vs cache size")
-        save(fig, "sweep_cache.png")
+        log2_plot(tables["cache"], "total cache size (KiB: node + index + vertex)", "mb_s", "external MB/s",
+                  "bandwidth vs cache size", "sweep_cache.png", x=lambda r: int(r["point"]) / 1024)
+    if "stack" in tables:
+        log2_plot(tables["stack"], "on-chip entries per thread stack", "mb_s", "external MB/s",
+                  "stack spills vs stack SRAM", "sweep_stack.png", right=(("norm", "norm. fps/mm²"),),
+                  right_label="normalized fps/mm²")
     if "units" in tables:
         rows = tables["units"]
         fig, ax = plt.subplots(figsize=(6, 3.5))
