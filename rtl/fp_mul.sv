@@ -28,13 +28,14 @@ module fp_mul #(
   localparam int unsigned ExpW = ExpBits + 2;  // signed, unbounded exponent range of a product
   localparam logic [ExpW-1:0] Bias = ExpW'((1 << (ExpBits - 1)) - 1);
   localparam logic [ExpW-1:0] ExpMax = ExpW'((1 << ExpBits) - 1);
+  localparam logic [Width-1:0] CanonNan = {1'b0, {ExpBits{1'b1}}, 1'b1, {(ManBits-1){1'b0}}};
   localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
   localparam int unsigned OutStages = Stages - MidStages;
 
-  import fp_pkg::*;
-
   // Front half ---------------------------------------------------------------------------
-  // A special result is canonical NaN, +-Inf or +-0 (sign = the product's), a 2-bit class.
+  // A special result is canonical NaN, +-Inf or +-0 (sign = the product's): two bits of
+  // class (fp_pkg) instead of the whole word cross the register.
+  import fp_pkg::*;
 
   typedef struct packed {
     special_e              special;   // result fully decided by the operand classes
@@ -89,7 +90,7 @@ module fp_mul #(
   logic               guard, sticky, round_up;
   logic [SigBits:0]   sig_r;
   logic [ExpW-1:0]    exp_n, exp_r;
-  logic [Width-1:0]   y_n, y_d;
+  logic [Width-1:0]   y_d;
 
   always_comb begin
     if (mid_q.prod[ProdBits-1]) begin
@@ -107,17 +108,19 @@ module fp_mul #(
     sig_r    = {1'b0, sig} + (SigBits+1)'(round_up);
     exp_r    = sig_r[SigBits] ? exp_n + ExpW'(1) : exp_n;
 
-    y_n = {mid_q.sign, exp_r[ExpBits-1:0], sig_r[ManBits-1:0]};
-    if (!exp_r[ExpW-1] && (exp_r >= ExpMax)) begin
-      y_n = {mid_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};      // overflow
+    y_d = {mid_q.sign, exp_r[ExpBits-1:0], sig_r[ManBits-1:0]};
+    if (mid_q.special == SpNan) begin
+      y_d = CanonNan;
+    end else if (mid_q.special == SpInf) begin
+      y_d = {mid_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (mid_q.special == SpZero) begin
+      y_d = {mid_q.sign, {(Width-1){1'b0}}};
+    end else if (!exp_r[ExpW-1] && (exp_r >= ExpMax)) begin
+      y_d = {mid_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};      // overflow
     end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
-      y_n = {mid_q.sign, {(Width-1){1'b0}}};                     // tiny after rounding
+      y_d = {mid_q.sign, {(Width-1){1'b0}}};                     // tiny after rounding
     end
   end
-
-  fp_special #(.ExpBits(ExpBits), .ManBits(ManBits)) u_special (
-    .special_i(mid_q.special), .sign_i(mid_q.sign), .y_i(y_n), .y_o(y_d)
-  );
 
   trisect_pipe #(.Width(Width + TagBits), .Depth(OutStages)) u_out (
     .clk_i, .rst_ni,

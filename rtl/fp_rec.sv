@@ -41,6 +41,7 @@ module fp_rec #(
   localparam int unsigned P2W = W2 + SqW + 1;          // c2*sq
   localparam int unsigned YW  = W0 + 2;                // signed y
   localparam int unsigned ExpW = ExpBits + 2;
+  localparam logic [Width-1:0] CanonNan = {1'b0, {ExpBits{1'b1}}, 1'b1, {(ManBits-1){1'b0}}};
   localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
   localparam int unsigned SumStages = (Stages > 1) ? 1 : 0;
   localparam int unsigned OutStages = Stages - MidStages - SumStages;
@@ -142,7 +143,7 @@ module fp_rec #(
   logic [YW-1:0]        q;
   logic [ManBits-1:0]   frac;
   logic [ExpW-1:0]      exp_r;
-  logic [Width-1:0]     y_n, y_d;
+  logic [Width-1:0]     y_d;
 
   always_comb begin
     // q = (y + 2^(W0-25)) >> (W0-24): 24-bit significand of 1/m, round half up.
@@ -156,15 +157,17 @@ module fp_rec #(
       exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1) - 1) - ExpW'(sum_q.exp);
     end
 
-    y_n = {sum_q.sign, exp_r[ExpBits-1:0], frac};
-    if (exp_r[ExpW-1] || (exp_r == '0)) begin
-      y_n = {sum_q.sign, {(Width-1){1'b0}}};        // 2^-127 and below flush to zero
+    y_d = {sum_q.sign, exp_r[ExpBits-1:0], frac};
+    if (sum_q.special == SpNan) begin
+      y_d = CanonNan;
+    end else if (sum_q.special == SpInf) begin
+      y_d = {sum_q.sign, {ExpBits{1'b1}}, {ManBits{1'b0}}};
+    end else if (sum_q.special == SpZero) begin
+      y_d = {sum_q.sign, {(Width-1){1'b0}}};
+    end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
+      y_d = {sum_q.sign, {(Width-1){1'b0}}};        // 2^-127 and below flush to zero
     end
   end
-
-  fp_special #(.ExpBits(ExpBits), .ManBits(ManBits)) u_special (
-    .special_i(sum_q.special), .sign_i(sum_q.sign), .y_i(y_n), .y_o(y_d)
-  );
 
   trisect_pipe #(.Width(Width + TagBits), .Depth(OutStages)) u_out (
     .clk_i, .rst_ni,

@@ -27,8 +27,8 @@ from trisect._config import CONFIG
 # Every IU configuration the project ships: (Fold, Cull).
 CONFIGS = ((1, 1), (1, 0), (2, 1), (2, 0))
 PAPER = {"multipliers": 24, "adders": 23, "dividers": 6}
-RTL_FILES = ("fp_pkg.sv", "trisect_pipe.sv", "trisect_fifo.sv", "fp_special.sv", "fp_add.sv",
-             "fp_mul.sv", "fp_rec.sv", "fp_cmp.sv", "cross3.sv", "dot3.sv", "iu.sv")
+RTL_FILES = ("fp_pkg.sv", "trisect_pipe.sv", "trisect_fifo.sv", "fp_add.sv", "fp_mul.sv",
+             "fp_rec.sv", "fp_cmp.sv", "cross3.sv", "dot3.sv", "iu.sv")
 # The traversal unit's node step (its own top; the IU's sources do not include it).
 TU_FILES = ("tu_step.sv",)
 MODEL_CPP = ("fp32.cpp", "fp32_verify.cpp", "intersect.cpp")
@@ -71,7 +71,7 @@ def rtl_sources(root: Path | None = None) -> list[Path]:
 
 def tu_sources(root: Path | None = None) -> list[Path]:
     root = root or repo_root()
-    units = ("fp_pkg.sv", "trisect_pipe.sv", "fp_special.sv", "fp_add.sv", "fp_mul.sv", "fp_cmp.sv")
+    units = ("fp_pkg.sv", "trisect_pipe.sv", "fp_add.sv", "fp_mul.sv", "fp_cmp.sv")
     return ([root / "rtl" / "lint.vlt", root / "generated" / "trisect_pkg.sv"]
             + [root / "rtl" / f for f in units + TU_FILES])
 
