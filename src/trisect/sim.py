@@ -716,8 +716,8 @@ def _sweep_plots(tables: dict, out: Path) -> list[Path]:
         ax.set_ylabel(ylabel)
         if right:
             ax2 = ax.twinx()
-            for (k, label), style in zip(right, ("s--", "^--")):
-                ax2.plot(xs, [r[k] for r in rows], style, color=f"C{1 + right.index((k, label))}", label=label)
+            for i, ((k, label), style) in enumerate(zip(right, ("s--", "^--"))):
+                ax2.plot(xs, [r[k] for r in rows], style, color=f"C{1 + i}", label=label)
             if right_ylim:
                 ax2.set_ylim(*right_ylim)
             ax2.set_ylabel(right_label)
