@@ -29,31 +29,29 @@ def vec3(text: str) -> tuple[float, float, float]:
     return v
 
 
-def image_size(text: str) -> int:
+def _parse(text: str, kind, what: str):
     try:
-        n = int(text)
+        return kind(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+
+
+def image_size(text: str) -> int:
+    n = _parse(text, int, "an integer")
     if not 1 <= n <= 16384:
         raise argparse.ArgumentTypeError(f"must be between 1 and 16384, got {n}")
     return n
 
 
 def thread_count(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    n = _parse(text, int, "an integer")
     if n < 0:
         raise argparse.ArgumentTypeError("must be >= 0 (0 = all cores)")
     return n
 
 
 def positive_float(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    x = _parse(text, float, "a number")
     if not (x > 0 and math.isfinite(x)):
         raise argparse.ArgumentTypeError("must be a positive number")
     return x
