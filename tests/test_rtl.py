@@ -92,3 +92,10 @@ def test_cli_rejects_bad_config(capsys):
     assert main(["rtl", "cosim", "--config", "3,1"]) == 2
     assert "Fold must be 1 or 2" in capsys.readouterr().err
     assert main(["rtl", "cosim", "--config", "x"]) == 2
+
+
+@pytest.mark.parametrize("bad", ["1/1/1", "0/2/3/0", "2/2/x/0", "2/9/3/0"])
+def test_cli_rejects_bad_stages(bad, capsys):
+    from trisect.cli import main
+    assert main(["rtl", "cosim", "--stages", bad]) == 2
+    assert "--stages" in capsys.readouterr().err

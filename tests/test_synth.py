@@ -174,6 +174,11 @@ def test_fp_units_gate_level_equivalence(tmp_path):
     ["synth", "gatesim", "--design", "nope"],
     ["synth", "gatesim", "--vectors", "0"],
     ["synth", "module"],
+    ["synth", "depth", "--depths", "2/2"],
+    ["synth", "depth", "--depths", "0/2/3"],
+    ["synth", "depth", "--depths", "2/2/3,2/2/3"],
+    ["synth", "depth", "--configs", "fold3"],
+    ["synth", "depth", "--lib", "sg13g2"],
 ])
 def test_bad_input_is_a_usage_error(argv, capsys):
     from trisect import cli
@@ -181,3 +186,36 @@ def test_bad_input_is_a_usage_error(argv, capsys):
     assert cli.main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("trisect: error:") and len(err.strip().splitlines()) == 1
+
+
+def test_area_floor_counts_units_times_their_standalone_area():
+    from trisect import synth
+
+    def pt(unit, stages, area, mhz):
+        return {"unit": unit, "stages": stages, "area_um2": area, "fmax_mhz": mhz, "flops": 0,
+                "critical_path_ns": 1e3 / mhz, "nand2_eq": 0.0}
+
+    sweep = {"library": "sky130hd", "points": [
+        pt("fp_mul", 0, 100.0, 90.0), pt("fp_mul", 1, 120.0, 150.0), pt("fp_mul", 2, 130.0, 150.0),
+        pt("fp_add", 0, 50.0, 80.0), pt("fp_add", 1, 60.0, 99.0), pt("fp_add", 2, 70.0, 170.0),
+        pt("fp_rec", 0, 200.0, 60.0), pt("fp_rec", 1, 210.0, 100.0)]}
+
+    def iu(n_mul, n_add, n_cmp, area):
+        pm = {"fp_mul": {"instances": n_mul, "area_um2": 1.0}, "fp_add": {"instances": n_add, "area_um2": 1.0},
+              "fp_rec": {"instances": 1, "area_um2": 1.0}, "fp_cmp": {"instances": n_cmp, "area_um2": 7.0 * n_cmp}}
+        return {"per_module": pm, "area_um2": area}
+
+    data = {"sky130hd": {"iu_fold2_cull1": iu(14, 14, 7, 1e4), "iu_fold2_cull1_array": iu(14, 14, 7, 2e4),
+                         "tu_step": iu(0, 12, 0, 1e4)}}
+    fl = synth.area_floor(data, sweep)
+    assert list(fl) == ["iu_fold2_cull1"]  # Booth IU configurations only
+    e = fl["iu_fold2_cull1"]
+    assert e["comb_um2"] == 14 * 100 + 14 * 50 + 200 + 49
+    # fp_add reaches 100 MHz only at Stages 2; fp_mul at 1 (the smaller of 1 and 2)
+    assert e["stages_at_clock"] == {"fp_mul": 1, "fp_add": 2, "fp_rec": 1}
+    assert e["clock_um2"] == 14 * 120 + 14 * 70 + 210 + 49
+    assert synth.area_floor(data, dict(sweep, library="sg13g2")) == {}
+    no_zero = dict(sweep, points=[p for p in sweep["points"] if p["stages"] != 0])
+    assert synth.area_floor(data, no_zero) == {}
+    md = "\n".join(synth.floor_markdown(fl))
+    assert "| iu_fold2_cull1 | 14 | 14 | 1 | 7 |" in md

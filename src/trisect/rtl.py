@@ -330,25 +330,30 @@ def _run(cmd: list[str], log) -> tuple[int, str]:
 
 
 def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True, log=print,
-          fp_units: bool = True, tu: bool = True) -> int:
-    """Builds and runs every harness; returns 0 when all pass with zero mismatches."""
+          fp_units: bool = True, tu: bool = True, stages=None) -> int:
+    """Builds and runs every harness; returns 0 when all pass with zero mismatches.
+    `stages`: (add, mul, rec, cmp) depths to run the FP units and the IU configurations at
+    instead of the configured ones (no streams, no TU)."""
     counts = FULL if full else FAST
     only = configs is not None
     configs = configs or (CONFIGS if full else ((1, 1), (2, 1)))
     rc = 0
-    if fp_units:
+    if fp_units and not stages:
         log(f"== FP units ({'full' if full else 'fast'} counts, seed {seed})")
         fp = build_fp(log)
         code, _ = _run([str(fp), "--seed", str(seed), "--special", "--random",
                         str(counts["fp_random"]), "--rec-exp", counts["rec_exps"]], log)
         rc |= code
-    if full and fp_units:  # other pipeline depths (with the default 2, 2, 3, 0: REC at 0-3)
-        for st in ((0, 0, 0, 0), (1, 1, 1, 1), (3, 3, 2, 2)):
+    fp_depths = stages or (((0, 0, 0, 0), (1, 1, 1, 1), (3, 3, 2, 2)) if full else ())
+    if fp_units:  # other pipeline depths (full: with the default 2, 2, 3, 0, REC at 0-3)
+        for st in fp_depths:
             log(f"== FP units, stages add/mul/rec/cmp {st}")
             exe = build_fp(log, st)
             code, _ = _run([str(exe), "--seed", str(seed), "--special", "--random",
-                            str(counts["fp_random"] // 10)], log)
+                            str(counts["fp_random"] // (10 if full else 1))], log)
             rc |= code
+    if stages:
+        streams, tu = False, False
     stream_files = []
     if streams:
         for scene in ("bunny", "conference"):
@@ -361,8 +366,9 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
                     log(f"  SKIPPED stream {scene}: {exc}")
                     continue
             stream_files.append(path)
-    runs = [(f, c, None) for f, c in configs]
-    if full and not only:
+    runs = [(f, c, st) for st in stages for f, c in configs] if stages else \
+        [(f, c, None) for f, c in configs]
+    if full and not only and not stages:
         runs += [(2, 1, ALT_STAGES), (1, 1, ALT_STAGES)]
     for fold, cull, stages in runs:
         cfg = _stage_cfg(stages) if stages else CONFIG
@@ -370,7 +376,7 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
         extra = f", stages add/mul/rec/cmp {stages}" if stages else ""
         log(f"== IU Fold {fold} Cull {cull}{extra} (latency formula {lat} cycles)")
         exe = build_iu(fold, cull, log, stages)
-        n = counts["iu_random"] if stages is None else counts["iu_random"] // 10
+        n = counts["iu_random"] // (10 if full and stages is not None else 1)  # depth variants: 1/10
         cmd = [str(exe), "--seed", str(seed), "--perf", str(counts["iu_perf"]), "--random", str(n)]
         for s in stream_files if stages is None else []:
             cmd += ["--stream", str(s)]
@@ -389,14 +395,16 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
     return 1 if rc else 0
 
 
-def cosim_logged(full: bool, seed: int, configs, streams: bool, fp_units: bool, tu: bool = True) -> int:
+def cosim_logged(full: bool, seed: int, configs, streams: bool, fp_units: bool, tu: bool = True,
+                 stages=None) -> int:
     lines: list[str] = []
 
     def log(msg: str) -> None:
         print(msg, flush=True)
         lines.append(msg)
 
-    rc = cosim(full=full, seed=seed, configs=configs, streams=streams, log=log, fp_units=fp_units, tu=tu)
+    rc = cosim(full=full, seed=seed, configs=configs, streams=streams, log=log, fp_units=fp_units,
+               tu=tu, stages=stages)
     print("\n" + summarize_log("\n".join(lines)))
     return rc
 
@@ -414,6 +422,10 @@ def register(subparsers) -> None:
     c.add_argument("--no-streams", action="store_true", help="skip the bunny/conference streams")
     c.add_argument("--no-fp", action="store_true", help="skip the FP-unit harness")
     c.add_argument("--no-tu", action="store_true", help="skip the traversal node-step harness")
+    c.add_argument("--stages", action="append", metavar="ADD/MUL/REC/CMP",
+                   help="run the FP units and the IU at these pipeline depths instead of the "
+                        "configured ones, e.g. 1/1/1/0 (repeatable; no streams, no TU); the "
+                        "measured latency must equal the RTL's timeline")
     c.set_defaults(func=_cmd_cosim)
     r = sub.add_parser("resources", help="FP units per configuration beside the paper's counts")
     r.add_argument("--json", metavar="FILE", help="also write the counts as JSON")
@@ -455,7 +467,26 @@ def _cmd_cosim(args) -> int:
         from trisect.cli import UserError
         raise UserError("--seed must be >= 0")
     return cosim_logged(full=args.full, seed=args.seed, configs=_parse_configs(args.config),
-                        streams=not args.no_streams, fp_units=not args.no_fp, tu=not args.no_tu)
+                        streams=not args.no_streams, fp_units=not args.no_fp, tu=not args.no_tu,
+                        stages=_parse_stages(args.stages))
+
+
+def _parse_stages(items):
+    """--stages A/M/R/C values -> tuples; Fold 2 needs AddStages >= 1 (rtl/iu.sv)."""
+    if not items:
+        return None
+    from trisect.cli import UserError
+    out = []
+    for it in items:
+        parts = it.split("/")
+        if len(parts) != 4 or not all(p.isdigit() for p in parts):
+            raise UserError(f"--stages expects ADD/MUL/REC/CMP (e.g. 1/1/1/0), got '{it}'")
+        st = tuple(int(p) for p in parts)
+        if st[0] < 1 or max(st) > 6:
+            raise UserError(f"--stages {it}: AddStages must be in 1..6 (Fold 2 needs one), "
+                            "the others in 0..6")
+        out.append(st)
+    return out
 
 
 def _cmd_resources(args) -> int:

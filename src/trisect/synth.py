@@ -10,7 +10,10 @@ Modes:
   iu       (default) the intersection unit, Fold 1/2 x culling off/on, and the traversal
            unit's node step (rtl/tu_step.sv), per library
   module   any module: --module NAME [-P Name=Value ...]
-  sweep    pipeline-depth sweep of the FP units (Stages 1..N): clock/area trade-off + PNG
+  sweep    pipeline-depth sweep of the FP units alone (Stages 0..N): clock/area trade-off
+           + PNG; its Stages-0 points give the area floor in synth.md
+  depth    pipeline depths of the whole IU (AddStages/MulStages/RecStages): area, clock and
+           latency per depth + PNG
   gatesim  gate-level equivalence: Verilator on the mapped SKY130 netlist with cell models
            generated from the liberty, driven by the RTL co-simulation harness (verif/)
            against the C++ model
@@ -282,6 +285,8 @@ class Flow:
         self.mapper = self.yosys
         if mapper == "native":
             self.mapper = find_tool("yosys", "yosys")
+        # in every cache stamp: another Yosys / ABC maps the same RTL differently
+        self.versions = tool_versions(self.yosys, self.mapper)
         self.libs: dict[str, LibSetup] = {}
         self._lib_lock = threading.Lock()
 
@@ -304,7 +309,7 @@ class Flow:
         script = _template(self.repo, "elaborate.ys", top=d.top, params=params,
                            files=" ".join(str(f) for f in files), out=out,
                            synth_opts=" -booth" if self.booth else "")
-        stamp = _digest(script, *files)
+        stamp = _digest(script, self.versions["yosys"], *files)
         digest = _digest(*files)  # the sources as read now (they may change while we run)
         if (out / "stamp").is_file() and (out / "stamp").read_text() == stamp:
             say(f"  [{d.key}] generic netlist up to date")
@@ -331,7 +336,8 @@ class Flow:
         script = _template(self.repo, "map.ys", generic=gen / "generic.v", wrap=wrap,
                            wrap_top=f"{d.top}_wrap", maplib=L.map_path, constr=L.constr_path,
                            period_ps=int(round(self.period_ns * 1000)), out=out, top=d.top)
-        stamp = _digest(script, self.mapper, gen / "generic.v", L.map_path, L.constr_path)
+        stamp = _digest(script, self.mapper, self.versions["yosys_map"], gen / "generic.v",
+                        L.map_path, L.constr_path)
         if (out / "stamp").is_file() and (out / "stamp").read_text() == stamp:
             say(f"  [{d.key}/{libname}] netlist up to date")
             return out
@@ -594,9 +600,50 @@ def _lib_keys(data: dict) -> list[str]:
         sorted(k for k in data if k not in ("sky130hd", "sg13g2", "meta", "schema"))
 
 
-def targets(data: dict) -> list[dict]:
+FLOOR_UNITS = ("fp_mul", "fp_add", "fp_rec")
+
+
+def area_floor(data: dict, sweep: dict, min_mhz: float = 100.0) -> dict:
+    """Lower bounds on each SKY130 IU configuration's area from its FP-unit counts alone.
+
+    Per configuration: the instances of each unit type (from the IU's own synthesis) times
+    that unit's area synthesized alone (the sweep), once with no register (`Stages` = 0) and
+    once at the smallest depth at which the unit alone reaches `min_mhz`; comparators
+    (combinational in the IU) at their area there. Registers between units, delay lines,
+    operand selects and the result FIFO come on top, so no implementation of the same
+    operation order with the same units can be smaller. Empty when the sweep is missing a
+    unit, has no Stages-0 point, or is for another library.
+    """
+    if sweep.get("library") != "sky130hd":
+        return {}
+    pts: dict = {}
+    for p in sweep.get("points", []):
+        pts.setdefault(p["unit"], {})[p["stages"]] = p
+    at_clock = {}
+    for u in FLOOR_UNITS:
+        fast = [p for p in pts.get(u, {}).values() if p["fmax_mhz"] >= min_mhz]
+        if 0 not in pts.get(u, {}) or not fast:
+            return {}
+        at_clock[u] = min(fast, key=lambda p: (p["area_um2"], p["stages"]))
+    out = {}
+    for key, e in sorted(data.get("sky130hd", {}).items()):
+        if not key.startswith("iu_") or key.endswith("_array"):
+            continue  # the sweep's units are Booth-mapped
+        pm = e["per_module"]
+        n = {u: pm.get(u, {}).get("instances", 0) for u in FLOOR_UNITS + ("fp_cmp",)}
+        cmp_um2 = pm.get("fp_cmp", {}).get("area_um2", 0.0)
+        comb = sum(n[u] * pts[u][0]["area_um2"] for u in FLOOR_UNITS) + cmp_um2
+        clock = sum(n[u] * at_clock[u]["area_um2"] for u in FLOOR_UNITS) + cmp_um2
+        out[key] = {"counts": n, "comb_um2": comb, "clock_um2": clock, "area_um2": e["area_um2"],
+                    "stages_at_clock": {u: at_clock[u]["stages"] for u in FLOOR_UNITS},
+                    "min_mhz": min_mhz, "cycles_per_test": e.get("cycles_per_test")}
+    return out
+
+
+def targets(data: dict, sweep: dict | None = None) -> list[dict]:
     """The issue's targets, computed from the results (missing entries are reported missing)."""
     sky = data.get("sky130hd", {})
+    floor = area_floor(data, sweep or {})
     out = []
 
     def row(name, value, target, ok, note=""):
@@ -608,14 +655,22 @@ def targets(data: dict) -> list[dict]:
         row("Fold 2 IU clock (SKY130 HD tt)", f"{fm:.1f} MHz ({fm / 2:.1f} M tests/s)",
             ">= 100 MHz (aim 200)", fm >= 100, f"{fm / 100:.2f}x of 100 MHz, {fm / 200:.2f}x of 200 MHz")
         a = f2["area_um2"] / 1e6
-        row("Fold 2 IU logic area (SKY130 HD)", f"{a:.3f} mm2", "<= 0.5 mm2", a <= 0.5,
-            f"{a / 0.5:.2f}x of the limit; standard-cell area, no placement utilization")
+        note = f"{a / 0.5:.2f}x of the limit; standard-cell area, no placement utilization"
+        fl = floor.get("iu_fold2_cull1")
+        if fl:
+            note += (f"; its FP units alone need {fl['clock_um2'] / 1e6:.3f} mm2 at "
+                     f"{fl['min_mhz']:.0f} MHz ({fl['comb_um2'] / 1e6:.3f} unregistered), see Area floor")
+        row("Fold 2 IU logic area (SKY130 HD)", f"{a:.3f} mm2", "<= 0.5 mm2", a <= 0.5, note)
     f1 = sky.get("iu_fold1_cull1")
     if f1 and f2:
         at1 = f1["area_um2"] * 1
         at2 = f2["area_um2"] * 2
+        note = f"Fold 2 / Fold 1 = {at2 / at1:.3f}"
+        if "iu_fold1_cull1" in floor and "iu_fold2_cull1" in floor:
+            r = 2 * floor["iu_fold2_cull1"]["comb_um2"] / floor["iu_fold1_cull1"]["comb_um2"]
+            note += f"; FP units alone, unregistered: {r:.3f}, see Area floor"
         row("area x cycles/test, Fold 1 vs Fold 2", f"{at1 / 1e6:.3f} vs {at2 / 1e6:.3f} mm2*cycle",
-            "Fold 2 lower (folding pays)", at2 < at1, f"Fold 2 / Fold 1 = {at2 / at1:.3f}")
+            "Fold 2 lower (folding pays)", at2 < at1, note)
         t1 = f1["area_um2"] * 1 / f1["fmax_mhz"]
         t2 = f2["area_um2"] * 2 / f2["fmax_mhz"]
         row("area x time/test at Fmax, Fold 1 vs Fold 2",
@@ -632,10 +687,41 @@ def targets(data: dict) -> list[dict]:
     return out
 
 
+def floor_markdown(floor: dict) -> list[str]:
+    any_e = next(iter(floor.values()))
+    mhz, st = any_e["min_mhz"], any_e["stages_at_clock"]
+    L = ["## Area floor (SKY130 HD): the FP units alone", "",
+         "Instances of each unit type in the IU times the unit's area synthesized alone (pipeline "
+         f"sweep below): with no register, and at the smallest depth at which the unit alone "
+         f"reaches {mhz:.0f} MHz (" + ", ".join(f"{u} Stages={s}" for u, s in st.items()) + "); "
+         "comparators at their area in the IU. Registers between units, delay lines, operand "
+         "selects and the result FIFO come on top: the same operation order on the same units "
+         "cannot be smaller.", "",
+         "| design | fp_mul | fp_add | fp_rec | fp_cmp | floor, unregistered (mm2) | floor at "
+         f"{mhz:.0f} MHz (mm2) | measured (mm2) | floor / measured | floor / 0.5 mm2 |",
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for key, e in floor.items():
+        n = e["counts"]
+        L.append(f"| {key} | {n['fp_mul']} | {n['fp_add']} | {n['fp_rec']} | {n['fp_cmp']} | "
+                 f"{e['comb_um2'] / 1e6:.3f} | {e['clock_um2'] / 1e6:.3f} | {e['area_um2'] / 1e6:.3f} | "
+                 f"{e['clock_um2'] / e['area_um2']:.2f} | {e['clock_um2'] / 5e5:.2f} |")
+    L.append("")
+    for c in ("cull0", "cull1"):
+        f1, f2 = floor.get(f"iu_fold1_{c}"), floor.get(f"iu_fold2_{c}")
+        if f1 and f2:
+            L.append(f"Folding ({c}): area x cycles/test of the unregistered floors, Fold 2 / Fold 1 = "
+                     f"2 x {f2['comb_um2'] / 1e6:.3f} / {f1['comb_um2'] / 1e6:.3f} = "
+                     f"{2 * f2['comb_um2'] / f1['comb_um2']:.3f} (at {mhz:.0f} MHz: "
+                     f"{2 * f2['clock_um2'] / f1['clock_um2']:.3f}).")
+    L.append("")
+    return L
+
+
 def write_markdown(res_dir: Path) -> Path:
     data = load_json(res_dir / "synth.json")
     sweep = load_json(res_dir / "sweep.json")
     gls = load_json(res_dir / "gatesim.json")
+    depth = load_json(res_dir / "iu_depth.json")
     meta = data.get("meta", {})
     L = ["# trisect synthesis results", "",
          "Generated by `trisect synth` (docs/synthesis.md); do not edit by hand. "
@@ -673,7 +759,7 @@ def write_markdown(res_dir: Path) -> Path:
                          f"{b['nand2_eq']:,.0f} | {b['nand2_eq'] / a['nand2_eq']:.2f} | "
                          f"{a['fmax_mhz']:.1f} | {b['fmax_mhz']:.1f} |")
             L.append("")
-        tg = targets(data)
+        tg = targets(data, sweep)
         if tg:
             L += ["## Targets (issue 3)", "", "| target | measured | goal | met | ratio / note |",
                   "|---|---|---|---|---|"]
@@ -681,6 +767,9 @@ def write_markdown(res_dir: Path) -> Path:
                 L.append(f"| {t['target']} | {t['measured']} | {t['goal']} | "
                          f"{'yes' if t['met'] else '**no**'} | {t['note']} |")
             L.append("")
+        floor = area_floor(data, sweep)
+        if floor:
+            L += floor_markdown(floor)
         sky = data.get("sky130hd", {})
         for fold in (1, 2):
             c0, c1 = sky.get(f"iu_fold{fold}_cull0"), sky.get(f"iu_fold{fold}_cull1")
@@ -725,6 +814,24 @@ def write_markdown(res_dir: Path) -> Path:
             L.append(f"| {p['unit']} | {p['stages']} | {p['area_um2']:,.0f} | {p['flops']} | "
                      f"{p['critical_path_ns']:.3f} | {p['fmax_mhz']:.1f} |")
         L += ["", "![pipeline sweep](sweep.png)", ""]
+    if depth.get("points"):
+        cpt = depth["cycles_per_test"]
+        L += [f"## Pipeline depth of the whole IU (iu_{depth['config']}, {depth['library']})", "",
+              "`trisect synth depth`: the IU synthesized at each AddStages / MulStages / RecStages "
+              "(the FP units' `Stages` parameters; comparators stay combinational). Latency = "
+              "cycles from acceptance to `out_valid_o` (the RTL timeline, `trisect.rtl.iu_latency`, "
+              "which the co-simulation harness checks).", "",
+              "| add/mul/rec | latency | area (mm2) | flops | critical path (ns) | Fmax (MHz) | "
+              "M tests/s | area x time/test (mm2 ns) | critical path |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+        for p in depth["points"]:
+            cp = p.get("critical_path", {})
+            L.append(f"| {p['add_stages']}/{p['mul_stages']}/{p['rec_stages']} | {p['latency']} | "
+                     f"{p['area_um2'] / 1e6:.3f} | {p['flops']:,} | {p['critical_path_ns']:.3f} | "
+                     f"{p['fmax_mhz']:.1f} | {p['mtests_per_s']:.1f} | "
+                     f"{p['area_um2'] / 1e6 * cpt * p['critical_path_ns']:.2f} | "
+                     f"`{cp.get('from')}` -> `{cp.get('to')}` |")
+        L += ["", "![IU pipeline depth](iu_depth.png)", ""]
     if gls.get("runs"):
         L += ["## Gate-level equivalence (SKY130 HD netlist vs C++ model)", "",
               "Verilator on the mapped netlist with cell models generated from the liberty, "
@@ -867,6 +974,90 @@ def run_sweep(flow: Flow, units: list[str], stages: list[int], lib: str, jobs: i
     return {"library": lib, "period_target_ns": flow.period_ns, "points": points}
 
 
+# Pipeline depths (AddStages/MulStages/RecStages) of the whole-IU depth sweep; the default
+# includes the configured depths, whose entry is the main run's (cached).
+IU_DEPTHS_DEFAULT = "1/1/1,1/2/2,2/1/2,2/2/2,2/2/3,3/3/3"
+
+
+def _depth_list(text: str) -> list[tuple[int, int, int]]:
+    out = []
+    for tok in text.split(","):
+        parts = tok.strip().split("/")
+        if len(parts) != 3 or not all(p.isdigit() for p in parts):
+            raise UserError(f"--depths expects ADD/MUL/REC triples like 2/2/3, got {tok.strip()!r}")
+        a, m, r = map(int, parts)
+        if not (1 <= a <= 4 and 1 <= m <= 4 and 0 <= r <= 4):
+            raise UserError(f"--depths {tok.strip()!r}: AddStages and MulStages must be in 1..4, "
+                            "RecStages in 0..4")
+        out.append((a, m, r))
+    if len(set(out)) != len(out):
+        raise UserError(f"--depths lists a triple twice: {text!r}")
+    return out
+
+
+def depth_design(cfg: str, depth: tuple[int, int, int]) -> Design:
+    """The IU configuration `cfg` at pipeline depth (add, mul, rec); at the configured depth it
+    is the main run's design (same key, so its netlist is reused)."""
+    from trisect._config import CONFIG
+    p = dict(IU_CONFIGS[cfg])
+    iu = CONFIG["iu"]
+    if depth != (iu["add_stages"], iu["mul_stages"], iu["rec_stages"]):
+        p.update(AddStages=depth[0], MulStages=depth[1], RecStages=depth[2])
+        key = f"iu_{cfg}_d{depth[0]}{depth[1]}{depth[2]}"
+    else:
+        key = f"iu_{cfg}"
+    return Design(key, "iu", p, cycles_per_test=p["Fold"])
+
+
+def run_depth(flow: Flow, cfg: str, depths: list[tuple[int, int, int]], jobs: int) -> dict:
+    from trisect._config import CONFIG
+    from trisect.rtl import iu_latency
+    designs = [depth_design(cfg, d) for d in depths]
+    results = _run_parallel(flow, designs, ["sky130hd"], jobs)
+    points = []
+    for (a, m, r), d in zip(depths, designs):
+        e = results["sky130hd"][d.key]
+        st = {"iu": {**CONFIG["iu"], "add_stages": a, "mul_stages": m, "rec_stages": r}}
+        points.append({"add_stages": a, "mul_stages": m, "rec_stages": r,
+                       "latency": iu_latency(IU_CONFIGS[cfg]["Fold"], st),
+                       "area_um2": e["area_um2"], "flops": e["flops"],
+                       "critical_path_ns": e["critical_path_ns"], "fmax_mhz": e["fmax_mhz"],
+                       "mtests_per_s": e["mtests_per_s"], "critical_path": e["critical_path"],
+                       "rtl_digest": e["rtl_digest"]})
+    return {"library": "sky130hd", "config": cfg, "cycles_per_test": IU_CONFIGS[cfg]["Fold"],
+            "period_target_ns": flow.period_ns, "points": points}
+
+
+def plot_depth(depth: dict, png: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    pts = depth["points"]
+    ax.plot([p["area_um2"] / 1e6 for p in pts], [p["fmax_mhz"] for p in pts], "o")
+    by_area = sorted(pts, key=lambda p: p["area_um2"])
+    for i, p in enumerate(by_area):
+        # left of the point when the next one to the right would sit on the label
+        nxt = by_area[i + 1] if i + 1 < len(by_area) else None
+        crowded = nxt is not None and (nxt["area_um2"] - p["area_um2"]) < 0.035e6 and \
+            abs(nxt["fmax_mhz"] - p["fmax_mhz"]) < 8
+        ax.annotate(f"{p['add_stages']}/{p['mul_stages']}/{p['rec_stages']}, L={p['latency']}",
+                    (p["area_um2"] / 1e6, p["fmax_mhz"]), fontsize=8, textcoords="offset points",
+                    xytext=(-4, 3) if crowded else (4, 3), ha="right" if crowded else "left")
+    ax.axhline(100, color="tab:red", ls="--", lw=0.8, label="100 MHz (target)")
+    ax.axhline(200, color="tab:green", ls=":", lw=0.8, label="200 MHz (aim)")
+    ax.axvline(0.5, color="tab:gray", ls="--", lw=0.8, label="0.5 mm$^2$ (target)")
+    ax.set_xlabel("IU standard-cell area (mm$^2$)")
+    ax.set_ylabel("Fmax (MHz)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title(f"iu_{depth['config']}: pipeline depth add/mul/rec stages, latency L "
+                 f"({depth['library']})", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
 def plot_sweep(sweep: dict, png: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -920,6 +1111,19 @@ def _run_parallel(flow: Flow, designs: list[Design], libs: list[str], jobs: int)
     if errors:
         raise RuntimeError(f"{len(errors)} synthesis job(s) failed; first:\n{errors[0]}")
     return results
+
+
+def _save_sweep(out: Path, stem: str, result: dict, meta: dict, plot) -> None:
+    """<stem>.json (with the run's meta) and its plot <stem>.png in the results directory."""
+    result["meta"] = meta
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{stem}.json").write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+    plot(result, out / f"{stem}.png")
+
+
+def _depth_config(text: str) -> str:
+    """depth mode: one IU configuration; the default `--configs all` means the paper's design."""
+    return "fold2_cull1" if text == "all" else text.removeprefix("iu_")
 
 
 def tu_design(sfx: str) -> Design:
@@ -980,6 +1184,13 @@ def main_synth(args) -> int:
         raise UserError("mode 'module' needs --module NAME")
     if args.mode == "sweep":
         _int_list(args.stages)
+    if args.mode == "depth":
+        _depth_list(args.depths)
+        if args.lib not in ("both", "sky130hd"):
+            raise UserError("depth runs on sky130hd only (the design library)")
+        if _depth_config(args.configs) not in IU_CONFIGS:
+            raise UserError(f"depth runs one IU configuration, e.g. --configs fold2_cull1; "
+                            f"got {args.configs!r}")
     if args.mode == "gatesim":
         gatesim_design(args.design, 6)
         if args.vectors < 1:
@@ -995,7 +1206,7 @@ def main_synth(args) -> int:
     flow = Flow(repo, build, args.period_ns, args.mapper)
     flow.booth = args.mult == "booth"
     sfx = flow.key_suffix()
-    meta = {"tools": tool_versions(flow.yosys, flow.mapper), "period_target_ns": args.period_ns,
+    meta = {"tools": flow.versions, "period_target_ns": args.period_ns,
             "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "git": git_state(repo),
             "libraries": {}}
@@ -1032,7 +1243,7 @@ def main_synth(args) -> int:
                                          "input_driver": L.cfg["driver"], "output_load_pf": round(L.load_pf, 6)}
             merge_results(out / "synth.json", res, meta)
             if args.mode == "iu":
-                for t in targets(load_json(out / "synth.json")):
+                for t in targets(load_json(out / "synth.json"), load_json(out / "sweep.json")):
                     say(f"  target {t['target']}: {t['measured']} (goal {t['goal']}) "
                         f"{'met' if t['met'] else 'NOT met'}; {t['note']}")
         elif args.mode == "sweep":
@@ -1044,13 +1255,21 @@ def main_synth(args) -> int:
             if len(libs) != 1:
                 raise UserError("the sweep runs on one library: pass --lib sky130hd or --lib sg13g2")
             sweep = run_sweep(flow, units, _int_list(args.stages), libs[0], args.jobs)
-            sweep["meta"] = meta
-            out.mkdir(parents=True, exist_ok=True)
-            (out / "sweep.json").write_text(json.dumps(sweep, indent=1, sort_keys=True) + "\n")
-            plot_sweep(sweep, out / "sweep.png")
+            _save_sweep(out, "sweep", sweep, meta, plot_sweep)
             for p in sweep["points"]:
                 say(f"  {p['unit']} Stages={p['stages']}: {p['area_um2']:.0f} um2, "
                     f"{p['critical_path_ns']:.3f} ns, {p['fmax_mhz']:.1f} MHz")
+        elif args.mode == "depth":
+            cfg = _depth_config(args.configs)
+            depths = _depth_list(args.depths)
+            say(f"trisect synth depth: iu_{cfg} at {len(depths)} pipeline depths, sky130hd, "
+                f"{args.jobs} job(s); build dir {build}")
+            depth = run_depth(flow, cfg, depths, args.jobs)
+            _save_sweep(out, "iu_depth", depth, meta, plot_depth)
+            for p in depth["points"]:
+                say(f"  add/mul/rec {p['add_stages']}/{p['mul_stages']}/{p['rec_stages']}: latency "
+                    f"{p['latency']}, {p['area_um2'] / 1e6:.3f} mm2, {p['flops']} flops, "
+                    f"{p['fmax_mhz']:.1f} MHz")
         elif args.mode == "gatesim":
             if args.vectors < 1:
                 raise UserError("--vectors must be >= 1")
@@ -1078,7 +1297,8 @@ EPILOG = """examples:
   trisect synth                                 4 IU configs x both libraries
   trisect synth --lib sky130hd --configs fold2 --period-ns 5
   trisect synth module --module fp_mul -P Stages=2 --lib sky130hd
-  trisect synth sweep --units mul,add,rec --stages 1,2,3
+  trisect synth sweep --units mul,add,rec --stages 0,1,2,3,4
+  trisect synth depth --depths 1/1/1,2/2/3 --jobs 2   whole-IU pipeline depth (Fold 2 + culling)
   trisect synth gatesim --design fp --vectors 100000
   trisect synth report                          rewrite synth.md from the JSON files
 
@@ -1090,7 +1310,8 @@ def register(sub) -> None:
                        description=__doc__, epilog=EPILOG,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("mode", nargs="?", default="iu",
-                   choices=["iu", "module", "sweep", "gatesim", "report"], help="what to run (default iu)")
+                   choices=["iu", "module", "sweep", "depth", "gatesim", "report"],
+                   help="what to run (default iu)")
     p.add_argument("--lib", default="both", help="sky130hd, sg13g2 or both (default both; sweep: "
                    "sky130hd)")
     p.add_argument("--configs", default="all",
@@ -1111,7 +1332,11 @@ def register(sub) -> None:
     p.add_argument("-P", "--param", action="append", metavar="NAME=VALUE",
                    help="module mode: parameter override (repeatable)")
     p.add_argument("--units", default="mul,add,rec", help="sweep: FP units (default mul,add,rec)")
-    p.add_argument("--stages", default="1,2,3", help="sweep: Stages values (default 1,2,3)")
+    p.add_argument("--stages", default="0,1,2,3,4",
+                   help="sweep: Stages values (default 0,1,2,3,4; Stages 0 feeds the area floor)")
+    p.add_argument("--depths", default=IU_DEPTHS_DEFAULT,
+                   help="depth: AddStages/MulStages/RecStages triples of the IU (default "
+                        f"{IU_DEPTHS_DEFAULT}); --configs picks the IU (default fold2_cull1)")
     p.add_argument("--design", default="fp", help="gatesim: design (fp, tu, iu, iu_fold1_cull1, ...)")
     p.add_argument("--vectors", type=int, default=100000, help="gatesim: random vectors (default 1e5)")
     p.add_argument("--seed", type=int, default=1, help="gatesim: random seed (default 1)")
