@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Every measured figure of the README's "Results at a glance" and of docs/, in one command:
+#   tools/reproduce.sh              all steps (about 1.5 h cold on 2 cores, far less with the
+#                                   synthesis and Verilator caches of build/ warm)
+#   tools/reproduce.sh hw           the hardware steps only (lint .. gatesim)
+#   tools/reproduce.sh STEP ...     the named steps, e.g. synth depth
+#   tools/reproduce.sh --list       the steps and what each reproduces
+# Results land where each command puts them (synth/results/, out/); one log per step in
+# out/reproduce/. Stops at the first failing step. Run tools/setup.sh first.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+T=.venv/bin/trisect
+[ -x "$T" ] || { echo "reproduce: .venv missing, run tools/setup.sh first" >&2; exit 2; }
+JOBS="${JOBS:-2}"
+LOG=out/reproduce
+
+# name | what it reproduces | command
+STEPS=(
+  "fp|host FP path vs integer reference, REC table size and error (docs/fp-semantics.md)|$T bench fp"
+  "embree|agreement with Embree on the six scenes, build and render time ratios (docs/scenes.md)|$T bench embree"
+  "lint|Verilator -Wall on the four IU configurations and the TU node step|$T rtl lint"
+  "cosim|RTL vs model, full vector counts (docs/rtl.md)|$T rtl cosim --full"
+  "resources|FP units per IU configuration vs the paper's 24 / 23 / 6|$T rtl resources --json $LOG/resources.json"
+  "synth|SKY130 HD / SG13G2 area and clock, IU configurations + TU node step (synth/results/)|$T synth --jobs $JOBS"
+  "array|the same with Yosys' array multipliers (Fold 1, Fold 2)|$T synth --mult array --configs fold1,fold2 --jobs $JOBS"
+  "sweep|FP-unit pipeline depth sweep and the area floor (synth.md)|$T synth sweep --jobs $JOBS"
+  "depth|whole-IU pipeline depth: area, clock, latency (iu_depth.png)|$T synth depth --jobs $JOBS"
+  "depth_cosim|the depths of 'depth' against the model|$T rtl cosim --config 2,1 --stages 1/1/1/0 --stages 1/2/2/0 --stages 2/1/2/0 --stages 2/2/2/0 --stages 3/3/3/0"
+  "gatesim|gate-level SKY130 netlists vs the model (FP units, TU, IU Fold 2 and Fold 1 with culling)|$T synth gatesim --design fp --vectors 100000 && $T synth gatesim --design tu --vectors 100000 && $T synth gatesim --design iu_fold2_cull1 --vectors 100000 && $T synth gatesim --design iu_fold1_cull1 --vectors 100000"
+  "paper|the paper's six-scene experiment, Tables 1 and 3 (docs/simulator.md)|$T bench paper --out out/paper"
+  "simsweep|the simulator's design-space sweeps on conference (docs/simulator.md)|$T sweep conference --out out/sweep --no-progress"
+)
+HW="lint cosim resources synth array sweep depth depth_cosim gatesim"
+
+names() { for s in "${STEPS[@]}"; do echo "${s%%|*}"; done; }
+
+if [ "${1:-}" = "--list" ] || [ "${1:-}" = "-h" ] || [ "${1:-}" = "--help" ]; then
+  sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'
+  echo
+  for s in "${STEPS[@]}"; do
+    IFS='|' read -r n what _ <<<"$s"
+    printf '  %-12s %s\n' "$n" "$what"
+  done
+  exit 0
+fi
+
+want=("$@")
+[ ${#want[@]} -eq 0 ] && mapfile -t want < <(names)
+if [ "${want[*]}" = "hw" ]; then read -r -a want <<<"$HW"; fi
+for w in "${want[@]}"; do
+  names | grep -qx -- "$w" || { echo "reproduce: unknown step '$w' (tools/reproduce.sh --list)" >&2; exit 2; }
+done
+
+mkdir -p "$LOG"
+summary=()
+for s in "${STEPS[@]}"; do
+  IFS='|' read -r n what cmd <<<"$s"
+  [[ " ${want[*]} " == *" $n "* ]] || continue
+  echo "== $n: $what"
+  echo "   $cmd   (log $LOG/$n.log)"
+  t0=$(date +%s)
+  if bash -c "$cmd" >"$LOG/$n.log" 2>&1; then
+    summary+=("$(printf '%-12s ok      %5ss' "$n" $(( $(date +%s) - t0 )))")
+  else
+    rc=$?
+    tail -20 "$LOG/$n.log" >&2
+    echo "reproduce: step '$n' failed (exit $rc); full log $LOG/$n.log" >&2
+    exit 1
+  fi
+done
+echo "== done"
+printf '%s\n' "${summary[@]}"
