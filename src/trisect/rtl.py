@@ -154,7 +154,8 @@ def build_fp(log=print, stages=None) -> Path:
 ALT_STAGES = (1, 1, 0, 1)
 
 
-def _stage_cfg(stages) -> dict:
+def stage_cfg(stages) -> dict:
+    """The configuration with the IU's (add, mul, rec, cmp) pipeline depths replaced."""
     a, m, r, c = stages
     return {"iu": {**CONFIG["iu"], "add_stages": a, "mul_stages": m, "rec_stages": r,
                    "cmp_stages": c}}
@@ -371,7 +372,7 @@ def cosim(full: bool = False, seed: int = 1, configs=None, streams: bool = True,
     if full and not only and not stages:
         runs += [(2, 1, ALT_STAGES), (1, 1, ALT_STAGES)]
     for fold, cull, stages in runs:
-        cfg = _stage_cfg(stages) if stages else CONFIG
+        cfg = stage_cfg(stages) if stages else CONFIG
         lat = iu_latency(fold, cfg)
         extra = f", stages add/mul/rec/cmp {stages}" if stages else ""
         log(f"== IU Fold {fold} Cull {cull}{extra} (latency formula {lat} cycles)")

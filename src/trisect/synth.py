@@ -1011,13 +1011,13 @@ def depth_design(cfg: str, depth: tuple[int, int, int]) -> Design:
 
 def run_depth(flow: Flow, cfg: str, depths: list[tuple[int, int, int]], jobs: int) -> dict:
     from trisect._config import CONFIG
-    from trisect.rtl import iu_latency
+    from trisect.rtl import iu_latency, stage_cfg
     designs = [depth_design(cfg, d) for d in depths]
     results = _run_parallel(flow, designs, ["sky130hd"], jobs)
     points = []
     for (a, m, r), d in zip(depths, designs):
         e = results["sky130hd"][d.key]
-        st = {"iu": {**CONFIG["iu"], "add_stages": a, "mul_stages": m, "rec_stages": r}}
+        st = stage_cfg((a, m, r, CONFIG["iu"]["cmp_stages"]))
         points.append({"add_stages": a, "mul_stages": m, "rec_stages": r,
                        "latency": iu_latency(IU_CONFIGS[cfg]["Fold"], st),
                        "area_um2": e["area_um2"], "flops": e["flops"],
