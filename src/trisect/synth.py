@@ -636,7 +636,7 @@ def area_floor(data: dict, sweep: dict, min_mhz: float = 100.0) -> dict:
         clock = sum(n[u] * at_clock[u]["area_um2"] for u in FLOOR_UNITS) + cmp_um2
         out[key] = {"counts": n, "comb_um2": comb, "clock_um2": clock, "area_um2": e["area_um2"],
                     "stages_at_clock": {u: at_clock[u]["stages"] for u in FLOOR_UNITS},
-                    "min_mhz": min_mhz, "cycles_per_test": e.get("cycles_per_test")}
+                    "min_mhz": min_mhz}
     return out
 
 
