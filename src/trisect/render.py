@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from trisect._config import CONFIG
-from trisect.cli import image_size, thread_count, vec3
+from trisect.cli.args import image_size, thread_count, vec3
 
 EPILOG = """examples:
   trisect render                          built-in default scene -> default.png

@@ -45,7 +45,7 @@ FAST = {"fp_random": 300_000, "rec_exps": "127", "iu_random": 100_000, "iu_perf"
 def repo_root() -> Path:
     root = Path(__file__).resolve().parents[2]
     if not (root / "rtl" / "iu.sv").exists():
-        from trisect.cli import UserError
+        from trisect.errors import UserError
         raise UserError(f"the RTL sources are not beside this package ({root}/rtl): "
                         "run from a source checkout")
     return root
@@ -58,7 +58,7 @@ def build_root() -> Path:
 def verilator() -> str:
     exe = shutil.which("verilator")
     if exe is None:
-        from trisect.cli import UserError
+        from trisect.errors import UserError
         raise UserError("verilator not found on PATH (Debian: apt-get install verilator)")
     return exe
 
@@ -448,7 +448,7 @@ def _raw():
 
 
 def _parse_configs(items):
-    from trisect.cli import UserError
+    from trisect.errors import UserError
     if not items:
         return None
     out = []
@@ -465,7 +465,7 @@ def _parse_configs(items):
 
 def _cmd_cosim(args) -> int:
     if args.seed < 0:
-        from trisect.cli import UserError
+        from trisect.errors import UserError
         raise UserError("--seed must be >= 0")
     return cosim_logged(full=args.full, seed=args.seed, configs=_parse_configs(args.config),
                         streams=not args.no_streams, fp_units=not args.no_fp, tu=not args.no_tu,
@@ -476,7 +476,7 @@ def _parse_stages(items):
     """--stages A/M/R/C values -> tuples; Fold 2 needs AddStages >= 1 (rtl/iu.sv)."""
     if not items:
         return None
-    from trisect.cli import UserError
+    from trisect.errors import UserError
     out = []
     for it in items:
         parts = it.split("/")
@@ -515,7 +515,7 @@ def _cmd_lint(args) -> int:
 
 
 def _cmd_capture(args) -> int:
-    from trisect.cli import UserError
+    from trisect.errors import UserError
     from trisect.scene import SceneError
     if args.rays <= 0:
         raise UserError("--rays must be positive")

@@ -39,7 +39,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from trisect.cli import UserError
+from trisect.errors import UserError
 
 IU_CONFIGS = {
     "fold1_cull0": {"Fold": 1, "Cull": 0},

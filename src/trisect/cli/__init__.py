@@ -1,0 +1,45 @@
+"""The `trisect` command line. Each subcommand lives in its own module, which exposes
+`register(subparsers)`; this file only wires them together."""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from trisect.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UserError
+
+# Subcommand modules, in the order `trisect --help` lists them.
+COMMANDS = ("trisect.render", "trisect.sim", "trisect.bench", "trisect.synth", "trisect.rtl")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="trisect",
+        description="Open ray-triangle intersection hardware: render scenes with the "
+        "bit-accurate model, simulate the unit cycle by cycle, synthesize it.",
+        epilog="Exit codes: 0 success, 1 a check or benchmark target failed, 2 bad input.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return int(args.func(args) or EXIT_OK)
+    except UserError as exc:
+        print(f"trisect: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:  # an unwritable output path, a missing input file, a full disk
+        print(f"trisect: error: {exc.strerror or exc}"
+              + (f": {exc.filename}" if exc.filename else ""), file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("trisect: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED

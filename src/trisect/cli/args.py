@@ -1,0 +1,44 @@
+"""argparse value types shared by the subcommands: each rejects a bad value with a message
+argparse prints as a usage error (exit code 2)."""
+from __future__ import annotations
+
+import argparse
+import math
+
+
+def vec3(text: str) -> tuple[float, float, float]:
+    try:
+        v = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z numbers, got {text!r}") from None
+    if len(v) != 3:
+        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers, got {text!r}")
+    return v
+
+
+def _parse(text: str, kind, what: str):
+    try:
+        return kind(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+
+
+def image_size(text: str) -> int:
+    n = _parse(text, int, "an integer")
+    if not 1 <= n <= 16384:
+        raise argparse.ArgumentTypeError(f"must be between 1 and 16384, got {n}")
+    return n
+
+
+def thread_count(text: str) -> int:
+    n = _parse(text, int, "an integer")
+    if n < 0:
+        raise argparse.ArgumentTypeError("must be >= 0 (0 = all cores)")
+    return n
+
+
+def positive_float(text: str) -> float:
+    x = _parse(text, float, "a number")
+    if not (x > 0 and math.isfinite(x)):
+        raise argparse.ArgumentTypeError("must be a positive number")
+    return x
