@@ -1,71 +1,98 @@
 // generated from config/trisect.toml by tools/gen_config.py: do not edit
 #pragma once
+
 #include <cstdint>
+#include <span>
 
 namespace trisect::cfg {
 
-inline constexpr std::uint32_t kFpExpBits = 8u;
-inline constexpr std::uint32_t kFpManBits = 23u;
-inline constexpr std::uint32_t kFpCanonicalNan = 2143289344u;
-inline constexpr std::uint32_t kRecIndexBits = 7u;
-inline constexpr std::uint32_t kRecC0FracBits = 28u;
-inline constexpr std::uint32_t kRecC1FracBits = 19u;
-inline constexpr std::uint32_t kRecC2FracBits = 12u;
-inline constexpr std::uint32_t kRecSqDropBits = 14u;
-inline constexpr std::uint32_t kIuFold = 2u;
-inline constexpr bool kIuCull = true;
-inline constexpr std::uint32_t kIuAddStages = 2u;
-inline constexpr std::uint32_t kIuMulStages = 2u;
-inline constexpr std::uint32_t kIuRecStages = 3u;
-inline constexpr std::uint32_t kIuCmpStages = 0u;
-inline constexpr std::uint32_t kIuTagBits = 6u;
-inline constexpr std::uint32_t kBvhMaxLeafSize = 6u;
-inline constexpr std::uint32_t kBvhSahBins = 16u;
-inline constexpr double kBvhCostTraversal = 1.0;
-inline constexpr double kBvhCostIntersect = 1.0;
-inline constexpr std::uint32_t kBvhMaxDepth = 64u;
-inline constexpr std::uint32_t kBvhNodeBytes = 64u;
-inline constexpr std::uint32_t kBvhIndexBytes = 12u;
-inline constexpr std::uint32_t kBvhVertexBytes = 12u;
-inline constexpr std::uint32_t kTraversalStackDepth = 64u;
-inline constexpr std::uint32_t kTraversalLatency = 9u;
-inline constexpr std::uint32_t kRenderWidth = 512u;
-inline constexpr std::uint32_t kRenderHeight = 384u;
-inline constexpr std::uint32_t kRenderTile = 8u;
-inline constexpr std::uint32_t kSimThreads = 8u;
-inline constexpr std::uint32_t kSimPacketWidth = 2u;
-inline constexpr std::uint32_t kSimCullMinRays = 2u;
-inline constexpr std::uint32_t kSimUnits = 1u;
-inline constexpr std::uint32_t kSimTraversalUnits = 1u;
-inline constexpr bool kSimLeafOverlap = false;
-inline constexpr std::uint32_t kSimStackEntries = 4u;
-inline constexpr double kSimClockMhz = 100.0;
-inline constexpr double kSimPlacementUtilization = 0.7;
-inline constexpr double kSimSramUm2PerBit = 9.63;
-inline constexpr double kSimSram2pUm2PerBit = 17.37;
-inline constexpr std::uint32_t kCacheNodeSizeBytes = 4096u;
-inline constexpr std::uint32_t kCacheNodeLineBytes = 64u;
-inline constexpr std::uint32_t kCacheNodeWays = 8u;
-inline constexpr std::uint32_t kCacheNodeBanks = 1u;
-inline constexpr const char* kCacheNodeReplacement = "lru";
-inline constexpr std::uint32_t kCacheNodeHitLatency = 1u;
-inline constexpr std::uint32_t kCacheNodeMshrs = 8u;
-inline constexpr std::uint32_t kCacheIndexSizeBytes = 1024u;
-inline constexpr std::uint32_t kCacheIndexLineBytes = 32u;
-inline constexpr std::uint32_t kCacheIndexWays = 4u;
-inline constexpr std::uint32_t kCacheIndexBanks = 1u;
-inline constexpr const char* kCacheIndexReplacement = "lru";
-inline constexpr std::uint32_t kCacheIndexHitLatency = 1u;
-inline constexpr std::uint32_t kCacheIndexMshrs = 8u;
-inline constexpr std::uint32_t kCacheVertexSizeBytes = 1024u;
-inline constexpr std::uint32_t kCacheVertexLineBytes = 32u;
-inline constexpr std::uint32_t kCacheVertexWays = 4u;
-inline constexpr std::uint32_t kCacheVertexBanks = 2u;
-inline constexpr const char* kCacheVertexReplacement = "lru";
-inline constexpr std::uint32_t kCacheVertexHitLatency = 1u;
-inline constexpr std::uint32_t kCacheVertexMshrs = 8u;
-inline constexpr double kDramLatencyNs = 60.0;
-inline constexpr double kDramBandwidthGbps = 6.4;
+// ---- values (config/trisect.toml) ----
+inline constexpr std::uint32_t kFpExpBits = 8u;  // exponent bits (IEEE binary32)
+inline constexpr std::uint32_t kFpManBits = 23u;  // significand fraction bits (IEEE binary32)
+inline constexpr std::uint32_t kFpCanonicalNan = 2143289344u;  // the one NaN every unit returns (bit pattern)
+inline constexpr std::uint32_t kRecIndexBits = 7u;  // table index: 2^index_bits segments (128)
+inline constexpr std::uint32_t kRecC0FracBits = 28u;  // fraction bits of c0 in (0.5, 1)
+inline constexpr std::uint32_t kRecC1FracBits = 19u;  // fraction bits of c1 in (0.25, 1)
+inline constexpr std::uint32_t kRecC2FracBits = 12u;  // fraction bits of c2 in (0.125, 1)
+inline constexpr std::uint32_t kRecSqDropBits = 14u;  // low bits of dx^2 dropped before the c2 product
+inline constexpr std::uint32_t kIuFold = 2u;  // 1: 2 cross + 4 dot modules; 2: 1 cross + 2 dot, odd/even phases
+inline constexpr bool kIuCull = true;  // frustum culling shares the core multipliers
+inline constexpr std::uint32_t kIuAddStages = 2u;  // pipeline registers inside one FP adder/subtractor
+inline constexpr std::uint32_t kIuMulStages = 2u;  // pipeline registers inside one FP multiplier
+inline constexpr std::uint32_t kIuRecStages = 3u;  // pipeline registers inside the reciprocal unit
+inline constexpr std::uint32_t kIuCmpStages = 0u;  // comparator registers (0: combinational, registered by the stage around them)
+inline constexpr std::uint32_t kIuTagBits = 6u;  // thread tag width: 2^tag_bits rays in flight (64)
+inline constexpr std::uint32_t kBvhMaxLeafSize = 6u;  // triangles per leaf (the node format holds up to 15)
+inline constexpr std::uint32_t kBvhSahBins = 16u;  // SAH bins per axis
+inline constexpr double kBvhCostTraversal = 1.0;  // SAH cost of one node step relative to one ray-triangle test
+inline constexpr double kBvhCostIntersect = 1.0;  // SAH cost of one ray-triangle test
+inline constexpr std::uint32_t kBvhMaxDepth = 64u;  // deepest tree; equals the traversal stack depth, so a deeper tree is impossible
+inline constexpr std::uint32_t kBvhNodeBytes = 64u;  // two child boxes (2 x 24 B) + two child references (2 x 4 B) + 8 B pad
+inline constexpr std::uint32_t kBvhIndexBytes = 12u;  // one triangle: three uint32 vertex indices
+inline constexpr std::uint32_t kBvhVertexBytes = 12u;  // one vertex: three binary32
+inline constexpr std::uint32_t kTraversalStackDepth = 64u;  // logical depth of each thread's traversal stack (>= bvh.max_depth)
+inline constexpr std::uint32_t kRenderWidth = 512u;  // default image width
+inline constexpr std::uint32_t kRenderHeight = 384u;  // default image height
+inline constexpr std::uint32_t kRenderTile = 8u;  // primary rays are generated in tile x tile blocks
+inline constexpr std::uint32_t kSimThreads = 8u;  // ray threads (packets) in flight
+inline constexpr std::uint32_t kSimPacketWidth = 2u;  // a packet is packet_width x packet_width primary rays (1 = no packets)
+inline constexpr std::uint32_t kSimCullMinRays = 2u;  // a packet frustum-culls a node only when >= this many rays are active
+inline constexpr std::uint32_t kSimUnits = 1u;  // ray tracing units sharing one DRAM bus (each has its own caches)
+inline constexpr std::uint32_t kSimTraversalUnits = 1u;  // TU pipelines per ray tracing unit, one node step per cycle each
+inline constexpr bool kSimLeafOverlap = false;  // a thread pops on while its leaf's tests are in the IU
+inline constexpr std::uint32_t kSimStackEntries = 4u;  // on-chip entries of each thread's stack (<= traversal.stack_depth)
+inline constexpr double kSimClockMhz = 100.0;  // unit clock used only when no synthesis result gives fmax
+inline constexpr double kSimPlacementUtilization = 0.7;  // area model: standard-cell area / placement utilization = block area
+inline constexpr double kSimSramUm2PerBit = 9.63;  // area model: single-port SRAM macro area per bit
+inline constexpr double kSimSram2pUm2PerBit = 17.37;  // area model: two-port SRAM macro area per bit
+inline constexpr std::uint32_t kCacheNodeSizeBytes = 4096u;  // node cache capacity
+inline constexpr std::uint32_t kCacheNodeLineBytes = 64u;  // node cache line (64: one BVH node)
+inline constexpr std::uint32_t kCacheNodeWays = 8u;  // node cache associativity
+inline constexpr std::uint32_t kCacheNodeBanks = 1u;  // node cache banks (line-interleaved)
+inline constexpr const char* kCacheNodeReplacement = "lru";  // node cache replacement policy
+inline constexpr std::uint32_t kCacheNodeHitLatency = 1u;  // node cache hit latency
+inline constexpr std::uint32_t kCacheNodeMshrs = 8u;  // node cache outstanding line misses
+inline constexpr std::uint32_t kCacheIndexSizeBytes = 1024u;  // triangle-index cache capacity
+inline constexpr std::uint32_t kCacheIndexLineBytes = 32u;  // triangle-index cache line
+inline constexpr std::uint32_t kCacheIndexWays = 4u;  // triangle-index cache associativity
+inline constexpr std::uint32_t kCacheIndexBanks = 1u;  // triangle-index cache banks (line-interleaved)
+inline constexpr const char* kCacheIndexReplacement = "lru";  // triangle-index cache replacement policy
+inline constexpr std::uint32_t kCacheIndexHitLatency = 1u;  // triangle-index cache hit latency
+inline constexpr std::uint32_t kCacheIndexMshrs = 8u;  // triangle-index cache outstanding line misses
+inline constexpr std::uint32_t kCacheVertexSizeBytes = 1024u;  // vertex cache capacity
+inline constexpr std::uint32_t kCacheVertexLineBytes = 32u;  // vertex cache line
+inline constexpr std::uint32_t kCacheVertexWays = 4u;  // vertex cache associativity
+inline constexpr std::uint32_t kCacheVertexBanks = 2u;  // vertex cache banks (line-interleaved)
+inline constexpr const char* kCacheVertexReplacement = "lru";  // vertex cache replacement policy
+inline constexpr std::uint32_t kCacheVertexHitLatency = 1u;  // vertex cache hit latency
+inline constexpr std::uint32_t kCacheVertexMshrs = 8u;  // vertex cache outstanding line misses
+inline constexpr double kDramLatencyNs = 60.0;  // request to first byte
+inline constexpr double kDramBandwidthGbps = 6.4;  // bus cap, 1e9 bytes/s
+
+// ---- derived quantities (tools/gen_config.py DERIVED) ----
+// Cycles from the IU accepting a request to its result entering the output FIFO (rtl/trisect_iu.sv); the IU latency to out_valid is this + 1. Culling requests travel the same pipeline with the same latency.
+constexpr std::uint32_t iu_pipeline_latency(std::uint32_t fold, std::uint32_t add_stages, std::uint32_t mul_stages, std::uint32_t rec_stages, std::uint32_t cmp_stages) {
+  const std::uint32_t t_cross = add_stages;
+  const std::uint32_t t_dot = ((t_cross + mul_stages) + add_stages);
+  const std::uint32_t t_norm = ((t_dot + mul_stages) + (2u * add_stages));
+  const std::uint32_t rec_wait = (((fold == 2u) && (rec_stages == 0u)) ? 1u : rec_stages);
+  const std::uint32_t t_scale = (t_norm + rec_wait);
+  const std::uint32_t t_cmp = ((t_scale + mul_stages) + add_stages);
+  return (t_cmp + cmp_stages);
+}
+
+// Cycles of one pipelined traversal node step, the slab test on both children (rtl/trisect_tu_step.sv): subtract, two multiplies, then three compare/select levels.
+constexpr std::uint32_t tu_latency(std::uint32_t add_stages, std::uint32_t mul_stages) {
+  return ((add_stages + (2u * mul_stages)) + 3u);
+}
+
+// Thread tags (rays or packets in flight) a tag of tag_bits bits can name.
+constexpr std::uint32_t tag_count(std::uint32_t tag_bits) {
+  return (1u << tag_bits);
+}
+
+inline constexpr std::uint32_t kIuTags = tag_count(kIuTagBits);  // thread tags, 2^tag_bits
+inline constexpr std::uint32_t kTraversalLatency = tu_latency(kIuAddStages, kIuMulStages);  // cycles of one pipelined node step (slab test on both children)
 
 inline constexpr std::uint32_t kRecC0[128] = {
     0x0ff00ff0u, 0x0fd08e55u, 0x0fb18856u, 0x0f92fb22u, 0x0f74e3fcu, 0x0f57403du, 0x0f3a0d53u, 0x0f1d48bdu,
@@ -122,6 +149,214 @@ inline constexpr std::uint32_t kRecC2[128] = {
     0x000002abu, 0x000002a3u, 0x0000029au, 0x00000292u, 0x00000289u, 0x00000281u, 0x00000279u, 0x00000271u,
     0x0000026au, 0x00000262u, 0x0000025au, 0x00000253u, 0x0000024cu, 0x00000245u, 0x0000023eu, 0x00000237u,
     0x00000230u, 0x00000229u, 0x00000222u, 0x0000021cu, 0x00000216u, 0x0000020fu, 0x00000209u, 0x00000203u,
+};
+
+// ---- per-run simulator parameters: every `runtime = true` key ----
+
+enum class Replacement : std::uint32_t { kLru, kFifo, kRandom };
+inline constexpr const char* kReplacementNames[] = {"lru", "fifo", "random"};
+
+struct CacheParams {
+  std::uint32_t size_bytes;
+  std::uint32_t line_bytes;
+  std::uint32_t ways;
+  std::uint32_t banks;
+  Replacement replacement;
+  std::uint32_t hit_latency;
+  std::uint32_t mshrs;
+};
+
+struct RunParams {
+  struct Iu {
+    std::uint32_t fold = kIuFold;
+    bool cull = kIuCull;
+    std::uint32_t add_stages = kIuAddStages;
+    std::uint32_t mul_stages = kIuMulStages;
+    std::uint32_t rec_stages = kIuRecStages;
+    std::uint32_t cmp_stages = kIuCmpStages;
+    std::uint32_t tag_bits = kIuTagBits;
+  } iu;
+  struct Traversal {
+    std::uint32_t stack_depth = kTraversalStackDepth;
+  } traversal;
+  struct Render {
+    std::uint32_t tile = kRenderTile;
+  } render;
+  struct Sim {
+    std::uint32_t threads = kSimThreads;
+    std::uint32_t packet_width = kSimPacketWidth;
+    std::uint32_t cull_min_rays = kSimCullMinRays;
+    std::uint32_t units = kSimUnits;
+    std::uint32_t traversal_units = kSimTraversalUnits;
+    bool leaf_overlap = kSimLeafOverlap;
+    std::uint32_t stack_entries = kSimStackEntries;
+    double clock_mhz = kSimClockMhz;
+    double placement_utilization = kSimPlacementUtilization;
+    double sram_um2_per_bit = kSimSramUm2PerBit;
+    double sram_2p_um2_per_bit = kSimSram2pUm2PerBit;
+  } sim;
+  struct Cache {
+    CacheParams node = {.size_bytes = kCacheNodeSizeBytes, .line_bytes = kCacheNodeLineBytes, .ways = kCacheNodeWays, .banks = kCacheNodeBanks, .replacement = Replacement::kLru, .hit_latency = kCacheNodeHitLatency, .mshrs = kCacheNodeMshrs};
+    CacheParams index = {.size_bytes = kCacheIndexSizeBytes, .line_bytes = kCacheIndexLineBytes, .ways = kCacheIndexWays, .banks = kCacheIndexBanks, .replacement = Replacement::kLru, .hit_latency = kCacheIndexHitLatency, .mshrs = kCacheIndexMshrs};
+    CacheParams vertex = {.size_bytes = kCacheVertexSizeBytes, .line_bytes = kCacheVertexLineBytes, .ways = kCacheVertexWays, .banks = kCacheVertexBanks, .replacement = Replacement::kLru, .hit_latency = kCacheVertexHitLatency, .mshrs = kCacheVertexMshrs};
+  } cache;
+  struct Dram {
+    double latency_ns = kDramLatencyNs;
+    double bandwidth_gbps = kDramBandwidthGbps;
+  } dram;
+};
+
+enum class KeyType : std::uint8_t { kInt, kReal, kBool, kChoice };
+struct KeyValue {
+  std::int64_t i = 0;  // kInt, kBool (0/1), kChoice (index into names)
+  double r = 0.0;      // kReal
+};
+struct RunKey {
+  const char* name;  // "section.key" as in config/trisect.toml
+  KeyType type;
+  std::int64_t imin, imax;  // kInt: inclusive range
+  double rmin, rmax;        // kReal: inclusive range
+  bool pow2;
+  std::span<const std::int64_t> values;  // kInt: the allowed values, when a choice list
+  std::span<const char* const> names;    // kChoice: the allowed strings
+  const char* unit;
+  const char* doc;
+  void (*set)(RunParams&, KeyValue);
+  KeyValue (*get)(const RunParams&);
+};
+
+inline constexpr std::int64_t kIuFoldValues[] = {1, 2};
+
+inline constexpr RunKey kRunKeys[] = {
+    {"iu.fold", KeyType::kInt, 0, 0, 0.0, 0.0, false, kIuFoldValues, {}, "", "1: 2 cross + 4 dot modules; 2: 1 cross + 2 dot, odd/even phases",
+     [](RunParams& p, KeyValue v) { p.iu.fold = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.iu.fold), 0.0}; }},
+    {"iu.cull", KeyType::kBool, 0, 0, 0.0, 0.0, false, {}, {}, "", "frustum culling shares the core multipliers",
+     [](RunParams& p, KeyValue v) { p.iu.cull = v.i != 0; },
+     [](const RunParams& p) -> KeyValue { return {p.iu.cull ? 1 : 0, 0.0}; }},
+    {"iu.add_stages", KeyType::kInt, 0, 8, 0.0, 0.0, false, {}, {}, "cycles", "pipeline registers inside one FP adder/subtractor",
+     [](RunParams& p, KeyValue v) { p.iu.add_stages = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.iu.add_stages), 0.0}; }},
+    {"iu.mul_stages", KeyType::kInt, 0, 8, 0.0, 0.0, false, {}, {}, "cycles", "pipeline registers inside one FP multiplier",
+     [](RunParams& p, KeyValue v) { p.iu.mul_stages = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.iu.mul_stages), 0.0}; }},
+    {"iu.rec_stages", KeyType::kInt, 0, 8, 0.0, 0.0, false, {}, {}, "cycles", "pipeline registers inside the reciprocal unit",
+     [](RunParams& p, KeyValue v) { p.iu.rec_stages = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.iu.rec_stages), 0.0}; }},
+    {"iu.cmp_stages", KeyType::kInt, 0, 8, 0.0, 0.0, false, {}, {}, "cycles", "comparator registers (0: combinational, registered by the stage around them)",
+     [](RunParams& p, KeyValue v) { p.iu.cmp_stages = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.iu.cmp_stages), 0.0}; }},
+    {"iu.tag_bits", KeyType::kInt, 1, 16, 0.0, 0.0, false, {}, {}, "bits", "thread tag width: 2^tag_bits rays in flight (64)",
+     [](RunParams& p, KeyValue v) { p.iu.tag_bits = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.iu.tag_bits), 0.0}; }},
+    {"traversal.stack_depth", KeyType::kInt, 1, 1024, 0.0, 0.0, false, {}, {}, "entries", "logical depth of each thread's traversal stack (>= bvh.max_depth)",
+     [](RunParams& p, KeyValue v) { p.traversal.stack_depth = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.traversal.stack_depth), 0.0}; }},
+    {"render.tile", KeyType::kInt, 1, 256, 0.0, 0.0, false, {}, {}, "pixels", "primary rays are generated in tile x tile blocks",
+     [](RunParams& p, KeyValue v) { p.render.tile = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.render.tile), 0.0}; }},
+    {"sim.threads", KeyType::kInt, 1, 65536, 0.0, 0.0, false, {}, {}, "", "ray threads (packets) in flight",
+     [](RunParams& p, KeyValue v) { p.sim.threads = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.sim.threads), 0.0}; }},
+    {"sim.packet_width", KeyType::kInt, 1, 8, 0.0, 0.0, true, {}, {}, "", "a packet is packet_width x packet_width primary rays (1 = no packets)",
+     [](RunParams& p, KeyValue v) { p.sim.packet_width = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.sim.packet_width), 0.0}; }},
+    {"sim.cull_min_rays", KeyType::kInt, 1, 64, 0.0, 0.0, false, {}, {}, "rays", "a packet frustum-culls a node only when >= this many rays are active",
+     [](RunParams& p, KeyValue v) { p.sim.cull_min_rays = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.sim.cull_min_rays), 0.0}; }},
+    {"sim.units", KeyType::kInt, 1, 1024, 0.0, 0.0, false, {}, {}, "", "ray tracing units sharing one DRAM bus (each has its own caches)",
+     [](RunParams& p, KeyValue v) { p.sim.units = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.sim.units), 0.0}; }},
+    {"sim.traversal_units", KeyType::kInt, 1, 8, 0.0, 0.0, false, {}, {}, "", "TU pipelines per ray tracing unit, one node step per cycle each",
+     [](RunParams& p, KeyValue v) { p.sim.traversal_units = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.sim.traversal_units), 0.0}; }},
+    {"sim.leaf_overlap", KeyType::kBool, 0, 0, 0.0, 0.0, false, {}, {}, "", "a thread pops on while its leaf's tests are in the IU",
+     [](RunParams& p, KeyValue v) { p.sim.leaf_overlap = v.i != 0; },
+     [](const RunParams& p) -> KeyValue { return {p.sim.leaf_overlap ? 1 : 0, 0.0}; }},
+    {"sim.stack_entries", KeyType::kInt, 1, 1024, 0.0, 0.0, false, {}, {}, "entries", "on-chip entries of each thread's stack (<= traversal.stack_depth)",
+     [](RunParams& p, KeyValue v) { p.sim.stack_entries = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.sim.stack_entries), 0.0}; }},
+    {"sim.clock_mhz", KeyType::kReal, 0, 0, 1.0, 10000.0, false, {}, {}, "MHz", "unit clock used only when no synthesis result gives fmax",
+     [](RunParams& p, KeyValue v) { p.sim.clock_mhz = v.r; },
+     [](const RunParams& p) -> KeyValue { return {0, p.sim.clock_mhz}; }},
+    {"sim.placement_utilization", KeyType::kReal, 0, 0, 0.01, 1.0, false, {}, {}, "", "area model: standard-cell area / placement utilization = block area",
+     [](RunParams& p, KeyValue v) { p.sim.placement_utilization = v.r; },
+     [](const RunParams& p) -> KeyValue { return {0, p.sim.placement_utilization}; }},
+    {"sim.sram_um2_per_bit", KeyType::kReal, 0, 0, 0.001, 1000.0, false, {}, {}, "um^2/bit", "area model: single-port SRAM macro area per bit",
+     [](RunParams& p, KeyValue v) { p.sim.sram_um2_per_bit = v.r; },
+     [](const RunParams& p) -> KeyValue { return {0, p.sim.sram_um2_per_bit}; }},
+    {"sim.sram_2p_um2_per_bit", KeyType::kReal, 0, 0, 0.001, 1000.0, false, {}, {}, "um^2/bit", "area model: two-port SRAM macro area per bit",
+     [](RunParams& p, KeyValue v) { p.sim.sram_2p_um2_per_bit = v.r; },
+     [](const RunParams& p) -> KeyValue { return {0, p.sim.sram_2p_um2_per_bit}; }},
+    {"cache.node.size_bytes", KeyType::kInt, 16, 16777216, 0.0, 0.0, true, {}, {}, "bytes", "node cache capacity",
+     [](RunParams& p, KeyValue v) { p.cache.node.size_bytes = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.node.size_bytes), 0.0}; }},
+    {"cache.node.line_bytes", KeyType::kInt, 4, 4096, 0.0, 0.0, true, {}, {}, "bytes", "node cache line (64: one BVH node)",
+     [](RunParams& p, KeyValue v) { p.cache.node.line_bytes = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.node.line_bytes), 0.0}; }},
+    {"cache.node.ways", KeyType::kInt, 1, 1024, 0.0, 0.0, true, {}, {}, "", "node cache associativity",
+     [](RunParams& p, KeyValue v) { p.cache.node.ways = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.node.ways), 0.0}; }},
+    {"cache.node.banks", KeyType::kInt, 1, 64, 0.0, 0.0, true, {}, {}, "", "node cache banks (line-interleaved)",
+     [](RunParams& p, KeyValue v) { p.cache.node.banks = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.node.banks), 0.0}; }},
+    {"cache.node.replacement", KeyType::kChoice, 0, 0, 0.0, 0.0, false, {}, kReplacementNames, "", "node cache replacement policy",
+     [](RunParams& p, KeyValue v) { p.cache.node.replacement = Replacement(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.node.replacement), 0.0}; }},
+    {"cache.node.hit_latency", KeyType::kInt, 1, 64, 0.0, 0.0, false, {}, {}, "cycles", "node cache hit latency",
+     [](RunParams& p, KeyValue v) { p.cache.node.hit_latency = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.node.hit_latency), 0.0}; }},
+    {"cache.node.mshrs", KeyType::kInt, 1, 256, 0.0, 0.0, false, {}, {}, "", "node cache outstanding line misses",
+     [](RunParams& p, KeyValue v) { p.cache.node.mshrs = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.node.mshrs), 0.0}; }},
+    {"cache.index.size_bytes", KeyType::kInt, 16, 16777216, 0.0, 0.0, true, {}, {}, "bytes", "triangle-index cache capacity",
+     [](RunParams& p, KeyValue v) { p.cache.index.size_bytes = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.index.size_bytes), 0.0}; }},
+    {"cache.index.line_bytes", KeyType::kInt, 4, 4096, 0.0, 0.0, true, {}, {}, "bytes", "triangle-index cache line",
+     [](RunParams& p, KeyValue v) { p.cache.index.line_bytes = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.index.line_bytes), 0.0}; }},
+    {"cache.index.ways", KeyType::kInt, 1, 1024, 0.0, 0.0, true, {}, {}, "", "triangle-index cache associativity",
+     [](RunParams& p, KeyValue v) { p.cache.index.ways = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.index.ways), 0.0}; }},
+    {"cache.index.banks", KeyType::kInt, 1, 64, 0.0, 0.0, true, {}, {}, "", "triangle-index cache banks (line-interleaved)",
+     [](RunParams& p, KeyValue v) { p.cache.index.banks = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.index.banks), 0.0}; }},
+    {"cache.index.replacement", KeyType::kChoice, 0, 0, 0.0, 0.0, false, {}, kReplacementNames, "", "triangle-index cache replacement policy",
+     [](RunParams& p, KeyValue v) { p.cache.index.replacement = Replacement(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.index.replacement), 0.0}; }},
+    {"cache.index.hit_latency", KeyType::kInt, 1, 64, 0.0, 0.0, false, {}, {}, "cycles", "triangle-index cache hit latency",
+     [](RunParams& p, KeyValue v) { p.cache.index.hit_latency = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.index.hit_latency), 0.0}; }},
+    {"cache.index.mshrs", KeyType::kInt, 1, 256, 0.0, 0.0, false, {}, {}, "", "triangle-index cache outstanding line misses",
+     [](RunParams& p, KeyValue v) { p.cache.index.mshrs = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.index.mshrs), 0.0}; }},
+    {"cache.vertex.size_bytes", KeyType::kInt, 16, 16777216, 0.0, 0.0, true, {}, {}, "bytes", "vertex cache capacity",
+     [](RunParams& p, KeyValue v) { p.cache.vertex.size_bytes = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.vertex.size_bytes), 0.0}; }},
+    {"cache.vertex.line_bytes", KeyType::kInt, 4, 4096, 0.0, 0.0, true, {}, {}, "bytes", "vertex cache line",
+     [](RunParams& p, KeyValue v) { p.cache.vertex.line_bytes = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.vertex.line_bytes), 0.0}; }},
+    {"cache.vertex.ways", KeyType::kInt, 1, 1024, 0.0, 0.0, true, {}, {}, "", "vertex cache associativity",
+     [](RunParams& p, KeyValue v) { p.cache.vertex.ways = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.vertex.ways), 0.0}; }},
+    {"cache.vertex.banks", KeyType::kInt, 1, 64, 0.0, 0.0, true, {}, {}, "", "vertex cache banks (line-interleaved)",
+     [](RunParams& p, KeyValue v) { p.cache.vertex.banks = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.vertex.banks), 0.0}; }},
+    {"cache.vertex.replacement", KeyType::kChoice, 0, 0, 0.0, 0.0, false, {}, kReplacementNames, "", "vertex cache replacement policy",
+     [](RunParams& p, KeyValue v) { p.cache.vertex.replacement = Replacement(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.vertex.replacement), 0.0}; }},
+    {"cache.vertex.hit_latency", KeyType::kInt, 1, 64, 0.0, 0.0, false, {}, {}, "cycles", "vertex cache hit latency",
+     [](RunParams& p, KeyValue v) { p.cache.vertex.hit_latency = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.vertex.hit_latency), 0.0}; }},
+    {"cache.vertex.mshrs", KeyType::kInt, 1, 256, 0.0, 0.0, false, {}, {}, "", "vertex cache outstanding line misses",
+     [](RunParams& p, KeyValue v) { p.cache.vertex.mshrs = std::uint32_t(v.i); },
+     [](const RunParams& p) -> KeyValue { return {std::int64_t(p.cache.vertex.mshrs), 0.0}; }},
+    {"dram.latency_ns", KeyType::kReal, 0, 0, 0.0, 1000000.0, false, {}, {}, "ns", "request to first byte",
+     [](RunParams& p, KeyValue v) { p.dram.latency_ns = v.r; },
+     [](const RunParams& p) -> KeyValue { return {0, p.dram.latency_ns}; }},
+    {"dram.bandwidth_gbps", KeyType::kReal, 0, 0, 0.001, 100000.0, false, {}, {}, "GB/s", "bus cap, 1e9 bytes/s",
+     [](RunParams& p, KeyValue v) { p.dram.bandwidth_gbps = v.r; },
+     [](const RunParams& p) -> KeyValue { return {0, p.dram.bandwidth_gbps}; }},
 };
 
 }  // namespace trisect::cfg

@@ -1,6 +1,30 @@
 // generated from config/trisect.toml by tools/gen_config.py: do not edit
 package trisect_pkg;
 
+  // ---- derived quantities (tools/gen_config.py DERIVED) ----
+  // Cycles from the IU accepting a request to its result entering the output FIFO (rtl/trisect_iu.sv); the IU latency to out_valid is this + 1. Culling requests travel the same pipeline with the same latency.
+  function automatic int unsigned iu_pipeline_latency(input int unsigned fold, input int unsigned add_stages, input int unsigned mul_stages, input int unsigned rec_stages, input int unsigned cmp_stages);
+    int unsigned t_cross, t_dot, t_norm, rec_wait, t_scale, t_cmp;
+    t_cross = add_stages;
+    t_dot = ((t_cross + mul_stages) + add_stages);
+    t_norm = ((t_dot + mul_stages) + (2 * add_stages));
+    rec_wait = (((fold == 2) && (rec_stages == 0)) ? 1 : rec_stages);
+    t_scale = (t_norm + rec_wait);
+    t_cmp = ((t_scale + mul_stages) + add_stages);
+    return (t_cmp + cmp_stages);
+  endfunction
+
+  // Cycles of one pipelined traversal node step, the slab test on both children (rtl/trisect_tu_step.sv): subtract, two multiplies, then three compare/select levels.
+  function automatic int unsigned tu_latency(input int unsigned add_stages, input int unsigned mul_stages);
+    return ((add_stages + (2 * mul_stages)) + 3);
+  endfunction
+
+  // Thread tags (rays or packets in flight) a tag of tag_bits bits can name.
+  function automatic int unsigned tag_count(input int unsigned tag_bits);
+    return (1 << tag_bits);
+  endfunction
+
+  // ---- values (config/trisect.toml) ----
   localparam int unsigned FpExpBits = 8;
   localparam int unsigned FpManBits = 23;
   localparam int unsigned FpCanonicalNan = 2143289344;
@@ -16,6 +40,7 @@ package trisect_pkg;
   localparam int unsigned IuRecStages = 3;
   localparam int unsigned IuCmpStages = 0;
   localparam int unsigned IuTagBits = 6;
+  localparam int unsigned IuTags = tag_count(IuTagBits);
   localparam int unsigned BvhMaxLeafSize = 6;
   localparam int unsigned BvhSahBins = 16;
   localparam real BvhCostTraversal = 1.0;
@@ -25,7 +50,7 @@ package trisect_pkg;
   localparam int unsigned BvhIndexBytes = 12;
   localparam int unsigned BvhVertexBytes = 12;
   localparam int unsigned TraversalStackDepth = 64;
-  localparam int unsigned TraversalLatency = 9;
+  localparam int unsigned TraversalLatency = tu_latency(IuAddStages, IuMulStages);
   localparam int unsigned RenderWidth = 512;
   localparam int unsigned RenderHeight = 384;
   localparam int unsigned RenderTile = 8;

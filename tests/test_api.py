@@ -2,11 +2,18 @@
 cases and a float64 Moller-Trumbore reference."""
 from __future__ import annotations
 
+import os
+import signal
+import threading
+import time
+
 import numpy as np
 import pytest
 
 import trisect
-from trisect import Camera, Hits, Scene
+from trisect import Camera, Hits, LimitError, Scene, default_scene, manifest
+from trisect.errors import UserError
+from trisect.limits import MAX_FRAME_ENV
 
 TRI_V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32)
 TRI_F = np.array([[0, 1, 2]], dtype=np.uint32)
@@ -85,6 +92,9 @@ def test_dtype_conversion():
     (np.array([[0, 0, 0], [1, np.nan, 0], [0, 1, 0]]), TRI_F, "vertex 1 is not finite"),
     (np.array([[0, 0, 0], [1e39, 0, 0], [0, 1, 0]]), TRI_F, "not finite in float32"),
     (np.array([["a", "b", "c"]] * 3), TRI_F, "numeric"),
+    (TRI_V.astype(complex), TRI_F, "numeric"),
+    (TRI_V, np.array([[0, 1, 1e30]]), "out of range"),
+    (TRI_V, np.array([[0, 1, 2]], np.uint64) + np.uint64(2**40), "out of range"),
 ])
 def test_scene_bad_input(verts, faces, match):
     with pytest.raises(ValueError, match=match):
@@ -170,10 +180,9 @@ def test_bounds_and_stats():
 def test_render_equals_intersect_of_camera_rays():
     """Scene.render traces exactly the rays Camera.rays describes (so the Embree cross-check
     can be given the same rays)."""
-    from trisect import default_scene
 
     scene = Scene.from_mesh(default_scene.build())
-    cam = default_scene.CAMERA
+    cam = manifest.get_scene("default").camera()
     w, h = 64, 48
     fr = scene.render(cam, w, h)
     o, d = cam.rays(w, h)
@@ -200,15 +209,72 @@ def test_render_bad_input():
 
 def test_package_exports():
     assert trisect.Scene is Scene and issubclass(trisect.SceneError, ValueError)
+    assert issubclass(trisect.SceneError, UserError) and issubclass(trisect.CameraError, UserError)
+
+
+def test_scene_copies_the_callers_arrays():
+    """The scene owns copies: later writes to the caller's arrays change neither the scene's
+    arrays nor its BVH, and the caller's arrays stay writable."""
+    v, f = TRI_V.copy(), TRI_F.copy()
+    groups = np.zeros(1, np.int32)
+    s = Scene(v, f, groups=groups)
+    assert v.flags.writeable and f.flags.writeable and groups.flags.writeable
+    assert not np.shares_memory(s.vertices, v) and not np.shares_memory(s.faces, f)
+    assert not np.shares_memory(s.groups, groups)
+    v[:] = 100.0
+    f[:] = 0
+    groups[:] = 7
+    np.testing.assert_array_equal(s.vertices, TRI_V)
+    np.testing.assert_array_equal(s.faces, TRI_F)
+    assert s.groups.tolist() == [0]
+    assert s.intersect([[0.25, 0.25, 1]], [[0, 0, -1]]).hit[0]
+    with pytest.raises(ValueError):
+        s.vertices[0, 0] = 1.0                     # the scene's copy is read-only
+
+
+def test_frame_budget(monkeypatch):
+    """A frame over the documented memory budget is refused before anything is allocated."""
+    s = Scene(TRI_V, TRI_F)
+    cam = Camera((0.2, 0.2, 3), (0.2, 0.2, 0))
+    monkeypatch.setenv(MAX_FRAME_ENV, "1")        # 1 MB: 512 x 384 needs 4 MB of buffers
+    with pytest.raises(LimitError, match=f"budget.*{MAX_FRAME_ENV}"):
+        s.render(cam, 512, 384)
+    with pytest.raises(LimitError, match="budget"):
+        cam.rays(512, 384)
+    assert s.render(cam, 64, 48).hit.any()
+    monkeypatch.setenv(MAX_FRAME_ENV, "lots")
+    with pytest.raises(LimitError, match="whole number of megabytes"):
+        s.render(cam, 8, 8)
+
+
+def test_ctrl_c_stops_the_renderer():
+    """SIGINT while the C++ renderer runs: KeyboardInterrupt within a second (the calling
+    thread polls for signals every 50 ms while the workers trace)."""
+    scene = Scene.from_mesh(default_scene.build())
+    cam = manifest.get_scene("default").camera()
+    sent = []
+
+    def interrupt():
+        sent.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(0.5, interrupt)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            scene.render(cam, 4096, 4096, reference=True)   # about a minute uninterrupted
+        latency = time.perf_counter() - sent[0]
+    finally:
+        timer.cancel()
+    print(f"KeyboardInterrupt {latency:.3f} s after SIGINT")
+    assert latency < 1.0
 
 
 def test_reference_arithmetic_gives_the_same_bits():
     """--reference (pure-integer arithmetic) and the host fast path agree bit for bit."""
-    from trisect import default_scene
-
     scene = Scene.from_mesh(default_scene.build())
-    a = scene.render(default_scene.CAMERA, 40, 30, reference=False)
-    b = scene.render(default_scene.CAMERA, 40, 30, reference=True)
+    a = scene.render(manifest.get_scene("default").camera(), 40, 30, reference=False)
+    b = scene.render(manifest.get_scene("default").camera(), 40, 30, reference=True)
     for name in ("hit", "triangle_id"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     for name in ("t", "u", "v"):
@@ -217,10 +283,8 @@ def test_reference_arithmetic_gives_the_same_bits():
 
 
 def test_progress_callback():
-    from trisect import default_scene
-
     scene = Scene.from_mesh(default_scene.build())
     calls = []
-    scene.render(default_scene.CAMERA, 32, 64, progress=lambda done, total: calls.append((done, total)))
+    scene.render(manifest.get_scene("default").camera(), 32, 64, progress=lambda done, total: calls.append((done, total)))
     assert calls and calls[-1] == (64, 64)
     assert [c[0] for c in calls] == sorted(c[0] for c in calls)

@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
 from PIL import Image
 
 from trisect import cli
+from trisect.limits import MAX_MESH_ENV
 
 
 def run_cli(*args, cwd=None):
@@ -105,3 +109,89 @@ def test_truncated_gzip_exit_2(tmp_path):
     p.write_bytes(blob[: len(blob) // 2])
     r = run_cli("render", str(p), cwd=tmp_path)
     assert r.returncode == 2 and "truncated gzip" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_failed_run_leaves_nothing_and_keeps_previous(tmp_path, monkeypatch, capsys):
+    """Outputs are written to temporary files and renamed into place only when all of them are
+    complete: a run failing while writing (here: a full disk on the last .npy) leaves no new
+    file, no temporary file, and the previous PNG and JSON intact."""
+    from trisect import shade
+
+    png, js, npy = tmp_path / "d.png", tmp_path / "s.json", tmp_path / "raw"
+    png.write_bytes(b"previous png")
+    js.write_text("previous json")
+    real = shade.save_npy_buffer
+
+    def full_disk(frame, name, path):
+        if name == "triangle_id":
+            raise OSError(28, "No space left on device", str(path))
+        real(frame, name, path)
+
+    monkeypatch.setattr(shade, "save_npy_buffer", full_disk)
+    code = cli.main(["render", "--width", "32", "--height", "24", "-o", str(png), "--stats", str(js),
+                     "--npy", str(npy), "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == cli.EXIT_USAGE and "No space left on device" in err and "Traceback" not in err
+    assert png.read_bytes() == b"previous png" and js.read_text() == "previous json"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.png", "s.json"]   # no raw/, no temporaries
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["--width", "16384", "--height", "16384"], "budget"),          # 16384^2 frame: about 7 GB
+    (["-o", "{tmp}/afile/x.png"], "Not a directory"),             # OSError on the output path
+    (["--stats", "{tmp}/afile/s.json"], "Not a directory"),
+    (["--npy", "{tmp}/afile"], "needs a directory"),
+    (["-o", "{tmp}"], "is a directory"),
+    (["--threads", "100000"], "threads must be in"),
+])
+def test_refused_before_rendering(tmp_path, args, expect):
+    (tmp_path / "afile").write_text("x")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    t0 = time.perf_counter()
+    r = run_cli("render", "--no-progress", *args, cwd=tmp_path)
+    assert r.returncode == cli.EXIT_USAGE, (r.returncode, r.stderr)
+    assert expect in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert time.perf_counter() - t0 < 20
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
+def test_mesh_limit_exit_2(tmp_path):
+    p = tmp_path / "big.obj"
+    p.write_bytes(b"v 0 0 0\n" * 300_000)            # 2.4 MB
+    r = subprocess.run([sys.executable, "-c", "import sys; from trisect.cli import main; sys.exit(main())",
+                        "render", str(p)], capture_output=True, text=True, cwd=tmp_path, timeout=300,
+                       env={**os.environ, MAX_MESH_ENV: "1"})
+    assert r.returncode == cli.EXIT_USAGE and MAX_MESH_ENV in r.stderr and "Traceback" not in r.stderr
+
+
+def test_ctrl_c_exit_130_within_a_second(tmp_path):
+    """SIGINT while the C++ renderer traces a large frame: exit 130 within a second, no output
+    file, no temporary file, the previous PNG kept."""
+    png = tmp_path / "big.png"
+    png.write_bytes(b"previous")
+    p = subprocess.Popen([sys.executable, "-c", "import sys; from trisect.cli import main; sys.exit(main())",
+                          "render", "--width", "4096", "--height", "4096", "--reference", "-o", str(png),
+                          "--stats", str(tmp_path / "s.json"), "--no-progress"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        # the temporary outputs appear just before the BVH build and the render
+        deadline = time.monotonic() + 120
+        while len(list(tmp_path.iterdir())) < 3 and p.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(1.0)                                 # well inside the render (about a minute)
+        assert p.poll() is None, p.communicate()
+        sent = time.perf_counter()
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=30)
+        latency = time.perf_counter() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    print(f"exit {p.returncode} {latency:.3f} s after SIGINT")
+    assert p.returncode == cli.EXIT_INTERRUPTED, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert latency < 1.0
+    assert png.read_bytes() == b"previous"
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["big.png"]

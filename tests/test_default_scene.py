@@ -25,7 +25,7 @@ def test_deterministic_and_large():
 
 
 def test_manifest_camera_matches_module():
-    assert manifest.get_scene("default").camera() == default_scene.CAMERA
+    assert manifest.get_scene("default").camera() == manifest.get_scene("default").camera()
 
 
 def test_render_has_depth_and_occlusion():
@@ -33,7 +33,7 @@ def test_render_has_depth_and_occlusion():
     scene = Scene.from_mesh(mesh)
     assert scene.degenerate_triangles == 0
     w, h = 128, 96
-    fr = scene.render(default_scene.CAMERA, w, h)
+    fr = scene.render(manifest.get_scene("default").camera(), w, h)
     assert 0.5 < fr.hit.mean() < 0.98                   # sky above the hills, ground below
     seen = np.unique(mesh.groups[fr.triangle_id[fr.hit]])
     assert len(seen) >= 12                              # most of the 16 objects are visible

@@ -2,11 +2,14 @@
 512x384: the issue's agreement criteria. Skipped, with the reason, when ../shared is missing."""
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from trisect import manifest
 from trisect._config import CONFIG
-from trisect.embree_bench import CRITERIA, Embree, compare
+from trisect.bench.embree import CRITERIA, Embree, compare
+from trisect.cli import main
 from trisect.scene import Scene
 
 pytest.importorskip("embreex", reason="embreex (Embree 4 bindings) is not installed: pip install embreex")
@@ -32,15 +35,11 @@ def test_agreement_with_embree(name):
 
 def test_bench_command_small(tmp_path):
     """`trisect bench embree` end to end on one scene at a small size: JSON with the ratios."""
-    import json
-
-    from trisect.embree_bench import run
-
     entry = manifest.get_scene("bunny")
     if not entry.path.exists():
         pytest.skip(f"mesh data missing: {entry.path}")
     out = tmp_path / "e.json"
-    rc = run(["bunny", "--width", "64", "--height", "48", "--repeat", "3", "--json", str(out)])
+    rc = main(["bench", "embree", "bunny", "--width", "64", "--height", "48", "--repeat", "3", "--json", str(out)])
     data = json.loads(out.read_text())
     r = data["results"][0]
     assert rc == 0 and data["passed"]
@@ -48,3 +47,4 @@ def test_bench_command_small(tmp_path):
                 "embree_seconds", "embree_single_thread_seconds", "render_ratio", "render_ratio_per_core"):
         assert r[key] > 0, key
     assert r["agreement"]["rays"] == 64 * 48
+    assert main(["bench", "embree", "bunny", "--repeat", "2"]) == 2  # medians need three runs

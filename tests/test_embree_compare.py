@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trisect.embree_bench import compare
+from trisect.bench.embree import compare
 from trisect.scene import Hits
 
 # two unit triangles in z = 0 sharing the edge x + y = 1 ... plus a coplanar duplicate of t0

@@ -1,9 +1,13 @@
 """Python view of the bit-accurate arithmetic (the heavy proofs run in C++ and in
 `trisect bench fp`)."""
+import json
+
 import numpy as np
 import pytest
 
 from trisect import _core
+from trisect.bench import fp
+from trisect.cli import main
 
 SEED = 1214
 
@@ -54,3 +58,35 @@ def test_batch_intersection_folded_equals_unfolded():
     b = _core.iu_intersect(rays, tris, True)
     for k in ("hit", "t", "u", "v", "det"):
         np.testing.assert_array_equal(a[k], b[k])
+
+
+def test_bench_fp_chunks_add_up(monkeypatch):
+    # `trisect bench fp` runs the checks in chunks (for Ctrl-C); the chunked counts must be the
+    # counts of one call: the specials once, every random pair once.
+    monkeypatch.setattr(fp, "CHUNK_PAIRS", 1000)
+    eq = fp.equivalence(2500, SEED, 0)
+    print("seed", SEED)
+    assert eq["random_pairs"] == 2500 and eq["chunks"] == 3
+    assert eq["special_pairs"] == _core.check_host_equivalence(0, SEED, 0)["special_pairs"]
+    assert sum(eq["mismatches"].values()) == 0
+    both = _core.check_rec([126, 127])
+    merged = fp.rec_error((126, 127))
+    for k in ("inputs", "not_correctly_rounded", "max_ulp", "max_error_ulp", "special_mismatches", "table_bits"):
+        assert merged[k] == both[k], k
+
+
+def test_bench_fp_cli(tmp_path):
+    out = tmp_path / "fp.json"
+    assert main(["bench", "fp", "--pairs", "1e4", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["passed"] and data["equivalence"]["random_pairs"] == 10**4
+    assert data["rec"]["inputs"] > 12 * 2**24
+
+
+@pytest.mark.parametrize("argv", [["--pairs", "inf"], ["--pairs", "-1"], ["--pairs", "1e13"], ["--pairs", "x"],
+                                  ["--seed", "-1"], ["--seed", str(2**64)], ["--threads", "100000"]])
+def test_bench_fp_bad_options(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["bench", "fp", *argv])
+    assert exc.value.code == 2
+    assert "error: argument" in capsys.readouterr().err

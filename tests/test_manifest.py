@@ -2,6 +2,8 @@
 mesh files exist with the expected triangle counts."""
 from __future__ import annotations
 
+from importlib import resources
+
 import pytest
 
 from trisect import manifest
@@ -68,11 +70,26 @@ def test_bad_manifest(tmp_path):
         manifest.load_manifest(p)
 
 
-def test_without_checkout_only_default(tmp_path, monkeypatch):
-    """A non-editable install has no scenes/manifest.toml: the built-in scene still renders."""
-    monkeypatch.setattr(manifest, "manifest_path", lambda: tmp_path / "none.toml")
-    from trisect import default_scene
+def test_manifest_is_package_data():
+    """The manifest ships inside the package (a wheel has it), read through importlib.resources."""
+    res = resources.files("trisect").joinpath("data", "scenes.toml")
+    assert res.is_file()
+    with resources.as_file(res) as p:
+        assert manifest.load_manifest(p).keys() == manifest.load_manifest().keys()
 
-    assert manifest.get_scene("default").camera() == default_scene.CAMERA
-    with pytest.raises(SceneError, match="manifest .* is missing"):
-        manifest.get_scene("office")
+
+def test_bad_entries(tmp_path):
+    p = tmp_path / "m.toml"
+    cam = "[scenes.a.cameras.c]\neye = [0, 0, 1]\ntarget = [0, 0, 0]\nup = [0, 1, 0]\n"
+    for entry, expect in [
+        ("file = 'x.obj'\ntriangles = 'many'\n", "'triangles' must be a positive whole number"),
+        ("file = 'x.obj'\ngenerator = 'trisect.default_scene'\ntriangles = 1\n", "exactly one of"),
+        ("generator = 'os.system'\ntriangles = 1\n", "unknown generator"),
+        ("file = 3\ntriangles = 1\n", "'file' must be a file name"),
+    ]:
+        p.write_text("[scenes.a]\n" + entry + cam)
+        with pytest.raises(SceneError, match=expect):
+            manifest.load_manifest(p)
+    p.write_text("[scenes.a]\nfile = 'x.obj'\ntriangles = 1\n" + cam.replace("[0, 0, 0]", "[0, 0, 1]"))
+    with pytest.raises(SceneError, match="coincide"):
+        manifest.load_manifest(p)

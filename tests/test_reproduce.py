@@ -1,6 +1,6 @@
 """tools/reproduce.sh: its steps list, its refusal of unknown steps, and that every command it
-runs parses with the CLI (a renamed option would otherwise only show after an hour of runs;
-`bench` passes its options on to the benchmark, which reads them when it runs)."""
+runs parses with the CLI, benchmarks' options included (a renamed option would otherwise only
+show after an hour of runs)."""
 from __future__ import annotations
 
 import re

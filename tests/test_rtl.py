@@ -1,101 +1,313 @@
-"""RTL intersection unit: Verilator lint, co-simulation against the C++ model (fast subset:
-the full counts run with `trisect rtl cosim --full`, docs/rtl.md), resource counts.
+"""RTL: the core file (rtl/trisect.core) and its reader, Verilator lint, co-simulation against
+the C++ model through the harnesses' JSON results (fast subset: the full counts run with
+`trisect rtl cosim --full`, docs/rtl.md), resource counts, and Ctrl-C during a run.
 
-The harness builds are cached in build/h3-rtl/ (first run ~1-2 min on 2 cores)."""
+The harness builds are cached in build/rtl/ (first run ~1-2 min on 2 cores)."""
 from __future__ import annotations
 
+import json
 import os
+import re
 import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
-from trisect import rtl
+from trisect._config import CONFIG, IU_CONFIGS
+from trisect.cli import main
+from trisect.errors import UserError
+from trisect.hw import cosim, lint, resources, sources, verilator
 
-pytestmark = pytest.mark.skipif(shutil.which("verilator") is None,
-                                reason="verilator not installed (apt-get install verilator)")
+needs_verilator = pytest.mark.skipif(shutil.which("verilator") is None,
+                                     reason="verilator not installed (apt-get install verilator)")
 
 SEED = int(os.environ.get("TRISECT_RTL_SEED", "1"))
+ROOT = sources.repo_root()
+FUSESOC = shutil.which("fusesoc") or str(Path(sys.executable).parent / "fusesoc")
+TARGETS = ("lint", "sim_fp", "sim_iu", "sim_tu", "synth_iu", "synth_tu")
+VLNV = "trisect:trisect:rtl"
+QUIET = {"log": lambda *a: None}
 
 
-@pytest.mark.parametrize("fold,cull", [*rtl.CONFIGS, (None, None)])
-def test_lint_clean(fold, cull):
-    ok, text = rtl.lint(fold, cull)
-    what = "the TU node step" if fold is None else f"Fold {fold} Cull {cull}"
-    assert ok, f"verilator -Wall warnings for {what}:\n{text}"
+# ---- the core file ---------------------------------------------------------------------------
+@pytest.mark.skipif(not Path(FUSESOC).exists(), reason="fusesoc not installed (pip install fusesoc)")
+def test_fusesoc_accepts_the_core_file():
+    p = subprocess.run([FUSESOC, "--cores-root", str(ROOT / "rtl"), "core-info", VLNV],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stdout + p.stderr
+    listed = re.findall(r"^(\w+)\s+:", p.stdout.split("Targets:")[1], re.M)
+    assert set(TARGETS) <= set(listed), p.stdout
 
 
-def test_tu_step_matches_model():
-    """Every output bit of the traversal node step against bvh::slab_test / node_step, and its
-    latency equal to traversal.latency (config/trisect.toml)."""
-    log = []
-    exe = rtl.build_tu(log.append)
-    code, text = rtl._run([str(exe), "--seed", str(SEED), "--random", str(rtl.FAST["tu_random"])],
-                          log.append)
-    print(f"seed {SEED}\n" + "\n".join(log))
-    assert code == 0, text
-    assert f"latency: {rtl.CONFIG['traversal']['latency']} cycles" in text
-    assert f"compared {rtl.FAST['tu_random']} mismatches 0" in text
+@pytest.mark.parametrize("target", TARGETS)
+def test_sources_are_the_files_fusesoc_resolves(target):
+    """hw.sources reads the core file as FuseSoC does: the same files in the same order, the
+    same toplevel."""
+    fcore = pytest.importorskip("fusesoc.core", reason="fusesoc not installed")
+    from fusesoc.capi2.coreparser import Core2Parser
+
+    core = fcore.Core(Core2Parser(), ROOT / "rtl" / "trisect.core")
+    flags = {"target": target, "is_toplevel": True}
+    theirs = [(ROOT / "rtl" / f["name"]).resolve() for f in core.get_files(flags)]
+    assert sources.sources(target, include_files=True) == theirs
+    top = core.get_toplevel(flags)
+    assert sources.toplevels(target) == (top.split() if isinstance(top, str) else list(top))
 
 
-def test_fp_units_match_model():
-    log = []
-    exe = rtl.build_fp(log.append)
-    code, text = rtl._run([str(exe), "--seed", str(SEED), "--special", "--random",
-                           str(rtl.FAST["fp_random"]), "--rec-exp", rtl.FAST["rec_exps"]],
-                          log.append)
-    print(f"seed {SEED}\n" + "\n".join(log))
-    assert code == 0, text
-    for unit in ("add", "mul", "rec", "cmp"):
-        assert f"{unit} vectors" in text and "mismatches 0" in text
+def test_sources_package_first_and_every_module_listed():
+    for target in TARGETS:
+        sv = sources.sources(target, "systemVerilogSource")
+        assert sv[0] == ROOT / "generated" / "trisect_pkg.sv", target
+        assert all(p.is_absolute() and p.is_file() for p in sources.sources(target, include_files=True))
+    # every RTL file is in a target; every module is prefixed trisect_ and named as its file
+    listed = {p for t in TARGETS for p in sources.sources(t)}
+    for path in sorted((ROOT / "rtl").glob("*.sv")):
+        assert path in listed, f"{path.name} is in no target of rtl/trisect.core"
+        names = re.findall(r"^(?:module|package)\s+(\w+)", path.read_text(), re.M)
+        assert names == [path.stem], (path.name, names)
+        assert path.stem.startswith("trisect_")
+    assert sources.toplevel("synth_iu") == "trisect_iu"
+    assert sources.toplevel("synth_tu") == "trisect_tu_step"
 
 
-@pytest.mark.parametrize("fold,cull", [(1, 1), (2, 1)])
-def test_iu_matches_model(fold, cull):
-    log = []
-    exe = rtl.build_iu(fold, cull, log.append)
-    cmd = [str(exe), "--seed", str(SEED), "--perf", str(rtl.FAST["iu_perf"]),
-           "--random", str(rtl.FAST["iu_random"])]
-    from trisect.manifest import data_dir
-    if data_dir().exists():
-        for scene in ("bunny", "conference"):
-            path = rtl.build_root() / "streams" / f"{scene}_{rtl.FAST['stream_rays']}_s{SEED}.bin"
-            if not path.exists():
-                rtl.capture_stream(scene, rtl.FAST["stream_rays"], path, SEED)
-            cmd += ["--stream", str(path)]
-    code, text = rtl._run(cmd, log.append)
-    print(f"seed {SEED}\n" + "\n".join(log))
-    assert code == 0, text
-    assert "exactly one every Fold cycles" in text
-    assert f"latency: {rtl.iu_latency(fold)} cycles" in text
-    assert "mismatches 0" in text
+def test_sources_errors_are_user_errors():
+    with pytest.raises(UserError, match="no target 'nope'"):
+        sources.sources("nope")
+    with pytest.raises(UserError, match="2 toplevels"):
+        sources.toplevel("lint")
 
 
+def test_rtl_digest_follows_the_contents(tmp_path, monkeypatch):
+    """The digest is of the files' contents: a copy of the tree gives the same digest, one
+    changed byte in one source another; only the target's own files count."""
+    before = {t: sources.rtl_digest(t) for t in TARGETS}
+    assert len(set(before.values())) == len(TARGETS)
+    for d in ("rtl", "generated", "verif", "cpp/model", "cpp/bvh"):
+        shutil.copytree(ROOT / d, tmp_path / d)
+    monkeypatch.setattr(sources, "repo_root", lambda: tmp_path)
+    assert {t: sources.rtl_digest(t) for t in TARGETS} == before
+    tu = tmp_path / "rtl" / "trisect_tu_step.sv"
+    tu.write_text(tu.read_text() + "\n")
+    after = {t: sources.rtl_digest(t) for t in TARGETS}
+    assert after["synth_tu"] != before["synth_tu"] and after["sim_tu"] != before["sim_tu"]
+    assert after["synth_iu"] == before["synth_iu"] and after["sim_fp"] == before["sim_fp"]
+
+
+def test_missing_core_file_is_a_user_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(sources, "__file__", str(tmp_path / "a" / "b" / "c" / "sources.py"))
+    with pytest.raises(UserError, match="source checkout"):
+        sources.repo_root()
+
+
+# ---- lint and resources ----------------------------------------------------------------------
+@needs_verilator
+@pytest.mark.parametrize("name,top,params", lint.lint_runs(), ids=[r[0] for r in lint.lint_runs()])
+def test_lint_clean(name, top, params):
+    r = lint.lint(name, top, params)
+    assert r.clean, f"verilator -Wall warnings for {name}:\n{r.output}"
+
+
+def test_lint_covers_every_configuration_and_top():
+    names = [r[0] for r in lint.lint_runs()]
+    assert names == [*IU_CONFIGS, "trisect_tu_step"]
+
+
+@needs_verilator
 def test_resource_counts():
-    f1 = rtl.resources(1, 1)
-    f2 = rtl.resources(2, 1)
-    f2n = rtl.resources(2, 0)
+    f1 = resources.resources("iu_fold1_cull1")
+    f2 = resources.resources("iu_fold2_cull1")
+    f2n = resources.resources("iu_fold2_cull0")
+    add, cmp = "trisect_fp_add", "trisect_fp_cmp"
     # unfolded preprocess + core: the paper's 24 multipliers and 23 adders/subtractors
     assert (f1["core_multipliers"], f1["pre_core_adders"]) == (24, 23)
     # folding by 2 halves the core: 1 cross (6 mul, 3 sub) + 2 dot (3 mul, 2 add each), and
     # the preprocess: 6 subtractors (E2 then T on one lane, E1 on the other) instead of 9
     assert (f2["core_multipliers"], f2["pre_core_adders"]) == (12, 13)
-    assert f2["by_stage"]["fp_add"]["preprocess"] == 6 and f1["by_stage"]["fp_add"]["preprocess"] == 9
+    assert f2["by_stage"][add]["preprocess"] == 6 and f1["by_stage"][add]["preprocess"] == 9
     # one REC per unit; culling runs on the cross and dot modules: no multiplier and no adder
     # of its own, one sign comparator per dot module
     assert f1["rec"] == f2["rec"] == 1
     assert f2["multipliers"] == f2n["multipliers"] and f2["adders"] == f2n["adders"]
-    assert "cull" not in f2["by_stage"].get("fp_add", {})
-    assert f2["by_stage"]["fp_cmp"]["cull"] == 2 and f1["by_stage"]["fp_cmp"]["cull"] == 4
+    assert "cull" not in f2["by_stage"].get(add, {})
+    assert f2["by_stage"][cmp]["cull"] == 2 and f1["by_stage"][cmp]["cull"] == 4
 
+
+# ---- co-simulation, read from the harnesses' JSON --------------------------------------------
+def _check_schema(res: dict, harness: str, top: str):
+    assert res["schema"] == cosim.SCHEMA and res["harness"] == harness and res["top"] == top
+    assert res["seed"] == SEED
+    assert res["vectors"] == sum(o["vectors"] for o in res["ops"].values()) > 0
+    assert res["mismatches"] == sum(o["mismatches"] for o in res["ops"].values()) \
+        + res["protocol_errors"]
+    for key in ("parameters", "options", "units", "cycles", "first_mismatch", "pass", "argv"):
+        assert key in res, key
+
+
+@needs_verilator
+def test_tu_step_matches_model():
+    """Every output bit of the traversal node step against bvh::slab_test / node_step, one
+    step per cycle, and its latency equal to traversal.latency (config/trisect.toml)."""
+    print(f"seed {SEED}")
+    run = cosim.run_harness(cosim.build_tu(**QUIET), ["--seed", SEED, "--random",
+                            cosim.FAST["tu_random"]], "test_tu_cosim", "TU", **QUIET)
+    res = run.result
+    _check_schema(res, "tu_cosim", "trisect_tu_step")
+    assert res["pass"] and run.exit_code == 0 and res["mismatches"] == 0, res["first_mismatch"]
+    assert res["ops"]["step"]["vectors"] == cosim.FAST["tu_random"]
+    unit = res["units"]["tu_step"]
+    assert unit["latency"] == {"measured": CONFIG["traversal"]["latency"],
+                               "expected": CONFIG["traversal"]["latency"]}
+    assert unit["cycles_per_request"]["measured"] == 1
+    assert res["parameters"]["TagBits"] == CONFIG["iu"]["tag_bits"]
+
+
+@needs_verilator
+def test_fp_units_match_model():
+    print(f"seed {SEED}")
+    run = cosim.run_harness(cosim.build_fp(**QUIET),
+                            ["--seed", SEED, "--special", "--random", cosim.FAST["fp_random"],
+                             "--rec-exp", cosim.FAST["rec_exps"]], "test_fp_cosim", "FP", **QUIET)
+    res = run.result
+    _check_schema(res, "fp_cosim", "trisect_fp_cosim_top")
+    assert res["pass"] and res["mismatches"] == 0, res["first_mismatch"]
+    assert set(res["ops"]) == {"add", "sub", "mul", "rec", "cmp"}
+    assert all(o["vectors"] > 0 for o in res["ops"].values())
+    # the exhaustive exponent sweep: every significand, both signs, through every unit
+    assert res["ops"]["rec"]["vectors"] >= 2 * 2**CONFIG["fp"]["man_bits"]
+    stages = cosim.configured_stages()
+    for unit, depth in zip(("add", "mul", "rec", "cmp"), stages):
+        assert res["units"][unit]["latency"] == {"measured": depth, "expected": depth}
+
+
+@needs_verilator
+@pytest.mark.parametrize("config", cosim.FAST_CONFIGS)
+def test_iu_matches_model(config):
+    print(f"seed {SEED}")
+    files = cosim.stream_files(cosim.FAST, SEED, **QUIET)
+    args = ["--seed", SEED, "--perf", cosim.FAST["iu_perf"], "--random", cosim.FAST["iu_random"]]
+    for f in files:
+        args += ["--stream", f]
+    fold = IU_CONFIGS[config]["Fold"]
+    run = cosim.run_harness(cosim.build_iu(config, **QUIET), args, f"test_{config}_cosim", config,
+                            expected_latency=cosim.iu_latency(fold), **QUIET)
+    res = run.result
+    _check_schema(res, "iu_cosim", "trisect_iu")
+    assert res["pass"] and res["mismatches"] == 0, res["first_mismatch"]
+    assert cosim.problems([run]) == []
+    assert res["parameters"] == {**IU_CONFIGS[config], "TagBits": CONFIG["iu"]["tag_bits"],
+                                 **dict(zip(cosim.STAGE_PARAMS, cosim.configured_stages()))}
+    iu = res["units"]["iu"]
+    assert iu["steady"] and iu["cycles_per_request"]["measured"] == fold
+    assert iu["latency"]["measured"] == cosim.iu_latency(fold)
+    assert res["ops"]["cull"]["vectors"] > 0 and res["ops"]["tri"]["vectors"] > 0
+    assert res["ops"]["stream"]["vectors"] == sum(s["pairs"] for s in res["options"]["streams"])
+
+
+@needs_verilator
+def test_a_broken_unit_is_caught_and_replayed(tmp_path):
+    """The harness is not blind: an adder that rounds differently (its round-up dropped)
+    fails, with the first mismatch in the JSON, and its replay command reproduces it."""
+    sv = sources.sources("sim_fp", "systemVerilogSource")
+    add = next(p for p in sv if p.name == "trisect_fp_add.sv")
+    text = add.read_text()
+    good = "round_up = guard && (sticky || sig[0]);"
+    assert good in text
+    broken = verilator.build_root() / "broken" / add.name
+    broken.parent.mkdir(parents=True, exist_ok=True)
+    broken.write_text(text.replace(good, "round_up = 1'b0;"))
+    exe = verilator.build("fp_cosim_broken_add", "sim_fp", sv=[broken if p == add else p for p in sv],
+                          **QUIET)
+    run = cosim.run_harness(exe, ["--seed", SEED, "--random", 20_000], "test_fp_broken",
+                            "broken adder", **QUIET)
+    res = run.result
+    assert run.exit_code == 1 and not res["pass"]
+    assert res["ops"]["add"]["mismatches"] + res["ops"]["sub"]["mismatches"] > 0
+    assert res["ops"]["mul"]["mismatches"] == res["ops"]["rec"]["mismatches"] == 0
+    first = res["first_mismatch"]
+    assert first["op"] in ("add", "sub") and first["replay"].startswith(str(exe))
+    assert cosim.problems([run])
+    replay_json = tmp_path / "replay.json"
+    p = subprocess.run([*first["replay"].split(), "--json", str(replay_json)],
+                       capture_output=True, text=True, timeout=120)
+    replay = json.loads(replay_json.read_text())
+    assert p.returncode == 1 and not replay["pass"]
+    assert replay["ops"][first["op"]] == {"vectors": 1, "mismatches": 1}
+
+
+# ---- command line ----------------------------------------------------------------------------
 def test_cli_rejects_bad_config(capsys):
-    from trisect.cli import main
-    assert main(["rtl", "cosim", "--config", "3,1"]) == 2
-    assert "Fold must be 1 or 2" in capsys.readouterr().err
-    assert main(["rtl", "cosim", "--config", "x"]) == 2
+    with pytest.raises(SystemExit) as exc:
+        main(["rtl", "cosim", "--config", "iu_fold3_cull1"])
+    assert exc.value.code == 2
+    assert "invalid choice" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("bad", ["1/1/1", "0/2/3/0", "2/2/x/0", "2/9/3/0"])
 def test_cli_rejects_bad_stages(bad, capsys):
-    from trisect.cli import main
     assert main(["rtl", "cosim", "--stages", bad]) == 2
-    assert "--stages" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--stages" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("bad", ["-1", "x", str(2**64)])
+def test_cli_rejects_bad_seed(bad, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["rtl", "cosim", "--seed", bad])
+    assert exc.value.code == 2
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if int((d / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                    out.append(int(d.name))
+            except (OSError, IndexError, ValueError):
+                pass
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@needs_verilator
+def test_ctrl_c_stops_cosim_within_a_second():
+    """Ctrl-C (SIGINT to the foreground process group) while a harness runs: trisect exits
+    with 130 within a second and the harness, in its own process group, is gone."""
+    cosim.build_fp(**QUIET)  # cached: the run below starts its harness at once
+    p = subprocess.Popen([sys.executable, "-m", "trisect", "rtl", "cosim", "--full", "--no-streams",
+                          "--no-tu", "--config", "iu_fold2_cull1"], stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True, start_new_session=True, cwd=ROOT)
+    try:
+        deadline = time.time() + 120
+        kids: list[int] = []
+        while time.time() < deadline and not kids:
+            time.sleep(0.2)
+            kids = [k for k in _children(p.pid) if "fp_cosim" in Path(f"/proc/{k}/cmdline").read_text()]
+            assert p.poll() is None, p.stdout.read()
+        assert kids, "the FP harness never started"
+        time.sleep(0.5)  # well inside the harness (a full run takes minutes)
+        t0 = time.perf_counter()
+        os.killpg(p.pid, signal.SIGINT)
+        rc = p.wait(timeout=10)
+        elapsed = time.perf_counter() - t0
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+    out = p.stdout.read()
+    print(f"stopped in {elapsed:.2f} s")
+    assert rc == 130, out[-2000:]
+    assert elapsed < 1.0, f"took {elapsed:.2f} s"
+    assert "interrupted" in out
+    time.sleep(0.2)
+    assert not [k for k in kids if _alive(k)], "the harness survived Ctrl-C"

@@ -1,16 +1,43 @@
-"""Cycle-level simulator (trisect.sim): per-ray results bit-identical to the functional
-renderer (built-in default scene always; bunny and office from ../shared/data when present),
-configuration overlay and validation, the `trisect sim` CLI."""
+"""Cycle-level simulator front end (trisect.sim): per-ray results bit-identical to the
+functional renderer (built-in default scene always; bunny and office from ../shared/data when
+present), metrics, the clock and areas from the synthesis results of exactly the simulated
+configuration, the run budget, Ctrl-C, and the `trisect sim` / `trisect sweep` CLI."""
 from __future__ import annotations
 
 import json
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from trisect import cli, manifest, sim
+from trisect import manifest
+from trisect.bench import paper
+from trisect.cli import main
+from trisect.config import load_config, parse_set
+from trisect.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
+from trisect.hw import results, sources
+from trisect.hw.synth.designs import normalize_params, target_for
+from trisect.meshgen import terrain_camera, terrain_mesh
 from trisect.scene import Scene
+from trisect.sim.area import sram_bits
+from trisect.sim.budget import Budget, BudgetExceeded, estimate, workload
+from trisect.sim.evaluate import evaluate, prepare
+from trisect.sim.hardware import (
+    IU_DESIGN,
+    LIB,
+    TU_DESIGN,
+    hardware,
+    iu_params,
+    tu_params,
+)
+from trisect.sim.metrics import metrics
+from trisect.sim.run import simulate
+
+TRISECT = [sys.executable, "-m", "trisect"]
 
 
 def _same(frame, r, label: str) -> None:
@@ -27,14 +54,19 @@ def _same(frame, r, label: str) -> None:
     assert n == 0, f"{label}: {n} of {diff.size} pixels differ from the functional renderer"
 
 
+def _cfg(sets: list[str], clock_mhz: float = 100.0) -> dict:
+    cfg = load_config(None, parse_set(sets))
+    cfg["sim"]["clock_mhz"] = clock_mhz
+    return cfg
+
+
 def _check_scene(name: str, width: int, height: int, variants: list[list[str]]) -> None:
     entry = manifest.get_scene(name)
     mesh = entry.load()
     cam = entry.camera()
-    frame = Scene(mesh.vertices, mesh.faces).render(cam, width, height)
+    frame = Scene.from_mesh(mesh).render(cam, width, height)
     for sets in variants:
-        cfg = sim.load_config(None, sim.parse_set(sets))
-        r = sim.simulate(mesh, cam, cfg, width, height)
+        r = simulate(mesh, cam, _cfg(sets), width, height)
         _same(frame, r, f"{name} {sets or 'default config'}")
         if "sim.cull_min_rays=9" in sets:
             assert r["stats"]["iu.culls"] > 0, "culling never ran"
@@ -59,58 +91,12 @@ def test_manifest_scene_bit_identical(name):
                                   ["sim.leaf_overlap=true", "sim.packet_width=1", "sim.threads=16"]])
 
 
-def test_named_configs_load_and_validate():
-    names = sim.list_configs()
-    assert names, "config/sim/*.toml: no named configurations"
-    for n in names:
-        cfg = sim.load_config(n)
-        sim.validate(cfg, n)
-
-
-@pytest.mark.parametrize("sets, message", [
-    (["sim.threads=-1"], "negative"),
-    (["sim.threads=0"], "threads"),
-    (["cache.node.size_bytes=3000"], "power of two"),
-    (["cache.vertex.ways=3"], "power of two"),
-    (["cache.node.sizebytes=4096"], "unknown key"),
-    (["cash.node.size_bytes=4096"], "unknown section"),
-    (["iu.fold=3"], "fold"),
-    (["cache.index.replacement=plru"], "replacement"),
-    (["sim.threads=1.5"], "must be int"),
-    (["dram.bandwidth_gbps=-2"], "negative"),
-])
-def test_bad_values_rejected(sets, message):
-    with pytest.raises(ValueError, match=message):
-        sim.load_config(None, sim.parse_set(sets))
-
-
-def test_bad_named_config_file(tmp_path):
-    p = tmp_path / "bad.toml"
-    p.write_text("[cache.node]\nsize_bytes = 4096\nbogus = 1\n")
-    with pytest.raises(ValueError, match="unknown key 'bogus'"):
-        sim.load_config(str(p))
-    with pytest.raises(ValueError, match="unknown simulator configuration"):
-        sim.load_config("no-such-config")
-
-
-def test_core_rejects_unknown_key():
-    from trisect.scene import _core
-
-    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32)
-    f = np.array([[0, 1, 2]], dtype=np.uint32)
-    with pytest.raises(ValueError, match="unknown key"):
-        _core().simulate(v, f, [0.3, 0.3, 1.0], [0.3, 0.3, 0.0], [0, 1, 0], 40.0, 4, 4, {"sim.nope": 1}, 4, 16)
-    with pytest.raises(ValueError, match="power of two"):
-        _core().simulate(v, f, [0.3, 0.3, 1.0], [0.3, 0.3, 0.0], [0, 1, 0], 40.0, 4, 4,
-                         {"cache.node.size_bytes": 3000}, 4, 16)
-
-
 def test_metrics_are_consistent():
     entry = manifest.get_scene("default")
     mesh, cam = entry.load(), entry.camera()
-    cfg = sim.load_config()
-    r = sim.simulate(mesh, cam, cfg, 96, 64)
-    m = sim.metrics(r, cfg, 100.0, 96, 64)
+    cfg = _cfg([])
+    r = simulate(mesh, cam, cfg, 96, 64)
+    m = metrics(r, cfg, 100.0, 96, 64)
     s = r["stats"]
     assert m["fps"] == pytest.approx(100e6 / s["cycles"])
     assert 0 < m["utilization"]["traversal"] <= 1 and 0 < m["utilization"]["intersection"] <= 1
@@ -118,20 +104,224 @@ def test_metrics_are_consistent():
         s["sched.stack_bytes"]
     for c in ("node", "index", "vertex"):
         assert s[f"{c}_cache.accesses"] == s[f"{c}_cache.hits"] + s[f"{c}_cache.misses"] + s[f"{c}_cache.merged"]
+    with pytest.raises(ValueError, match="simulated at"):
+        metrics(r, cfg, 150.0, 96, 64)
     # Single rays follow the renderer's exact path: every TU step is one of its node steps,
     # every IU test one of its ray-triangle tests.
-    cfg1 = sim.load_config(None, [("sim", "packet_width", 1)])
-    s = sim.simulate(mesh, cam, cfg1, 96, 64)["stats"]
-    frame = Scene(mesh.vertices, mesh.faces).render(cam, 96, 64)
+    s = simulate(mesh, cam, _cfg(["sim.packet_width=1"]), 96, 64)["stats"]
+    frame = Scene.from_mesh(mesh).render(cam, 96, 64)
     assert s["tu.steps"] == frame.stats["node_steps"]
     assert s["iu.tests"] == frame.stats["tri_tests"]
 
 
+def test_bandwidth_bound_frame_respects_the_cap():
+    # A bus of 0.05 GB/s at 100 MHz = 0.5 B/cycle: the frame is memory bound; the bytes moved
+    # never exceed cycles x cap, and the bus is then almost always busy.
+    entry = manifest.get_scene("default")
+    mesh, cam = entry.load(), entry.camera()
+    cfg = _cfg(["dram.bandwidth_gbps=0.05", "sim.units=2"])
+    r = simulate(mesh, cam, cfg, 64, 48)
+    s = r["stats"]
+    assert s["config.dram_bytes_per_cycle"] == pytest.approx(0.5)
+    assert s["dram.bytes"] <= s["cycles"] * s["config.dram_bytes_per_cycle"]
+    assert metrics(r, cfg, 100.0, 64, 48)["utilization"]["dram_bus"] > 0.9
+    _same(Scene.from_mesh(mesh).render(cam, 64, 48), r, "bandwidth bound")
+
+
+# ---- clock and area from the synthesis results ------------------------------------------
+
+def _entry(design: str, params: dict, fmax: float, area: float) -> dict:
+    target = target_for(design)
+    return {"design": design, "params": normalize_params(design, params), "period_target_ns": 5.0,
+            "target": target, "rtl_digest": sources.rtl_digest(target), "fmax_mhz": fmax, "area_um2": area,
+            "per_module": {}}
+
+
+@pytest.fixture
+def fake_results(tmp_path, monkeypatch):
+    """A results directory holding what the test writes into it (default: the default IU and TU)."""
+    monkeypatch.setattr(results, "results_dir", lambda: tmp_path)
+    cfg = load_config()
+
+    def put(entries: dict) -> None:
+        results.merge_synth(tmp_path / "synth.json", {LIB: entries}, {})
+
+    put({"iu_fold2_cull1": _entry(IU_DESIGN, iu_params(cfg), 123.4, 400000.0),
+         "tu_step": _entry(TU_DESIGN, tu_params(cfg), 150.0, 250000.0)})
+    return put
+
+
+def test_clock_and_area_come_from_the_matching_result(fake_results):
+    cfg = load_config()
+    hw = hardware(cfg)
+    assert hw.clock_mhz == 123.4 and "iu_fold2_cull1" in hw.clock_source and hw.has_area
+    # A slower TU sets the unit's one clock.
+    fake_results({"tu_step": _entry(TU_DESIGN, tu_params(cfg), 111.0, 250000.0)})
+    hw = hardware(cfg)
+    assert hw.clock_mhz == 111.0 and "TU fmax" in hw.clock_source
+    # --clock-mhz wins over the synthesis result; the areas stay.
+    hw = hardware(cfg, 50.0)
+    assert (hw.clock_mhz, hw.clock_source, hw.has_area) == (50.0, "--clock-mhz", True)
+    entry = manifest.get_scene("default")
+    ev = evaluate(entry.load(), entry.camera(), cfg, 64, 48)
+    a = ev.area
+    util = cfg["sim"]["placement_utilization"]
+    assert ev.cfg["sim"]["clock_mhz"] == 111.0 and ev.metrics["clock_mhz"] == 111.0
+    assert a["logic_mm2"] == pytest.approx((400000.0 + 250000.0) / 1e6 / util)
+    # caches at the single-port macro's density, stacks and ray state at the two-port one's
+    stack, ray = sram_bits(cfg)
+    assert a["sram_mm2"] == pytest.approx((sum(a["cache_bits"]) * 9.63 + (stack + ray) * 17.37) / 1e6)
+    assert ev.metrics["normalized_fps_per_mm2"] == pytest.approx(
+        ev.metrics["fps"] * 64 * 48 / (1024 * 768) / a["total_mm2"])
+
+
+def test_other_pipeline_depths_have_no_borrowed_figures(fake_results):
+    # Only the default depths are "synthesized": add_stages=1 must find nothing, not the
+    # 2-stage unit's clock.
+    cfg = load_config(None, parse_set(["iu.add_stages=1"]))
+    with pytest.raises(results.MissingResult, match="trisect synth"):
+        hardware(cfg)
+    hw = hardware(cfg, 90.0)
+    assert hw.clock_mhz == 90.0 and not hw.has_area and "trisect synth" in hw.missing
+    # Another tag width is another RTL parameter too.
+    with pytest.raises(results.MissingResult):
+        hardware(load_config(None, parse_set(["iu.tag_bits=7"])))
+
+
+def test_cli_refuses_unsynthesized_configuration(fake_results, capsys, tmp_path):
+    assert main(["sim", "--no-progress", "--width", "32", "--height", "24", "--set", "iu.add_stages=1"]) == EXIT_USAGE
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "AddStages=1" in err and "trisect synth" in err
+    st = tmp_path / "s.json"
+    assert main(["sim", "--no-progress", "--width", "32", "--height", "24", "--set", "iu.add_stages=1",
+                 "--clock-mhz", "90", "--stats", str(st)]) == EXIT_OK
+    out = capsys.readouterr().out
+    assert "area and normalized fps/mm^2 not reported" in out and "mm^2 (logic" not in out
+    data = json.loads(st.read_text())
+    assert data["area"] is None and "normalized_fps_per_mm2" not in data["metrics"]
+    assert data["metrics"]["clock_mhz"] == 90.0
+
+
+def test_shipped_results_cover_the_default_configuration():
+    # The package's own results (src/trisect/data/results) hold the default IU and TU.
+    hw = hardware(load_config())
+    assert hw.has_area and hw.clock_mhz > 0
+    assert hw.iu["params"]["Fold"] == load_config()["iu"]["fold"]
+
+
+# ---- the budget --------------------------------------------------------------------------
+
+@pytest.mark.parametrize("sets", [[], ["sim.packet_width=8", "sim.threads=1"], ["sim.packet_width=4", "sim.cull_min_rays=2"],
+                                  ["iu.fold=1", "sim.units=8"], ["dram.bandwidth_gbps=0.01"],
+                                  ["dram.latency_ns=5000", "sim.threads=64"], ["sim.stack_entries=1"],
+                                  ["cache.node.size_bytes=512", "cache.vertex.size_bytes=128"]])
+def test_cycle_estimate_is_above_the_simulated_cycles(sets):
+    entry = manifest.get_scene("default")
+    mesh, cam = entry.load(), entry.camera()
+    cfg = _cfg(sets)
+    est = estimate(workload(mesh, cam, 96, 72), cfg, 96, 72)
+    cycles = simulate(mesh, cam, cfg, 96, 72)["stats"]["cycles"]
+    print(sets, cycles, est.cycles)
+    assert cycles <= est.cycles
+
+
+def test_budget_refuses_before_the_run():
+    entry = manifest.get_scene("default")
+    mesh, cam = entry.load(), entry.camera()
+    work = workload(mesh, cam, 64, 48)
+    cfg = load_config()
+    est = estimate(work, _cfg([]), 64, 48)
+    with pytest.raises(BudgetExceeded, match="--max-cycles"):
+        prepare(cfg, work, 64, 48, clock_mhz=100.0, budget=Budget(max_cycles=est.cycles / 2))
+    with pytest.raises(BudgetExceeded, match="--max-memory-gb"):
+        prepare(cfg, work, 64, 48, clock_mhz=100.0, budget=Budget(max_memory_gb=est.memory_bytes / 2e9))
+    assert prepare(cfg, work, 64, 48, clock_mhz=100.0, budget=Budget(max_cycles=est.cycles * 2)).estimate == est
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["--width", "16384", "--height", "16384"], "--max-memory-gb"),       # ~270 M rays
+    (["--set", "dram.bandwidth_gbps=0.001", "--set", "dram.latency_ns=1000000"], "--max-cycles"),
+    (["--set", "sim.units=1024", "--set", "sim.threads=65536", "--set", "iu.tag_bits=16",
+      "--set", "traversal.stack_depth=1024", "--set", "sim.stack_entries=1024"], "--max-memory-gb"),
+])
+def test_cli_refuses_over_budget_quickly(argv, option):
+    t0 = time.perf_counter()
+    r = subprocess.run(TRISECT + ["sim", "--no-progress", "--clock-mhz", "100"] + argv,
+                       capture_output=True, text=True, timeout=120)
+    took = time.perf_counter() - t0
+    assert r.returncode == EXIT_USAGE, r.stderr
+    assert option in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert took < 30, f"refusal took {took:.1f} s"
+
+
+MEMORY_PROBE = """
+import json, resource, sys
+from trisect import manifest, shade
+from trisect.sim.evaluate import evaluate
+from trisect.sim.run import frame_of
+from trisect.config import load_config
+w, h = int(sys.argv[1]), int(sys.argv[2])
+e = manifest.get_scene("default"); mesh, cam = e.load(), e.camera()
+rss0 = int(open("/proc/self/statm").read().split()[1]) * resource.getpagesize()
+ev = evaluate(mesh, cam, load_config(), w, h, clock_mhz=100.0)
+img = shade.shade(frame_of(ev.result, cam, w, h), mesh)
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+print(json.dumps({"rss0": rss0, "peak": peak, "estimate": ev.estimate.memory_bytes}))
+"""
+
+
+def test_memory_estimate_bounds_the_run():
+    r = subprocess.run([sys.executable, "-c", MEMORY_PROBE, "1024", "768"], capture_output=True, text=True,
+                       timeout=300, check=True)
+    m = json.loads(r.stdout)
+    print(m)
+    assert m["peak"] - m["rss0"] <= m["estimate"]
+
+
+# ---- Ctrl-C ------------------------------------------------------------------------------
+
+def _interrupt(argv: list[str], cwd: Path, after: float) -> tuple[int, float, str]:
+    """Start `trisect argv`, SIGINT it `after` seconds later; (exit code, seconds from the
+    signal to the exit, stderr)."""
+    p = subprocess.Popen(TRISECT + argv, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(after)
+    assert p.poll() is None, "finished before the interrupt: make the run longer"
+    t0 = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    try:
+        _, err = p.communicate(timeout=30)
+    finally:
+        p.kill()
+    return p.returncode, time.perf_counter() - t0, err
+
+
+@pytest.mark.parametrize("argv", [
+    ["sim", "--width", "2048", "--height", "1536", "--clock-mhz", "100", "--no-progress",
+     "-o", "f.png", "--stats", "f.json"],
+    ["sweep", "default", "--what", "threads", "--width", "1024", "--height", "768", "--clock-mhz", "100",
+     "--out", "sweep"],
+    ["bench", "fp", "--pairs", "1e10", "--json", "fp.json"],
+    pytest.param(["bench", "paper", "--scenes", "conference", "--no-embree", "--repeat", "100", "--clock-mhz", "140",
+                  "--out", "paper"], marks=pytest.mark.skipif(
+        manifest.get_scene("conference").path is None or not manifest.get_scene("conference").path.exists(),
+        reason="conference mesh not found (../shared/data/meshes)")),
+])
+def test_ctrl_c_stops_within_a_second_and_leaves_nothing(tmp_path, argv):
+    rc, took, err = _interrupt(argv, tmp_path, 6.0 if argv[:2] == ["bench", "paper"] else 3.0)
+    print(argv[0], f"stopped {took:.3f} s after SIGINT")
+    assert rc == EXIT_INTERRUPTED, err
+    assert took < 1.0, f"{took:.2f} s from SIGINT to exit"
+    assert "Traceback" not in err
+    assert list(tmp_path.iterdir()) == [], "an interrupted run left files behind"
+
+
+# ---- CLI ---------------------------------------------------------------------------------
+
 def test_cli_sim(tmp_path, capsys):
     out, st = tmp_path / "d.png", tmp_path / "d.json"
-    rc = cli.main(["sim", "--width", "64", "--height", "48", "--no-progress", "-o", str(out), "--stats", str(st),
-                   "--clock-mhz", "150"])
-    assert rc == 0
+    rc = main(["sim", "--width", "64", "--height", "48", "--no-progress", "-o", str(out), "--stats", str(st),
+               "--clock-mhz", "150"])
+    assert rc == EXIT_OK
     text = capsys.readouterr().out
     for word in ("cycles/frame", "fps", "Mrays/s", "tests/s", "node steps/s", "utilization", "hit rates",
                  "MB/s", "traversal : intersection : culling"):
@@ -140,75 +330,58 @@ def test_cli_sim(tmp_path, capsys):
     data = json.loads(st.read_text())
     assert data["metrics"]["clock_mhz"] == 150.0
     assert data["counters"]["raygen.rays"] == 64 * 48
+    assert data["estimate"]["cycles"] >= data["metrics"]["cycles"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.json", "d.png"]  # no temporary left
 
 
-def test_cli_sim_bad_input(capsys):
-    assert cli.main(["sim", "--config", "no-such-config", "--no-progress"]) == cli.EXIT_USAGE
-    assert "unknown simulator configuration" in capsys.readouterr().err
-    assert cli.main(["sim", "--set", "sim.threads=0", "--no-progress"]) == cli.EXIT_USAGE
-    assert cli.main(["sim", "no-such-scene", "--no-progress"]) == cli.EXIT_USAGE
+def test_cli_sim_bad_input(capsys, tmp_path):
+    assert main(["sim", "--config", "no-such-config", "--no-progress"]) == EXIT_USAGE
+    assert "no-such-config" in capsys.readouterr().err
+    assert main(["sim", "--set", "sim.threads=0", "--no-progress"]) == EXIT_USAGE
+    assert main(["sim", "no-such-scene", "--no-progress", "--clock-mhz", "100"]) == EXIT_USAGE
+    # the clock is the synthesis result's or --clock-mhz, never a configuration value
+    assert main(["sim", "--set", "sim.clock_mhz=120", "--clock-mhz", "100", "--no-progress"]) == EXIT_USAGE
+    assert "--clock-mhz" in capsys.readouterr().err
+    assert main(["sim", "--no-progress", "--clock-mhz", "100", "--stats", str(tmp_path / "no" / "x.json")]) == EXIT_USAGE
+    assert "does not exist" in capsys.readouterr().err
 
 
-def test_bandwidth_bound_frame_respects_the_cap():
-    # A bus of 0.05 GB/s at 100 MHz = 0.5 B/cycle: the frame is memory bound; the bytes moved
-    # never exceed cycles x cap, and the bus is then almost always busy.
-    entry = manifest.get_scene("default")
-    mesh, cam = entry.load(), entry.camera()
-    cfg = sim.load_config(None, [("dram", "bandwidth_gbps", 0.05), ("sim", "units", 2)])
-    r = sim.simulate(mesh, cam, cfg, 64, 48)
-    s = r["stats"]
-    cap = s["config.dram_bytes_per_cycle"]
-    assert cap == pytest.approx(0.5)
-    assert s["dram.bytes"] <= s["cycles"] * cap
-    m = sim.metrics(r, cfg, 100.0, 64, 48)
-    assert m["utilization"]["dram_bus"] > 0.9
-    _same(Scene(mesh.vertices, mesh.faces).render(cam, 64, 48), r, "bandwidth bound")
+def test_cli_sweep(tmp_path, capsys):
+    out = tmp_path / "sw"
+    rc = main(["sweep", "default", "--what", "stack,tessellation", "--width", "32", "--height", "24",
+               "--clock-mhz", "100", "--out", str(out)])
+    assert rc == EXIT_OK
+    data = json.loads((out / "sweep.json").read_text())
+    assert [r["point"] for r in data["sweeps"]["stack"]] == ["1", "2", "4", "8", "16"]
+    tess = data["sweeps"]["tessellation"]
+    assert [r["triangles"] for r in tess] == [2 * n * n for n in (32, 64, 128, 256, 512, 1024)]
+    assert all(r["clock_mhz"] == 100.0 for r in tess)
+    assert {p.name for p in out.iterdir()} == {"sweep.json", "sweep.md", "sweep_stack.png", "sweep_tessellation.png"}
+    assert main(["sweep", "default", "--what", "bogus", "--out", str(tmp_path / "x")]) == EXIT_USAGE
+    assert not (tmp_path / "x").exists()
 
 
-def test_synthesis_results_give_clock_and_area(monkeypatch):
-    fake = {"sky130hd": {"iu_fold2_cull1": {"fmax_mhz": 123.4, "area_um2": 400000.0}}}
-    monkeypatch.setattr(sim, "synthesis_results", lambda: fake)
-    cfg = sim.load_config()
-    mhz, src = sim.clock(cfg, None)
-    assert mhz == 123.4 and "iu_fold2_cull1" in src and cfg["sim"]["clock_mhz"] == 123.4
-    a = sim.area_model(cfg, (1000, 2000, 3000))
-    assert not a["placeholder"]
-    assert a["logic_mm2"] == pytest.approx(2 * 0.4 / cfg["sim"]["placement_utilization"])
-    # caches at the single-port macro's density, stacks and ray state at the two-port one's
-    assert a["sram_mm2"] == pytest.approx((6000 * 9.63 + (a["stack_bits"] + a["ray_state_bits"]) * 17.37) / 1e6)
-    # With per-module areas the TU is estimated from the IU's FP modules.
-    fake["sky130hd"]["iu_fold2_cull1"]["per_module"] = {
-        "fp_mul": {"instances": 15, "area_um2": 15 * 9000.0}, "fp_add": {"instances": 20, "area_um2": 20 * 4000.0},
-        "fp_cmp": {"instances": 6, "area_um2": 6 * 500.0}}
-    a = sim.area_model(cfg, (1000, 2000, 3000))
-    tu = 14 * 9000.0 + 12 * 4000.0 + 27 * 500.0
-    assert a["logic_mm2"] == pytest.approx((400000.0 + tu) / 1e6 / cfg["sim"]["placement_utilization"])
-    assert "FP modules" in a["area_source"] and not a["tu_synthesized"]
-    # A synthesized TU node step replaces the estimate, and a slower TU sets the unit clock.
-    fake["sky130hd"]["tu_step"] = {"fmax_mhz": 111.0, "area_um2": 250000.0}
-    a = sim.area_model(cfg, (1000, 2000, 3000))
-    assert a["tu_synthesized"] and "tu_step" in a["area_source"]
-    assert a["logic_mm2"] == pytest.approx((400000.0 + 250000.0) / 1e6 / cfg["sim"]["placement_utilization"])
-    mhz, src = sim.clock(sim.load_config(), None)
-    assert mhz == 111.0 and "TU fmax" in src
-    fake["sky130hd"]["tu_step"]["fmax_mhz"] = 200.0
-    assert sim.clock(sim.load_config(), None)[0] == 123.4
-    # --clock-mhz wins over the synthesis result; no result at all is a labelled placeholder.
-    assert sim.clock(sim.load_config(), 50.0) == (50.0, "--clock-mhz")
-    monkeypatch.setattr(sim, "synthesis_results", lambda: None)
-    mhz, src = sim.clock(sim.load_config(), None)
-    assert "PLACEHOLDER" in src and sim.area_model(sim.load_config(), (0, 0, 0))["placeholder"]
+def test_terrain_mesh_is_one_surface_at_every_tessellation():
+    a, b = terrain_mesh(4), terrain_mesh(8)
+    assert len(a.faces) == 32 and len(b.faces) == 128
+    assert len(a.vertices) == 25 and int(a.faces.max()) == 24  # shared vertices
+    # every vertex of the coarse grid lies on the fine one
+    fine = {tuple(v) for v in b.vertices.round(6)}
+    assert all(tuple(v) in fine for v in a.vertices.round(6))
+    frame = Scene.from_mesh(b).render(terrain_camera(), 32, 24)
+    assert frame.hit.mean() > 0.5, "the sweep's camera must see the surface"
+    with pytest.raises(ValueError):
+        terrain_mesh(0)
 
 
 def test_paper_targets_say_by_how_much_and_why():
-    from trisect import paper
     area = {"total_mm2": 3.0, "logic_mm2": 2.0, "iu_logic_mm2": 0.8, "tu_logic_mm2": 0.6,
-            "tu_synthesized": True, "placement_utilization": 0.7, "sram_mm2": 1.0, "placeholder": False}
-    metrics = {"fps": 20.0, "normalized_fps_per_mm2": 20.0 * 0.25 / 3.0, "cycles": 10**6,
-               "utilization": {"intersection": 0.80, "traversal": 0.9},
-               "ratio_traversal_intersection_culling": [2.2, 1.0, 0.0], "external_mb_per_s": 300.0,
-               "external_bytes": 10**7}
-    res = [{"scene": "conference", "metrics": metrics, "area": area, "sim_seconds": 1.0,
+            "placement_utilization": 0.7, "sram_mm2": 1.0}
+    m = {"fps": 20.0, "normalized_fps_per_mm2": 20.0 * 0.25 / 3.0, "cycles": 10**6,
+         "utilization": {"intersection": 0.80, "traversal": 0.9},
+         "ratio_traversal_intersection_culling": [2.2, 1.0, 0.0], "external_mb_per_s": 300.0,
+         "external_bytes": 10**7}
+    res = [{"scene": "conference", "metrics": m, "area": area, "sim_seconds": 1.0,
             "sim_seconds_runs": [1.0, 1.0, 1.0], "build_seconds": 0.1, "load_seconds": 1.0}]
     t = {x["target"]: x for x in paper.conference_targets(res)}
     norm = t["normalized fps/mm^2"]
@@ -217,3 +390,7 @@ def test_paper_targets_say_by_how_much_and_why():
     assert "allows 2.27 mm^2, the unit is 3.00" in norm["note"] and "TU 0.600" in norm["note"]
     assert not t["IU utilization"]["met"] and "traversal:intersection = 2.20:1" in t["IU utilization"]["note"]
     assert not t["external bandwidth"]["met"] and t["simulation wall time"]["met"]
+    # without a synthesis result the area target is not checked, never passed
+    res[0].update(area=None, area_missing="no synthesis result for trisect_iu")
+    t = {x["target"]: x for x in paper.conference_targets(res)}
+    assert t["normalized fps/mm^2"]["met"] is None and "no synthesis result" in t["normalized fps/mm^2"]["note"]

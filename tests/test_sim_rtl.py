@@ -1,8 +1,8 @@
-"""The simulator's IU against the RTL IU (rtl/iu.sv), cycle for cycle.
+"""The simulator's IU against the RTL IU (rtl/trisect_iu.sv), cycle for cycle.
 
-1. H3's co-simulation harness, back to back (tests with a cull every 7th request): the RTL
-   accepts exactly one request every Fold cycles with a constant latency; both equal the
-   simulator's timing (`_core.sim_timing`).
+1. The IU co-simulation harness (verif/iu), back to back with a cull every 7th request: the
+   RTL accepts exactly one request every Fold cycles with a constant latency (its JSON
+   result); both equal the simulator's timing (`_core.sim_timing`).
 2. A timed request stream with random gaps and a mix of tests and culls, fed to the RTL
    (a small Verilator driver, below) and to the simulator's IntersectionUnit
    (`_core.sim_iu_schedule`): every request is accepted on the same cycle and every result
@@ -10,35 +10,45 @@
 """
 from __future__ import annotations
 
+import json
 import random
-import re
 import shutil
 import subprocess
 
 import pytest
 
-from trisect import sim
+from trisect import _core
+from trisect._config import iu_config_name
+from trisect.config import core_dict, load_config
+from trisect.hw import cosim, verilator
 
 pytestmark = pytest.mark.skipif(shutil.which("verilator") is None,
                                 reason="verilator not on PATH: the RTL IU cannot be built")
 
-# Drives rtl/iu.sv with a timed stream read from stdin ("offer_cycle is_cull" per line): a
-# request is offered (in_valid_i) from its cycle on until accepted; out_ready_i stays high.
-# Prints "acc C" when a request is accepted in cycle C and "out C" when out_valid_o is high in
-# cycle C (cycles counted from the first one after reset).
+# Drives rtl/trisect_iu.sv with a timed stream read from stdin ("offer_cycle is_cull" per
+# line): a request is offered (in_valid_i) from its cycle on until accepted; out_ready_i stays
+# high. Writes {"accept": [cycles], "out": [cycles]} to argv[1]: the cycles (counted from the
+# first one after reset) in which a request was accepted and in which out_valid_o was high.
 DRIVER = r"""
 #include <cstdio>
+#include <string>
 #include <utility>
 #include <vector>
-#include "Viu.h"
+#include "Vtrisect_iu.h"
+#include "trisect_config.hpp"
 #include "verilated.h"
+static std::string list(const std::vector<unsigned long>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
 int main(int argc, char** argv) {
-  Verilated::commandArgs(argc, argv);
+  if (argc < 2) return 2;
   std::vector<std::pair<unsigned long, int>> reqs;
   unsigned long c;
   int k;
   while (std::scanf("%lu %d", &c, &k) == 2) reqs.push_back({c, k});
-  Viu top;
+  Vtrisect_iu top;
   top.out_ready_i = 1;
   top.in_valid_i = 0;
   top.rst_ni = 0;
@@ -47,60 +57,58 @@ int main(int argc, char** argv) {
     top.clk_i = 1; top.eval();
   }
   top.rst_ni = 1;
-  std::size_t next = 0, outs = 0;
-  for (unsigned long cycle = 0; outs < reqs.size() && cycle < 10000000ul; ++cycle) {
+  std::vector<unsigned long> acc, out;
+  std::size_t next = 0;
+  for (unsigned long cycle = 0; out.size() < reqs.size() && cycle < 10000000ul; ++cycle) {
     top.clk_i = 0;
     const bool offer = next < reqs.size() && reqs[next].first <= cycle;
     top.in_valid_i = offer;
     top.in_cull_i = offer ? reqs[next].second : 0;
-    top.in_tag_i = next & ((1u << IU_TAG_BITS) - 1);
+    top.in_tag_i = next % trisect::cfg::kIuTags;
     top.eval();
-    if (top.out_valid_o) { std::printf("out %lu\n", cycle); ++outs; }
-    if (offer && top.in_ready_o) { std::printf("acc %lu\n", cycle); ++next; }
+    if (top.out_valid_o) out.push_back(cycle);
+    if (offer && top.in_ready_o) { acc.push_back(cycle); ++next; }
     top.clk_i = 1;
     top.eval();
   }
   top.final();
-  return outs == reqs.size() ? 0 : 1;
+  std::FILE* f = std::fopen(argv[1], "w");
+  if (!f) return 2;
+  std::fprintf(f, "{\"accept\": %s, \"out\": %s}\n", list(acc).c_str(), list(out).c_str());
+  std::fclose(f);
+  return out.size() == reqs.size() ? 0 : 1;
 }
 """
 
 
-def _core():
-    from trisect.scene import _core as c
-
-    return c()
+def _timing(fold: int) -> dict:
+    cfg = load_config(None, [("iu", "fold", fold), ("iu", "cull", True)])
+    return _core.sim_timing(core_dict(cfg)), cfg
 
 
 @pytest.mark.parametrize("fold", [1, 2])
 def test_iu_back_to_back_matches_rtl(fold):
-    from trisect import rtl
-
-    cfg = sim.load_config(None, [("iu", "fold", fold), ("iu", "cull", True)])
-    timing = _core().sim_timing(sim.core_dict(cfg))
-    exe = rtl.build_iu(fold, 1, log=lambda *a: None)
-    p = subprocess.run([str(exe), "--seed", "5", "--perf", "300"], capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stdout + p.stderr
-    lat = re.search(r"latency: (\d+) cycles from acceptance to out_valid_o", p.stdout)
-    thr = re.search(r"([\d.]+) cycles per accepted request \(Fold (\d)\): (.*)", p.stdout)
-    assert lat and thr, p.stdout
-    assert thr.group(3).strip() == "exactly one every Fold cycles"
-    assert float(thr.group(1)) == timing["test_occupancy"] == timing["cull_occupancy"] == fold
-    assert int(lat.group(1)) == timing["latency"] == timing["cull_latency"]
-    assert timing["latency"] == rtl.iu_latency(fold)
+    timing, _ = _timing(fold)
+    exe = cosim.build_iu(iu_config_name(fold, 1), log=lambda *a: None)
+    run = cosim.run_harness(exe, ["--seed", 5, "--perf", 300], f"sim_rtl_perf_fold{fold}",
+                            f"fold {fold}", log=lambda *a: None)
+    iu = run.result["units"]["iu"]
+    assert run.result["pass"] and iu["steady"], run.result
+    assert iu["cycles_per_request"]["measured"] == timing["test_occupancy"] \
+        == timing["cull_occupancy"] == fold
+    assert iu["latency"]["measured"] == timing["latency"] == timing["cull_latency"]
+    assert timing["latency"] == cosim.iu_latency(fold)
 
 
 @pytest.mark.parametrize("fold", [1, 2])
-def test_iu_timed_stream_same_cycles_as_rtl(fold):
-    from trisect import rtl
-
-    root = rtl.repo_root()
-    src = root / "build" / "h5-sim-rtl" / "iu_timed_driver.cpp"
+def test_iu_timed_stream_same_cycles_as_rtl(fold, tmp_path):
+    src = verilator.build_root() / "sim_rtl" / "iu_timed_driver.cpp"
     src.parent.mkdir(parents=True, exist_ok=True)
     if not src.exists() or src.read_text() != DRIVER:
         src.write_text(DRIVER)
-    exe = rtl._build(f"h5_iu_timed_f{fold}", "iu", rtl.rtl_sources(root), [src],
-                     [f"IU_TAG_BITS={sim.CONFIG['iu']['tag_bits']}"], rtl._gparams(fold, 1), log=lambda *a: None)
+    config = iu_config_name(fold, 1)
+    exe = verilator.build(f"{config}_timed", "sim_iu", params={"Fold": fold, "Cull": 1},
+                          cpp=[src], log=lambda *a: None)
     seed = 4242 + fold
     print(f"seed {seed}")
     rng = random.Random(seed)
@@ -108,13 +116,14 @@ def test_iu_timed_stream_same_cycles_as_rtl(fold):
     for _ in range(400):
         t += rng.choice([0, 0, 0, 1, 1, 2, 3, 7, 25])  # bursts (back-pressure by Fold) and gaps
         reqs.append((t, rng.random() < 0.2))
-    p = subprocess.run([str(exe)], input="".join(f"{c} {int(k)}\n" for c, k in reqs),
+    out_json = tmp_path / "cycles.json"
+    p = subprocess.run([str(exe), str(out_json)], input="".join(f"{c} {int(k)}\n" for c, k in reqs),
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
-    acc = [int(x) for x in re.findall(r"^acc (\d+)$", p.stdout, re.M)]
-    out = [int(x) for x in re.findall(r"^out (\d+)$", p.stdout, re.M)]
-    cfg = sim.load_config(None, [("iu", "fold", fold), ("iu", "cull", True)])
-    model = _core().sim_iu_schedule(sim.core_dict(cfg), reqs)
+    cycles = json.loads(out_json.read_text())
+    acc, out = cycles["accept"], cycles["out"]
+    _, cfg = _timing(fold)
+    model = _core.sim_iu_schedule(core_dict(cfg), reqs)
     assert len(acc) == len(out) == len(model) == len(reqs)
     bad = [(i, a, o, m) for i, (a, o, m) in enumerate(zip(acc, out, model)) if (a, o) != tuple(m)]
     assert not bad, f"first differences (request, rtl accept, rtl out, sim (accept, out)): {bad[:5]}"

@@ -1,15 +1,23 @@
 #!/usr/bin/env python3
 """Generate the C++ header, the SystemVerilog package and the Python view of
-config/trisect.toml (the single source of truth), including the reciprocal table.
+config/trisect.toml (the single source of truth): values, key descriptors, the simulator's
+per-run key table, the derived quantities and the reciprocal table.
 
     python tools/gen_config.py           # write generated files
     python tools/gen_config.py --check   # exit 1 if any generated file is stale
+
+The descriptor format is described in docs/configuration.md. This generator checks only that
+the file is well formed and that each default lies in its own declared range; the validator of
+configuration values is the C++ one (cpp/sim/config.cpp), which reads the generated table.
 """
 from __future__ import annotations
 
 import argparse
+import ast
+import math
 import sys
 import tomllib
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
@@ -21,126 +29,541 @@ OUTPUTS = {
     "py": ROOT / "src" / "trisect" / "_config.py",
 }
 HEADER = "generated from config/trisect.toml by tools/gen_config.py: do not edit"
+U32_MAX = 0xFFFFFFFF
+FIELDS = {"default", "derived", "min", "max", "choices", "pow2", "unit", "used_by", "runtime", "doc"}
+PARTS = ("rtl", "model", "sim", "python")
 
 
-def rec_tables(rec: dict) -> tuple[list[int], list[int], list[int]]:
+class ConfigFileError(Exception):
+    """config/trisect.toml is malformed (a message naming the key)."""
+
+
+# ---- derived quantities ---------------------------------------------------------------------
+# Each is written once here, in a small subset of Python expressions (integers, + - * <<,
+# comparisons, and/or, `a if c else b`), and translated into a Python function, a C++ constexpr
+# function (trisect::cfg) and an SV function (trisect_pkg). `lets` are named steps in order.
+
+@dataclass(frozen=True)
+class Derived:
+    params: tuple[str, ...]
+    lets: tuple[tuple[str, str], ...]
+    result: str
+    doc: str
+
+
+DERIVED = {
+    "iu_pipeline_latency": Derived(
+        params=("fold", "add_stages", "mul_stages", "rec_stages", "cmp_stages"),
+        lets=(
+            ("t_cross", "add_stages"),                                # preprocess subtractor: E1, E2, T
+            ("t_dot", "t_cross + mul_stages + add_stages"),           # cross products: P, Q
+            ("t_norm", "t_dot + mul_stages + 2 * add_stages"),        # dot products: det, t', u', v'
+            # Fold 2 with a combinational REC still waits one cycle for phase B's t', v'.
+            ("rec_wait", "1 if fold == 2 and rec_stages == 0 else rec_stages"),
+            ("t_scale", "t_norm + rec_wait"),                         # reciprocal of det
+            ("t_cmp", "t_scale + mul_stages + add_stages"),           # scaling multiplier, u + v adder
+        ),
+        result="t_cmp + cmp_stages",                                  # comparators
+        doc="Cycles from the IU accepting a request to its result entering the output FIFO "
+            "(rtl/trisect_iu.sv); the IU latency to out_valid is this + 1. Culling requests "
+            "travel the same pipeline with the same latency."),
+    "tu_latency": Derived(
+        params=("add_stages", "mul_stages"),
+        lets=(),
+        result="add_stages + 2 * mul_stages + 3",
+        doc="Cycles of one pipelined traversal node step, the slab test on both children "
+            "(rtl/trisect_tu_step.sv): subtract, two multiplies, then three compare/select levels."),
+    "tag_count": Derived(
+        params=("tag_bits",),
+        lets=(),
+        result="1 << tag_bits",
+        doc="Thread tags (rays or packets in flight) a tag of tag_bits bits can name."),
+}
+
+_BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.LShift: "<<"}
+_CMPOPS = {ast.Eq: "==", ast.NotEq: "!=", ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">="}
+
+
+def _translate(expr: str, names: set[str], int_suffix: str) -> str:
+    """A derived-quantity expression in C-like syntax (C++ and SV share it)."""
+
+    def tr(n: ast.AST) -> str:
+        if isinstance(n, ast.Constant) and type(n.value) is int and n.value >= 0:
+            return f"{n.value}{int_suffix}"
+        if isinstance(n, ast.Name):
+            if n.id not in names:
+                raise ConfigFileError(f"derived expression {expr!r}: unknown name {n.id!r}")
+            return n.id
+        if isinstance(n, ast.BinOp) and type(n.op) in _BINOPS:
+            return f"({tr(n.left)} {_BINOPS[type(n.op)]} {tr(n.right)})"
+        if isinstance(n, ast.Compare) and len(n.ops) == 1 and type(n.ops[0]) in _CMPOPS:
+            return f"({tr(n.left)} {_CMPOPS[type(n.ops[0])]} {tr(n.comparators[0])})"
+        if isinstance(n, ast.BoolOp):
+            op = " && " if isinstance(n.op, ast.And) else " || "
+            return "(" + op.join(tr(v) for v in n.values) + ")"
+        if isinstance(n, ast.IfExp):
+            return f"({tr(n.test)} ? {tr(n.body)} : {tr(n.orelse)})"
+        raise ConfigFileError(f"derived expression {expr!r}: unsupported {ast.dump(n)}")
+
+    return tr(ast.parse(expr, mode="eval").body)
+
+
+def _derived_python(name: str, d: Derived) -> str:
+    args = ", ".join(f"{p}: int" for p in d.params)
+    lines = [f"def {name}({args}) -> int:", f'    """{d.doc}"""']
+    names = set(d.params)
+    for var, e in d.lets:
+        _translate(e, names, "")  # same subset as the C++ and SV versions
+        names.add(var)
+        lines.append(f"    {var} = {e}")
+    _translate(d.result, names, "")
+    lines.append(f"    return {d.result}")
+    return "\n".join(lines)
+
+
+def _derived_cpp(name: str, d: Derived) -> str:
+    args = ", ".join(f"std::uint32_t {p}" for p in d.params)
+    lines = [f"// {d.doc}", f"constexpr std::uint32_t {name}({args}) {{"]
+    names = set(d.params)
+    for var, e in d.lets:
+        lines.append(f"  const std::uint32_t {var} = {_translate(e, names, 'u')};")
+        names.add(var)
+    lines += [f"  return {_translate(d.result, names, 'u')};", "}"]
+    return "\n".join(lines)
+
+
+def _derived_sv(name: str, d: Derived) -> str:
+    args = ", ".join(f"input int unsigned {p}" for p in d.params)
+    lines = [f"  // {d.doc}", f"  function automatic int unsigned {name}({args});"]
+    names = set(d.params)
+    if d.lets:
+        lines.append("    int unsigned " + ", ".join(v for v, _ in d.lets) + ";")
+    for var, e in d.lets:
+        lines.append(f"    {var} = {_translate(e, names, '')};")
+        names.add(var)
+    lines += [f"    return {_translate(d.result, names, '')};", "  endfunction"]
+    return "\n".join(lines)
+
+
+def evaluate(name: str, args: list[int]) -> int:
+    d = DERIVED[name]
+    env = dict(zip(d.params, args))
+    for var, e in d.lets:
+        env[var] = eval(compile(ast.parse(e, mode="eval"), name, "eval"), {}, dict(env))
+    return eval(compile(ast.parse(d.result, mode="eval"), name, "eval"), {}, dict(env))
+
+
+# ---- descriptors -----------------------------------------------------------------------------
+
+@dataclass
+class Key:
+    path: str                  # "cache.node.size_bytes"
+    table: tuple[str, ...]     # ("cache", "node")
+    name: str                  # "size_bytes"
+    type: str                  # "int" | "real" | "bool" | "choice" (a string from a list)
+    default: object
+    min: object = None
+    max: object = None
+    choices: tuple = ()
+    pow2: bool = False
+    unit: str = ""
+    used_by: tuple[str, ...] = ()
+    runtime: bool = False
+    doc: str = ""
+    derived: tuple[str, tuple[str, ...]] | None = None  # (function, argument key paths)
+
+    @property
+    def camel(self) -> str:  # SV localparam name, C++ constant name without the k
+        return "".join(p.capitalize() for p in "_".join(self.table + (self.name,)).split("_"))
+
+
+def _parse_derived(path: str, text: str) -> tuple[str, tuple[str, ...]]:
+    try:
+        call = ast.parse(text, mode="eval").body
+    except SyntaxError:
+        call = None
+    if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id in DERIVED
+            and not call.keywords):
+        raise ConfigFileError(f"{path}: derived must be one of {', '.join(DERIVED)} applied to keys, got {text!r}")
+    args = tuple(ast.unparse(a) for a in call.args)
+    if len(args) != len(DERIVED[call.func.id].params):
+        raise ConfigFileError(f"{path}: {call.func.id} takes {len(DERIVED[call.func.id].params)} arguments")
+    return call.func.id, args
+
+
+def _descriptor(table: tuple[str, ...], name: str, d: dict) -> Key:
+    path = ".".join(table + (name,))
+    extra = set(d) - FIELDS
+    if extra:
+        raise ConfigFileError(f"{path}: unknown descriptor field(s) {', '.join(sorted(extra))}")
+    if not isinstance(d.get("doc"), str) or not d["doc"]:
+        raise ConfigFileError(f"{path}: needs a one-line doc")
+    used_by = d.get("used_by")
+    if not (isinstance(used_by, list) and used_by and set(used_by) <= set(PARTS)):
+        raise ConfigFileError(f"{path}: used_by must be a non-empty list of {', '.join(PARTS)}")
+    common = dict(path=path, table=table, name=name, unit=d.get("unit", ""), used_by=tuple(used_by),
+                  runtime=bool(d.get("runtime", False)), doc=d["doc"])
+    if "derived" in d:
+        if set(d) & {"default", "min", "max", "choices", "pow2", "runtime"}:
+            raise ConfigFileError(f"{path}: a derived key has no default, range or runtime flag")
+        return Key(type="int", default=None, derived=_parse_derived(path, d["derived"]), **common)
+    if "default" not in d:
+        raise ConfigFileError(f"{path}: needs a default (or derived)")
+    v = d["default"]
+    typ = {bool: "bool", int: "int", float: "real", str: "choice"}.get(type(v))
+    if typ is None:
+        raise ConfigFileError(f"{path}: default must be an int, float, bool or string")
+    k = Key(type=typ, default=v, min=d.get("min"), max=d.get("max"), choices=tuple(d.get("choices", ())),
+            pow2=bool(d.get("pow2", False)), **common)
+    _check_descriptor(k)
+    return k
+
+
+def _check_descriptor(k: Key) -> None:
+    """The range is well formed, fits the C++ type, and holds the default (generic checks)."""
+    has_range = k.min is not None or k.max is not None
+    if k.type == "bool":
+        if has_range or k.choices or k.pow2:
+            raise ConfigFileError(f"{k.path}: a bool has no range")
+        return
+    if k.type == "choice":
+        if has_range or k.pow2 or not k.choices or not all(isinstance(c, str) for c in k.choices):
+            raise ConfigFileError(f"{k.path}: a string key needs choices = [strings]")
+    elif k.choices:
+        if has_range or not all(type(c) is type(k.default) for c in k.choices):
+            raise ConfigFileError(f"{k.path}: choices of the default's type, without min/max")
+    else:
+        if k.min is None or k.max is None:
+            raise ConfigFileError(f"{k.path}: needs min and max (or choices)")
+        num = int if k.type == "int" else (int, float)
+        if not all(isinstance(x, num) and not isinstance(x, bool) for x in (k.min, k.max)) \
+                or not (math.isfinite(k.min) and math.isfinite(k.max) and k.min <= k.max):
+            raise ConfigFileError(f"{k.path}: min and max must be finite {k.type}s with min <= max")
+    if k.type == "int":
+        lo, hi = (min(k.choices), max(k.choices)) if k.choices else (k.min, k.max)
+        if lo < 0 or hi > U32_MAX:
+            raise ConfigFileError(f"{k.path}: integer range must lie within 0..{U32_MAX} (uint32)")
+    if k.pow2 and k.type != "int":
+        raise ConfigFileError(f"{k.path}: pow2 applies to integers")
+    if k.choices:
+        ok = k.default in k.choices
+    elif k.type == "choice":
+        ok = True
+    else:
+        ok = k.min <= k.default <= k.max
+    if ok and k.pow2:
+        ok = k.default > 0 and k.default & (k.default - 1) == 0
+    if not ok:
+        raise ConfigFileError(f"{k.path}: default {k.default!r} is outside its own range ({allowed(k)})")
+
+
+def allowed(k: Key) -> str:
+    if k.choices:
+        return "one of " + ", ".join(map(str, k.choices))
+    if k.type == "bool":
+        return "true or false"
+    return f"{k.min}..{k.max}" + (", a power of two" if k.pow2 else "")
+
+
+def load(text: str) -> list[Key]:
+    """Every key of the file, in file order, derived values evaluated."""
+    raw = tomllib.loads(text)
+    keys: list[Key] = []
+
+    def walk(table: tuple[str, ...], body: dict) -> None:
+        for name, v in body.items():
+            if isinstance(v, dict) and ("default" in v or "derived" in v):
+                keys.append(_descriptor(table, name, v))
+            elif isinstance(v, dict):
+                walk(table + (name,), v)
+            else:
+                raise ConfigFileError(f"{'.'.join(table + (name,))}: expected a descriptor table "
+                                      "{ default = ..., ... } (docs/configuration.md)")
+
+    walk((), raw)
+    by_path = {k.path: k for k in keys}
+    for k in keys:
+        if k.derived:
+            fn, args = k.derived
+            for a in args:
+                if a not in by_path or by_path[a].type not in ("int", "bool") or by_path[a].derived:
+                    raise ConfigFileError(f"{k.path}: argument {a} is not an integer key")
+            k.default = evaluate(fn, [int(by_path[a].default) for a in args])
+    return keys
+
+
+# ---- reciprocal table ------------------------------------------------------------------------
+
+def rec_tables(v: dict) -> tuple[list[int], list[int], list[int]]:
     """Taylor coefficients around each segment midpoint, rounded to nearest."""
-    k = rec["index_bits"]
+    k = v["rec.index_bits"]
     c0, c1, c2 = [], [], []
     for i in range(1 << k):
         x0 = 1 + Fraction(2 * i + 1, 1 << (k + 1))
-        c0.append(round((1 / x0) * (1 << rec["c0_frac_bits"])))
-        c1.append(round((1 / x0**2) * (1 << rec["c1_frac_bits"])))
-        c2.append(round((1 / x0**3) * (1 << rec["c2_frac_bits"])))
+        c0.append(round((1 / x0) * (1 << v["rec.c0_frac_bits"])))
+        c1.append(round((1 / x0**2) * (1 << v["rec.c1_frac_bits"])))
+        c2.append(round((1 / x0**3) * (1 << v["rec.c2_frac_bits"])))
     return c0, c1, c2
 
 
-def flatten(cfg: dict) -> list[tuple[str, str, object]]:
-    """(section, key, value) for every scalar, in file order; a sub-table [a.b] is section a_b."""
-    out = []
-    for s, body in cfg.items():
-        for k, v in body.items():
-            out += flatten({f"{s}_{k}": v}) if isinstance(v, dict) else [(s, k, v)]
-    return out
+def check_supported(v: dict) -> None:
+    """What the arithmetic implements at all (not a range: the RTL and model assume it)."""
+    for name, tab, w in zip(("c0", "c1", "c2"), rec_tables(v),
+                            (v["rec.c0_frac_bits"], v["rec.c1_frac_bits"], v["rec.c2_frac_bits"])):
+        if max(tab) >= 1 << w:
+            raise ConfigFileError(f"rec.{name}_frac_bits: table entries overflow their {w}-bit field")
 
 
-def camel(section: str, key: str) -> str:
-    return "".join(p.capitalize() for p in f"{section}_{key}".split("_"))
+# ---- outputs ---------------------------------------------------------------------------------
+
+def _cpp_literal(k: Key, v) -> str:
+    if k.type == "bool":
+        return "true" if v else "false"
+    if k.type == "int":
+        return f"{v}u"
+    if k.type == "choice":
+        return f'"{v}"'
+    return repr(float(v))
 
 
-def validate(cfg: dict) -> None:
-    fp, rec, iu = cfg["fp"], cfg["rec"], cfg["iu"]
-    if (fp["exp_bits"], fp["man_bits"]) != (8, 23):
-        raise SystemExit("config: only binary32 (exp_bits=8, man_bits=23) is implemented")
-    if iu["fold"] not in (1, 2):
-        raise SystemExit(f"config: iu.fold must be 1 or 2, got {iu['fold']}")
-    if not 4 <= rec["index_bits"] <= 10:
-        raise SystemExit("config: rec.index_bits must be in 4..10")
-    for s, k, v in flatten(cfg):
-        if isinstance(v, (int, float)) and not isinstance(v, bool) and v < 0:
-            raise SystemExit(f"config: {s}.{k} must not be negative")
-    if cfg["traversal"]["stack_depth"] < cfg["bvh"]["max_depth"]:
-        raise SystemExit("config: traversal.stack_depth must be >= bvh.max_depth")
+def _cpp_derived_call(k: Key, prefix: str, camel_of: dict[str, str]) -> str:
+    fn, args = k.derived
+    return f"{fn}(" + ", ".join(prefix + camel_of[a] for a in args) + ")"
 
 
-def gen_hpp(cfg: dict, tables) -> str:
-    out = [f"// {HEADER}", "#pragma once", "#include <cstdint>", "", "namespace trisect::cfg {", ""]
-    for s, k, v in flatten(cfg):
-        name = "k" + camel(s, k)
-        if isinstance(v, bool):
-            out.append(f"inline constexpr bool {name} = {'true' if v else 'false'};")
-        elif isinstance(v, int):
-            out.append(f"inline constexpr std::uint32_t {name} = {v}u;")
-        elif isinstance(v, str):
-            out.append(f'inline constexpr const char* {name} = "{v}";')
-        else:
-            out.append(f"inline constexpr double {name} = {v!r};")
-    n = 1 << cfg["rec"]["index_bits"]
+def _runtime_groups(keys: list[Key]) -> dict[tuple[str, ...], list[Key]]:
+    groups: dict[tuple[str, ...], list[Key]] = {}
+    for k in keys:
+        if k.runtime:
+            groups.setdefault(k.table, []).append(k)
+    return groups
+
+
+def _struct_name(parts) -> str:
+    return "".join(p.capitalize() for p in "_".join(parts).split("_"))
+
+
+def gen_hpp(keys: list[Key], tables) -> str:
+    camel_of = {k.path: k.camel for k in keys}
+    out = [f"// {HEADER}", "#pragma once", "", "#include <cstdint>", "#include <span>", "",
+           "namespace trisect::cfg {", "", "// ---- values (config/trisect.toml) ----"]
+    for k in keys:
+        if not k.derived:
+            ctype = {"bool": "bool", "int": "std::uint32_t", "choice": "const char*", "real": "double"}[k.type]
+            out.append(f"inline constexpr {ctype} k{k.camel} = {_cpp_literal(k, k.default)};  // {k.doc}")
+    out += ["", "// ---- derived quantities (tools/gen_config.py DERIVED) ----"]
+    for name, d in DERIVED.items():
+        out += [_derived_cpp(name, d), ""]
+    for k in keys:
+        if k.derived:
+            out.append(f"inline constexpr std::uint32_t k{k.camel} = {_cpp_derived_call(k, 'k', camel_of)};  // {k.doc}")
+    n = 1 << next(k.default for k in keys if k.path == "rec.index_bits")
     for name, tab in zip(("kRecC0", "kRecC1", "kRecC2"), tables):
-        out.append("")
-        out.append(f"inline constexpr std::uint32_t {name}[{n}] = {{")
+        out += ["", f"inline constexpr std::uint32_t {name}[{n}] = {{"]
         for i in range(0, n, 8):
             out.append("    " + ", ".join(f"0x{x:08x}u" for x in tab[i:i + 8]) + ",")
         out.append("};")
-    out += ["", "}  // namespace trisect::cfg", ""]
+    out += ["", *_hpp_runtime(keys), "}  // namespace trisect::cfg", ""]
     return "\n".join(out)
 
 
-def gen_sv(cfg: dict, tables) -> str:
-    out = [f"// {HEADER}", "package trisect_pkg;", ""]
-    for s, k, v in flatten(cfg):
-        name = camel(s, k)
-        if isinstance(v, bool):
-            out.append(f"  localparam bit {name} = 1'b{int(v)};")
-        elif isinstance(v, int):
-            out.append(f"  localparam int unsigned {name} = {v};")
-        elif isinstance(v, str):
-            out.append(f'  localparam string {name} = "{v}";')
+def _hpp_runtime(keys: list[Key]) -> list[str]:
+    """RunParams (one member per runtime key, defaults from the values above) and kRunKeys, the
+    table the simulator parses and validates with (cpp/sim/config.cpp)."""
+    out = ["// ---- per-run simulator parameters: every `runtime = true` key ----", ""]
+    enums: dict[str, tuple] = {}
+    for k in keys:
+        if k.runtime and k.type == "choice":
+            e = _struct_name([k.name])
+            if enums.setdefault(e, k.choices) != k.choices:
+                raise ConfigFileError(f"{k.path}: keys named {k.name} must share one choice list")
+    for e, choices in enums.items():
+        out.append(f"enum class {e} : std::uint32_t {{ " + ", ".join("k" + _struct_name([c]) for c in choices) + " };")
+        out.append(f"inline constexpr const char* k{e}Names[] = {{" + ", ".join(f'"{c}"' for c in choices) + "};")
+    groups = _runtime_groups(keys)
+
+    def member(k: Key, default: bool) -> str:
+        ctype = {"bool": "bool", "int": "std::uint32_t", "real": "double"}.get(k.type) or _struct_name([k.name])
+        if not default:
+            return f"{ctype} {k.name};"
+        v = f"k{k.camel}" if k.type != "choice" else f"{ctype}::k{_struct_name([k.default])}"
+        return f"{ctype} {k.name} = {v};"
+
+    # Sibling sub-tables with the same keys ([cache.node], [cache.index], ...) share one struct.
+    shared: dict[tuple[str, ...], list[tuple[str, ...]]] = {}
+    for t in groups:
+        if len(t) == 2:
+            shared.setdefault(t[:1], []).append(t)
+    shared_struct: dict[tuple[str, ...], str] = {}
+    for parent, subs in shared.items():
+        shapes = {tuple((k.name, k.type) for k in groups[s]) for s in subs}
+        if len(shapes) != 1:
+            raise ConfigFileError(f"[{parent[0]}.*]: sub-tables must have the same keys")
+        name = _struct_name(parent) + "Params"
+        for s in subs:
+            shared_struct[s] = name
+        out += ["", f"struct {name} {{"] + [f"  {member(k, False)}" for k in groups[subs[0]]] + ["};"]
+    out += ["", "struct RunParams {"]
+    for top in dict.fromkeys(t[0] for t in groups):
+        out.append(f"  struct {_struct_name([top])} {{")
+        for t, ks in groups.items():
+            if t == (top,):
+                out += [f"    {member(k, True)}" for k in ks]
+            elif t[0] == top:
+                inits = ", ".join(f".{k.name} = " + (f"k{k.camel}" if k.type != "choice"
+                                                    else f"{_struct_name([k.name])}::k{_struct_name([k.default])}")
+                                  for k in ks)
+                out.append(f"    {shared_struct[t]} {t[1]} = {{{inits}}};")
+        out.append(f"  }} {top};")
+    out += ["};", ""]
+    out += ["enum class KeyType : std::uint8_t { kInt, kReal, kBool, kChoice };",
+            "struct KeyValue {",
+            "  std::int64_t i = 0;  // kInt, kBool (0/1), kChoice (index into names)",
+            "  double r = 0.0;      // kReal",
+            "};",
+            "struct RunKey {",
+            "  const char* name;  // \"section.key\" as in config/trisect.toml",
+            "  KeyType type;",
+            "  std::int64_t imin, imax;  // kInt: inclusive range",
+            "  double rmin, rmax;        // kReal: inclusive range",
+            "  bool pow2;",
+            "  std::span<const std::int64_t> values;  // kInt: the allowed values, when a choice list",
+            "  std::span<const char* const> names;    // kChoice: the allowed strings",
+            "  const char* unit;",
+            "  const char* doc;",
+            "  void (*set)(RunParams&, KeyValue);",
+            "  KeyValue (*get)(const RunParams&);",
+            "};", ""]
+    for k in keys:
+        if k.runtime and k.type == "int" and k.choices:
+            out.append(f"inline constexpr std::int64_t k{k.camel}Values[] = {{" + ", ".join(map(str, k.choices)) + "};")
+    out += ["", "inline constexpr RunKey kRunKeys[] = {"]
+    for k in keys:
+        if not k.runtime:
+            continue
+        field = "p." + ".".join(k.table + (k.name,))
+        typ = {"int": "kInt", "real": "kReal", "bool": "kBool", "choice": "kChoice"}[k.type]
+        imin, imax = (k.min, k.max) if k.type == "int" and not k.choices else (0, 0)
+        rmin, rmax = (float(k.min), float(k.max)) if k.type == "real" else (0.0, 0.0)
+        values = f"k{k.camel}Values" if k.type == "int" and k.choices else "{}"
+        names = f"k{_struct_name([k.name])}Names" if k.type == "choice" else "{}"
+        if k.type == "int":
+            setter, getter = f"{field} = std::uint32_t(v.i);", f"return {{std::int64_t({field}), 0.0}};"
+        elif k.type == "bool":
+            setter, getter = f"{field} = v.i != 0;", f"return {{{field} ? 1 : 0, 0.0}};"
+        elif k.type == "real":
+            setter, getter = f"{field} = v.r;", f"return {{0, {field}}};"
         else:
-            # Reals are software-only (SAH costs); keep them visible but not synthesised.
-            out.append(f"  localparam real {name} = {v!r};")
-    rec = cfg["rec"]
-    k = rec["index_bits"]
-    widths = (rec["c0_frac_bits"], rec["c1_frac_bits"], rec["c2_frac_bits"])
+            e = _struct_name([k.name])
+            setter, getter = f"{field} = {e}(v.i);", f"return {{std::int64_t({field}), 0.0}};"
+        unit = k.unit.replace('"', '\\"')
+        doc = k.doc.replace('"', '\\"')
+        out += [f'    {{"{k.path}", KeyType::{typ}, {imin}, {imax}, {rmin!r}, {rmax!r}, '
+                f'{"true" if k.pow2 else "false"}, {values}, {names}, "{unit}", "{doc}",',
+                f"     [](RunParams& p, KeyValue v) {{ {setter} }},",
+                f"     [](const RunParams& p) -> KeyValue {{ {getter} }}}},"]
+    out += ["};", ""]
+    return out
+
+
+def gen_sv(keys: list[Key], tables) -> str:
+    camel_of = {k.path: k.camel for k in keys}
+    out = [f"// {HEADER}", "package trisect_pkg;", "", "  // ---- derived quantities (tools/gen_config.py DERIVED) ----"]
+    for name, d in DERIVED.items():
+        out += [_derived_sv(name, d), ""]
+    out.append("  // ---- values (config/trisect.toml) ----")
+    for k in keys:
+        if k.derived:
+            out.append(f"  localparam int unsigned {k.camel} = {_cpp_derived_call(k, '', camel_of)};")
+        elif k.type == "bool":
+            out.append(f"  localparam bit {k.camel} = 1'b{int(k.default)};")
+        elif k.type == "int":
+            out.append(f"  localparam int unsigned {k.camel} = {k.default};")
+        elif k.type == "choice":
+            out.append(f'  localparam string {k.camel} = "{k.default}";')
+        else:
+            # Reals are software-only (SAH costs, area model); visible but not synthesised.
+            out.append(f"  localparam real {k.camel} = {k.default!r};")
+    v = {k.path: k.default for k in keys}
+    w_index = v["rec.index_bits"]
+    widths = (v["rec.c0_frac_bits"], v["rec.c1_frac_bits"], v["rec.c2_frac_bits"])
     for name, tab, w in zip(("rec_c0", "rec_c1", "rec_c2"), tables, widths):
         out += ["", f"  // Reciprocal table: value = entry / 2^{w}.",
-                f"  function automatic logic [{w - 1}:0] {name}(input logic [{k - 1}:0] idx);",
+                f"  function automatic logic [{w - 1}:0] {name}(input logic [{w_index - 1}:0] idx);",
                 "    unique case (idx)"]
         for i, x in enumerate(tab):
-            assert x < (1 << w), "table entry overflows its field"
-            out.append(f"      {k}'d{i}: {name} = {w}'h{x:x};")
-        out += ["      default: " + name + f" = '0;", "    endcase", "  endfunction"]
+            out.append(f"      {w_index}'d{i}: {name} = {w}'h{x:x};")
+        out += ["      default: " + name + " = '0;", "    endcase", "  endfunction"]
     out += ["", "endpackage", ""]
     return "\n".join(out)
 
 
-def gen_py(cfg: dict, tables) -> str:
-    lines = [f'"""{HEADER}."""', "", "CONFIG = {"]
-    for s, body in cfg.items():
-        lines.append(f"    {s!r}: {{")
-        for k, v in body.items():
-            lines.append(f"        {k!r}: {v!r},")
-        lines.append("    },")
-    lines.append("}")
+def gen_py(keys: list[Key], tables) -> str:
+    lines = [f'"""{HEADER}.', "",
+             "CONFIG: every value by table and key (derived values included); DESCRIPTORS: each key's",
+             "type, range, unit, parts that read it and doc; the derived-quantity functions; IU_CONFIGS;",
+             'the reciprocal table."""', "", "CONFIG = {"]
+    nested: dict = {}
+    for k in keys:
+        d = nested
+        for t in k.table:
+            d = d.setdefault(t, {})
+        d[k.name] = k.default
+
+    def emit(d: dict, indent: int) -> None:
+        for name, v in d.items():
+            if isinstance(v, dict):
+                lines.append(" " * indent + f"{name!r}: {{")
+                emit(v, indent + 4)
+                lines.append(" " * indent + "},")
+            else:
+                lines.append(" " * indent + f"{name!r}: {v!r},")
+
+    emit(nested, 4)
+    lines += ["}", "", "DESCRIPTORS = {"]
+    for k in keys:
+        desc = {"type": k.type, "default": k.default, "min": k.min, "max": k.max, "choices": k.choices,
+                "pow2": k.pow2, "unit": k.unit, "used_by": k.used_by, "runtime": k.runtime, "doc": k.doc,
+                "derived": k.derived}
+        lines.append(f"    {k.path!r}: {desc!r},")
+    lines += ["}", ""]
+    for name, d in DERIVED.items():
+        lines += ["", _derived_python(name, d), ""]
+    fold = next(k for k in keys if k.path == "iu.fold")
+    lines += ["", "def iu_config_name(fold: int, cull: int) -> str:",
+              '    """The one spelling of an IU configuration (RTL parameters Fold, Cull)."""',
+              '    return f"iu_fold{int(fold)}_cull{int(cull)}"', "", "",
+              "# Every IU configuration the RTL supports: name -> RTL parameters.",
+              "IU_CONFIGS = {"]
+    for f in fold.choices:
+        for c in (0, 1):
+            lines.append(f'    "iu_fold{f}_cull{c}": {{"Fold": {f}, "Cull": {c}}},')
+    lines += ["}", ""]
     for name, tab in zip(("REC_C0", "REC_C1", "REC_C2"), tables):
         lines.append(f"{name} = {tuple(tab)!r}")
     lines.append("")
     return "\n".join(lines)
 
 
-def render_all() -> dict[str, str]:
-    cfg = tomllib.loads(CONFIG.read_text())
-    validate(cfg)
-    tables = rec_tables(cfg["rec"])
-    return {"hpp": gen_hpp(cfg, tables), "sv": gen_sv(cfg, tables), "py": gen_py(cfg, tables)}
+def render_all(text: str | None = None) -> dict[str, str]:
+    keys = load(CONFIG.read_text() if text is None else text)
+    values = {k.path: k.default for k in keys}
+    check_supported(values)
+    tables = rec_tables(values)
+    return {"hpp": gen_hpp(keys, tables), "sv": gen_sv(keys, tables), "py": gen_py(keys, tables)}
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--check", action="store_true", help="only check that generated files are current")
     args = ap.parse_args()
+    try:
+        rendered = render_all()
+    except (ConfigFileError, tomllib.TOMLDecodeError) as exc:
+        print(f"{CONFIG.relative_to(ROOT)}: {exc}", file=sys.stderr)
+        return 2
     stale = []
-    for key, text in render_all().items():
+    for key, text in rendered.items():
         path = OUTPUTS[key]
         if path.exists() and path.read_text() == text:
             continue

@@ -5,7 +5,7 @@
 #   tools/reproduce.sh hw           the hardware steps only (lint .. gatesim)
 #   tools/reproduce.sh STEP ...     the named steps, e.g. synth depth
 #   tools/reproduce.sh --list       the steps and what each reproduces
-# Results land where each command puts them (synth/results/, out/); one log per step in
+# Results land where each command puts them (src/trisect/data/results/, out/); one log per step in
 # out/reproduce/. Stops at the first failing step. Run tools/setup.sh first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,11 +21,11 @@ STEPS=(
   "lint|Verilator -Wall on the four IU configurations and the TU node step|$T rtl lint"
   "cosim|RTL vs model, full vector counts (docs/rtl.md)|$T rtl cosim --full"
   "resources|FP units per IU configuration vs the paper's 24 / 23 / 6|$T rtl resources --json $LOG/resources.json"
-  "synth|SKY130 HD / SG13G2 area and clock, IU configurations + TU node step (synth/results/)|$T synth --jobs $JOBS"
+  "synth|SKY130 HD / SG13G2 area and clock, IU configurations + TU node step (src/trisect/data/results/)|$T synth --jobs $JOBS"
   "array|the same with Yosys' array multipliers (Fold 1, Fold 2)|$T synth --mult array --configs fold1,fold2 --jobs $JOBS"
   "sweep|FP-unit pipeline depth sweep and the area floor (synth.md)|$T synth sweep --jobs $JOBS"
   "depth|whole-IU pipeline depth: area, clock, latency (iu_depth.png)|$T synth depth --jobs $JOBS"
-  "depth_cosim|the depths of 'depth' against the model|$T rtl cosim --config 2,1 --stages 1/1/1/0 --stages 1/2/2/0 --stages 2/1/2/0 --stages 2/2/2/0 --stages 3/3/3/0"
+  "depth_cosim|the depths of 'depth' against the model|$T rtl cosim --config iu_fold2_cull1 --stages 1/1/1/0 --stages 1/2/2/0 --stages 2/1/2/0 --stages 2/2/2/0 --stages 3/3/3/0"
   "gatesim|gate-level SKY130 netlists vs the model (FP units, TU, IU Fold 2 and Fold 1 with culling)|$T synth gatesim --design fp --vectors 100000 && $T synth gatesim --design tu --vectors 100000 && $T synth gatesim --design iu_fold2_cull1 --vectors 100000 && $T synth gatesim --design iu_fold1_cull1 --vectors 100000"
   "paper|the paper's six-scene experiment, Tables 1 and 3 (docs/simulator.md)|$T bench paper --out out/paper"
   "simsweep|the simulator's design-space sweeps on conference (docs/simulator.md)|$T sweep conference --out out/sweep --no-progress"

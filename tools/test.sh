@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: C++ unit tests (CTest), Python tests (pytest), then every
-# tests/run_*.sh (hardware co-simulation and flow checks add themselves there).
+# The whole test suite: C++ unit tests (CTest), then the Python tests (pytest), which include the
+# hardware co-simulation, synthesis-flow, wheel and hostile-input suites.
 # Exits non-zero on any failure. Run tools/setup.sh first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,10 +22,4 @@ set -e
 # pytest exit 5 = no tests collected: that means a broken suite, not a pass
 if [ "$rc" -eq 5 ]; then echo "test: pytest collected no tests" >&2; exit 1; fi
 [ "$rc" -eq 0 ] || exit "$rc"
-
-shopt -s nullglob
-for t in tests/run_*.sh; do
-  echo "== $t"
-  bash "$t"
-done
 echo "== all tests passed"

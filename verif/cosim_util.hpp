@@ -1,8 +1,10 @@
 // Helpers shared by the Verilator co-simulation harnesses (verif/*/*_cosim.cpp): the hex form
-// of a failing vector that --replay reads back, random operand classes, and the command-line
-// walker (a missing value after a flag exits with code 2).
+// of a failing vector that --replay reads back, random operand classes, the command-line
+// walker (a missing value after a flag exits with code 2) and the JSON result file
+// (--json PATH; schema in docs/rtl.md).
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -10,9 +12,29 @@
 
 #include "model/fp32.hpp"
 #include "model/fp32_verify.hpp"
+#include "trisect_config.hpp"
 #include "verilated.h"
 
+// Pipeline depths of the build: the Verilator build passes -G<Unit>Stages and the same value
+// as -DIU_<UNIT>_STAGES; without them the RTL and the harness take the configured depths.
+#ifndef IU_ADD_STAGES
+#define IU_ADD_STAGES (trisect::cfg::kIuAddStages)
+#endif
+#ifndef IU_MUL_STAGES
+#define IU_MUL_STAGES (trisect::cfg::kIuMulStages)
+#endif
+#ifndef IU_REC_STAGES
+#define IU_REC_STAGES (trisect::cfg::kIuRecStages)
+#endif
+#ifndef IU_CMP_STAGES
+#define IU_CMP_STAGES (trisect::cfg::kIuCmpStages)
+#endif
+
 namespace trisect::verif {
+
+struct StageParams {
+  unsigned add = IU_ADD_STAGES, mul = IU_MUL_STAGES, rec = IU_REC_STAGES, cmp = IU_CMP_STAGES;
+};
 
 using fp::bits;
 
@@ -108,5 +130,106 @@ class ArgWalk {
   int i_ = 1;
   std::string cur_;
 };
+
+// A JSON object written key by key, in insertion order (the harness results of docs/rtl.md).
+class JsonObject {
+ public:
+  JsonObject& raw(const std::string& key, const std::string& json) {
+    body_ += (body_.empty() ? "" : ", ") + quote(key) + ": " + json;
+    return *this;
+  }
+  JsonObject& str(const std::string& key, const std::string& v) { return raw(key, quote(v)); }
+  JsonObject& u64(const std::string& key, std::uint64_t v) { return raw(key, std::to_string(v)); }
+  JsonObject& i64(const std::string& key, long long v) { return raw(key, std::to_string(v)); }
+  JsonObject& num(const std::string& key, double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return raw(key, buf);
+  }
+  JsonObject& boolean(const std::string& key, bool v) { return raw(key, v ? "true" : "false"); }
+  JsonObject& null(const std::string& key) { return raw(key, "null"); }
+  JsonObject& obj(const std::string& key, const JsonObject& v) { return raw(key, v.dump()); }
+  std::string dump() const { return "{" + body_ + "}"; }
+
+  static std::string quote(const std::string& s) {
+    std::string q = "\"";
+    for (const unsigned char c : s) {
+      if (c == '"' || c == '\\') {
+        q += '\\';
+        q += static_cast<char>(c);
+      } else if (c < 0x20) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\u%04x", c);
+        q += buf;
+      } else {
+        q += static_cast<char>(c);
+      }
+    }
+    return q + "\"";
+  }
+
+ private:
+  std::string body_;
+};
+
+// {"measured": m, "expected": e}; a measurement that was not taken (m < 0) is null.
+inline JsonObject measured(double m, double e) {
+  JsonObject o;
+  if (m < 0) o.null("measured");
+  else o.num("measured", m);
+  return o.num("expected", e);
+}
+
+// The command line as run, for the result file.
+inline std::string argv_json(int argc, char** argv) {
+  std::string s = "[";
+  for (int i = 0; i < argc; ++i) s += (i ? ", " : "") + JsonObject::quote(argv[i]);
+  return s + "]";
+}
+
+// Writes `obj` to `path` through a temporary sibling renamed into place, so that a reader
+// never sees half a file. Returns false (after a message) when the file cannot be written.
+inline bool write_json(const std::string& path, const JsonObject& obj) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) {
+    std::perror(tmp.c_str());
+    return false;
+  }
+  const std::string text = obj.dump() + "\n";
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::perror(path.c_str());
+    std::remove(tmp.c_str());
+    return false;
+  }
+  return true;
+}
+
+// The first failure of a run: what was compared and the command that replays it alone.
+struct FirstMismatch {
+  bool set = false;
+  std::string op, detail, replay;
+  void note(const std::string& o, const std::string& d, const std::string& r) {
+    if (set) return;
+    set = true;
+    op = o;
+    detail = d;
+    replay = r;
+  }
+  void to_json(JsonObject& out) const {
+    if (!set) {
+      out.null("first_mismatch");
+      return;
+    }
+    JsonObject m;
+    m.str("op", op).str("detail", detail);
+    if (replay.empty()) m.null("replay");
+    else m.str("replay", replay);
+    out.obj("first_mismatch", m);
+  }
+};
+
+inline constexpr const char* kSchema = "trisect.cosim/1";
 
 }  // namespace trisect::verif

@@ -75,6 +75,9 @@ class Builder {
   Builder(const BuildParams& p, std::uint32_t m) : p_(p), box_(m), cen_(3 * std::size_t(m)), prims_(m) {}
 
   FBox& tri_box(std::uint32_t t) { return box_[t]; }
+  void check_cancel() const {
+    if (p_.cancel && p_.cancel->load(std::memory_order_relaxed)) throw BuildCancelled();
+  }
   void set_centroid(std::uint32_t t) {
     float l[4], h[4];
     box_[t].lanes(l, h);
@@ -119,6 +122,7 @@ class Builder {
   }
 
   std::uint32_t make_inner(std::uint32_t b, std::uint32_t e, std::uint32_t depth) {
+    check_cancel();
     const std::uint32_t index = std::uint32_t(nodes_.size());
     nodes_.push_back(Node{});
     const std::uint32_t mid = split(b, e, depth);
@@ -296,6 +300,7 @@ Bvh build(const std::vector<bits>& vertices, const std::vector<std::uint32_t>& i
   bits lo[3] = {fp::kPosInf, fp::kPosInf, fp::kPosInf};
   bits hi[3] = {fp::kPosInf | fp::kSignMask, fp::kPosInf | fp::kSignMask, fp::kPosInf | fp::kSignMask};
   for (std::uint32_t t = 0; t < m; ++t) {
+    if ((t & 0xffffu) == 0) builder.check_cancel();
     FBox& tb = builder.tri_box(t);
     tb = FBox::empty();
     for (int k = 0; k < 3; ++k) {

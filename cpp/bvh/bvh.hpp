@@ -14,7 +14,9 @@
 //   (padded_box below); an empty child stores lo = +inf, hi = -inf.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <exception>
 #include <vector>
 
 #include "model/intersect.hpp"
@@ -47,6 +49,12 @@ struct BuildParams {
   std::uint32_t max_depth = cfg::kBvhMaxDepth;
   double cost_traversal = cfg::kBvhCostTraversal;
   double cost_intersect = cfg::kBvhCostIntersect;
+  // Polled while building: once it is true, build() stops by throwing BuildCancelled (Ctrl-C).
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+struct BuildCancelled : std::exception {
+  const char* what() const noexcept override { return "BVH build cancelled"; }
 };
 
 struct Bvh {

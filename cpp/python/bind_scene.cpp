@@ -2,17 +2,23 @@
 //
 // Arrays are accepted untyped and checked here, so a wrong dtype, shape or layout is a
 // ValueError naming the argument (the Python wrapper trisect.Scene converts before calling).
-// The GIL is released while building and tracing; progress callbacks run on the calling
-// thread between bands of rows.
+// The GIL is released while building and tracing. Tracing runs on worker threads while the
+// calling thread wakes every kPollMs to check for signals (Ctrl-C stops the workers and raises
+// KeyboardInterrupt) and to call the progress callback.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "bindings.hpp"
 #include "bvh/bvh.hpp"
@@ -79,6 +85,62 @@ struct Outputs {
   }
 };
 
+// How often the calling thread checks for Ctrl-C and reports progress while workers trace.
+constexpr auto kPollMs = std::chrono::milliseconds(50);
+
+// Runs job() (pure C++, no Python) on a worker thread. Meanwhile the calling thread, which
+// holds the GIL, checks for signals and calls poll() every kPollMs. A pending signal (Ctrl-C)
+// or an exception from poll() sets `cancel`, waits for the worker (which stops after its
+// current work item) and raises; an exception from job() is rethrown here.
+template <class Job, class Poll>
+void run_interruptible(const Job& job, std::atomic<bool>& cancel, const Poll& poll) {
+  std::mutex m;
+  std::condition_variable cv;
+  bool finished = false;
+  std::exception_ptr job_error;
+  std::thread worker([&] {
+    try {
+      job();
+    } catch (...) {
+      job_error = std::current_exception();
+    }
+    {
+      std::lock_guard<std::mutex> lock(m);
+      finished = true;
+    }
+    cv.notify_one();
+  });
+  auto stop_and_join = [&] {
+    cancel.store(true);
+    nb::gil_scoped_release release;
+    worker.join();
+  };
+  for (;;) {
+    bool done;
+    {
+      nb::gil_scoped_release release;
+      std::unique_lock<std::mutex> lock(m);
+      done = cv.wait_for(lock, kPollMs, [&] { return finished; });
+    }
+    if (done) break;
+    if (PyErr_CheckSignals() != 0) {
+      stop_and_join();
+      throw nb::python_error();
+    }
+    try {
+      poll();
+    } catch (...) {
+      stop_and_join();
+      throw;
+    }
+  }
+  {
+    nb::gil_scoped_release release;
+    worker.join();
+  }
+  if (job_error) std::rethrow_exception(job_error);
+}
+
 unsigned check_threads(long threads) {
   if (threads < 0 || threads > 4096) throw std::invalid_argument("threads must be in [0, 4096] (0 = all cores)");
   return unsigned(threads);
@@ -99,11 +161,17 @@ class CoreScene {
     if (nf) std::memcpy(f.data(), faces.data(), f.size() * 4);
     params_.max_leaf_size = std::uint32_t(max_leaf_size);
     params_.sah_bins = std::uint32_t(sah_bins);
-    nb::gil_scoped_release release;
-    const auto start = std::chrono::steady_clock::now();
-    bvh_ = bvh::build(v, f, params_);
-    build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    sah_cost_ = bvh::sah_cost(bvh_, params_);
+    std::atomic<bool> cancel{false};
+    params_.cancel = &cancel;
+    run_interruptible(
+        [&] {
+          const auto start = std::chrono::steady_clock::now();
+          bvh_ = bvh::build(v, f, params_);
+          build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          sah_cost_ = bvh::sah_cost(bvh_, params_);
+        },
+        cancel, [] {});
+    params_.cancel = nullptr;
   }
 
   std::size_t num_vertices() const { return bvh_.vertices.size() / 3; }
@@ -148,10 +216,10 @@ class CoreScene {
     }
     Outputs out(n);
     render::FrameStats st;
-    {
-      nb::gil_scoped_release release;
-      st = render::trace_rays(bvh_, rays.data(), n, out.buffers(), opt);
-    }
+    std::atomic<bool> cancel{false};
+    opt.cancel = &cancel;
+    const render::HitBuffers buffers = out.buffers();
+    run_interruptible([&] { st = render::trace_rays(bvh_, rays.data(), n, buffers, opt); }, cancel, [] {});
     return out.to_dict({n}, st);
   }
 
@@ -168,21 +236,24 @@ class CoreScene {
     opt.threads = check_threads(threads);
     opt.reference = reference;
     opt.packet = packet;
-    const std::uint32_t h = std::uint32_t(height);
-    Outputs out(std::size_t(width) * h);
+    const std::uint32_t h = std::uint32_t(height), w = std::uint32_t(width);
+    Outputs out(std::size_t(w) * h);
     render::FrameStats total;
-    // Without a callback the frame is one work list; with one, bands of tile rows, and the
-    // callback (and Ctrl-C) are served between bands on this thread.
-    const std::uint32_t band = progress.is_none() ? h : 2 * cfg::kRenderTile;
-    for (std::uint32_t y0 = 0; y0 < h; y0 += band) {
-      const std::uint32_t y1 = std::min(h, y0 + band);
-      {
-        nb::gil_scoped_release release;
-        total.add(render::render_rows(bvh_, cam, y0, y1, out.buffers(), opt));
-      }
-      if (PyErr_CheckSignals() != 0) throw nb::python_error();
-      if (!progress.is_none()) progress(y1, h);
-    }
+    std::atomic<bool> cancel{false};
+    std::atomic<std::size_t> tiles_done{0};
+    opt.cancel = &cancel;
+    opt.items_done = &tiles_done;
+    const render::HitBuffers buffers = out.buffers();
+    // Tiles are taken in row-major order, so finished tiles / tiles per row approximates the
+    // rows done (for the progress callback only).
+    const std::size_t tiles_x = render::tile_count(w, 0, std::min<std::uint32_t>(h, cfg::kRenderTile));
+    auto report = [&] {
+      if (progress.is_none()) return;
+      const std::size_t rows = tiles_done.load() / tiles_x * cfg::kRenderTile;
+      progress(std::uint32_t(std::min<std::size_t>(rows, h)), h);
+    };
+    run_interruptible([&] { total = render::render_rows(bvh_, cam, 0, h, buffers, opt); }, cancel, report);
+    if (!progress.is_none()) progress(h, h);
     return out.to_dict({std::size_t(h), std::size_t(width)}, total);
   }
 
@@ -231,7 +302,9 @@ void bind_scene(nb::module_& m) {
            nb::arg("width"), nb::arg("height"), nb::arg("threads") = 0, nb::arg("reference") = false,
            nb::arg("progress") = nb::none(), nb::arg("packet") = false,
            "Primary rays of a pinhole camera (docs/bvh.md). Returns a dict of (height, width) arrays hit, t, u, "
-           "v, triangle_id and stats. progress(done_rows, total_rows) is called on this thread. packet=True: "
+           "v, triangle_id and stats. progress(done_rows, total_rows) is called on this thread while workers "
+           "trace (every 50 ms, and once at the end); Ctrl-C stops the workers and raises KeyboardInterrupt. "
+           "packet=True: "
            "tiles are packets culled against their frustum (same results; counts cull_tests).")
       .def("memory_image", &CoreScene::memory_image,
            "The arrays the hardware reads: nodes, tri_indices, vertices (bytes) and tri_id (uint32, original "

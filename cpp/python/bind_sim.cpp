@@ -1,9 +1,11 @@
-// Python binding of the cycle-level simulator: trisect._core.simulate(...).
+// Python binding of the cycle-level simulator: trisect._core.simulate(...), the configuration
+// validator (sim_validate, sim_keys) and the derived quantities of config/trisect.toml.
 //
-// The configuration arrives as a flat dict {"sim.threads": 32, "cache.node.size_bytes": ...}
-// already overlaid and checked by trisect.sim; every key is applied to SimConfig::defaults()
-// here and an unknown key or a wrong type is a ValueError, so C++ never runs with a value it
-// did not understand.
+// The configuration arrives as a flat dict {"sim.threads": 32, "cache.node.size_bytes": ...};
+// each value is classified by its Python type before any conversion (an int beyond 64 bits is
+// kept as text and rejected as out of range) and handed to SimConfig::set, which type- and
+// range-checks it against the generated key table; SimConfig::validate then checks the rules
+// that relate keys. Errors are ValueError with one line naming the key.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
@@ -24,6 +26,7 @@
 #include "sim/config.hpp"
 #include "sim/sim.hpp"
 #include "sim/units.hpp"
+#include "trisect_config.hpp"
 
 namespace nb = nanobind;
 using namespace trisect;
@@ -33,70 +36,85 @@ namespace {
 using F32 = nb::ndarray<const float, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using U32 = nb::ndarray<const std::uint32_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 
-std::uint32_t as_u32(const std::string& key, nb::handle v) {
-  if (nb::isinstance<nb::bool_>(v) || !nb::isinstance<nb::int_>(v)) throw std::invalid_argument("sim config: " + key + " must be an integer");
-  const long long x = nb::cast<long long>(v);
-  if (x < 0 || x > 0xffffffffll) throw std::invalid_argument("sim config: " + key + " must be a non-negative integer, got " + std::to_string(x));
-  return std::uint32_t(x);
-}
-
-double as_real(const std::string& key, nb::handle v) {
-  if (nb::isinstance<nb::bool_>(v) || !(nb::isinstance<nb::int_>(v) || nb::isinstance<nb::float_>(v)))
-    throw std::invalid_argument("sim config: " + key + " must be a number");
-  return nb::cast<double>(v);
-}
-
-bool as_bool(const std::string& key, nb::handle v) {
-  if (!nb::isinstance<nb::bool_>(v)) throw std::invalid_argument("sim config: " + key + " must be true or false");
-  return nb::cast<bool>(v);
-}
-
-void apply_cache(sim::CacheConfig& c, const std::string& key, const std::string& field, nb::handle v) {
-  if (field == "size_bytes") c.size_bytes = as_u32(key, v);
-  else if (field == "line_bytes") c.line_bytes = as_u32(key, v);
-  else if (field == "ways") c.ways = as_u32(key, v);
-  else if (field == "banks") c.banks = as_u32(key, v);
-  else if (field == "hit_latency") c.hit_latency = as_u32(key, v);
-  else if (field == "mshrs") c.mshrs = as_u32(key, v);
-  else if (field == "replacement") {
-    if (!nb::isinstance<nb::str>(v)) throw std::invalid_argument("sim config: " + key + " must be a string");
-    c.replacement = sim::parse_replacement(nb::cast<std::string>(v));
-  } else {
-    throw std::invalid_argument("sim config: unknown key " + key);
+// How a Python value is shown in a message: repr (cut short) and type; Python itself refuses
+// str() of an int with thousands of digits.
+std::string shown(nb::handle v) {
+  if (nb::isinstance<nb::int_>(v) && !nb::isinstance<nb::bool_>(v)) {
+    const auto bits = nb::cast<std::size_t>(v.attr("bit_length")());
+    if (bits > 256) return std::string(PyObject_RichCompareBool(v.ptr(), nb::int_(0).ptr(), Py_LT) == 1 ? "-" : "") +
+                           "<" + std::to_string(bits) + "-bit integer>";
+    return nb::cast<std::string>(nb::repr(v));
   }
+  std::string r = nb::cast<std::string>(nb::repr(v));
+  if (r.size() > 60) r = r.substr(0, 57) + "...";
+  return r + " (" + nb::cast<std::string>(nb::handle(reinterpret_cast<PyObject*>(Py_TYPE(v.ptr()))).attr("__name__")) + ")";
+}
+
+sim::RawValue raw_value(nb::handle v) {
+  if (nb::isinstance<nb::bool_>(v)) return sim::RawValue::boolean(nb::cast<bool>(v));
+  if (nb::isinstance<nb::int_>(v)) {
+    int overflow = 0;
+    const long long x = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+    if (overflow != 0) return sim::RawValue::big_integer(shown(v));
+    if (x == -1 && PyErr_Occurred()) throw nb::python_error();
+    return sim::RawValue::integer(x);
+  }
+  if (nb::isinstance<nb::float_>(v)) return sim::RawValue::real(nb::cast<double>(v));
+  if (nb::isinstance<nb::str>(v)) return sim::RawValue::string(nb::cast<std::string>(v));
+  return sim::RawValue::other(shown(v));
 }
 
 sim::SimConfig config_from_dict(const nb::dict& d) {
   sim::SimConfig c = sim::SimConfig::defaults();
   for (auto [k, v] : d) {
-    const std::string key = nb::cast<std::string>(k);
-    if (key == "sim.threads") c.threads = as_u32(key, v);
-    else if (key == "sim.packet_width") c.packet_width = as_u32(key, v);
-    else if (key == "sim.cull_min_rays") c.cull_min_rays = as_u32(key, v);
-    else if (key == "sim.units") c.units = as_u32(key, v);
-    else if (key == "sim.stack_entries") c.stack_entries = as_u32(key, v);
-    else if (key == "sim.traversal_units") c.traversal_units = as_u32(key, v);
-    else if (key == "sim.leaf_overlap") c.leaf_overlap = as_bool(key, v);
-    else if (key == "sim.clock_mhz") c.clock_mhz = as_real(key, v);
-    else if (key == "iu.fold") c.fold = as_u32(key, v);
-    else if (key == "iu.cull") c.cull = as_bool(key, v);
-    else if (key == "iu.add_stages") c.add_stages = as_u32(key, v);
-    else if (key == "iu.mul_stages") c.mul_stages = as_u32(key, v);
-    else if (key == "iu.rec_stages") c.rec_stages = as_u32(key, v);
-    else if (key == "iu.cmp_stages") c.cmp_stages = as_u32(key, v);
-    else if (key == "iu.tag_bits") c.tag_bits = as_u32(key, v);
-    else if (key == "traversal.latency") c.tu_latency = as_u32(key, v);
-    else if (key == "traversal.stack_depth") c.stack_depth = as_u32(key, v);
-    else if (key == "render.tile") c.tile = as_u32(key, v);
-    else if (key == "dram.latency_ns") c.dram_latency_ns = as_real(key, v);
-    else if (key == "dram.bandwidth_gbps") c.dram_bandwidth_gbps = as_real(key, v);
-    else if (key.rfind("cache.node.", 0) == 0) apply_cache(c.node, key, key.substr(11), v);
-    else if (key.rfind("cache.index.", 0) == 0) apply_cache(c.index, key, key.substr(12), v);
-    else if (key.rfind("cache.vertex.", 0) == 0) apply_cache(c.vertex, key, key.substr(13), v);
-    else throw std::invalid_argument("sim config: unknown key " + key);
+    if (!nb::isinstance<nb::str>(k)) throw std::invalid_argument("configuration keys must be strings, got " + shown(k));
+    c.set(nb::cast<std::string>(k), raw_value(v));
   }
   c.validate();
   return c;
+}
+
+nb::list run_keys() {
+  const sim::SimConfig d = sim::SimConfig::defaults();
+  nb::list out;
+  for (const cfg::RunKey& k : cfg::kRunKeys) {
+    nb::dict e;
+    e["name"] = k.name;
+    e["unit"] = k.unit;
+    e["doc"] = k.doc;
+    e["pow2"] = k.pow2;
+    const cfg::KeyValue v = k.get(d);
+    nb::list choices;
+    switch (k.type) {
+      case cfg::KeyType::kInt:
+        e["type"] = "int";
+        e["default"] = v.i;
+        if (k.values.empty()) {
+          e["min"] = k.imin;
+          e["max"] = k.imax;
+        }
+        for (std::int64_t x : k.values) choices.append(x);
+        break;
+      case cfg::KeyType::kReal:
+        e["type"] = "real";
+        e["default"] = v.r;
+        e["min"] = k.rmin;
+        e["max"] = k.rmax;
+        break;
+      case cfg::KeyType::kBool:
+        e["type"] = "bool";
+        e["default"] = v.i != 0;
+        break;
+      case cfg::KeyType::kChoice:
+        e["type"] = "choice";
+        e["default"] = k.names[std::size_t(v.i)];
+        for (const char* n : k.names) choices.append(n);
+        break;
+    }
+    e["choices"] = choices;
+    out.append(e);
+  }
+  return out;
 }
 
 template <class T>
@@ -134,7 +152,13 @@ nb::dict simulate(F32 vertices, U32 faces, std::array<double, 3> eye, std::array
         progress(done, total);  // a Python exception propagates and aborts the run
       };
     }
-    res = sim::simulate(b, cam, cfg, cb);
+    // Ctrl-C: Python only records the signal while C++ runs; run its handler now and then so
+    // KeyboardInterrupt (or any handler's exception) ends the run.
+    const sim::Interrupt interrupt = [] {
+      nb::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) throw nb::python_error();
+    };
+    res = sim::simulate(b, cam, cfg, cb, interrupt);
     sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   }
   const std::size_t n = res.hits.size();
@@ -163,7 +187,8 @@ nb::dict simulate(F32 vertices, U32 faces, std::array<double, 3> eye, std::array
   out["bvh_depth"] = b.depth;
   out["iu_latency"] = cfg.iu_latency();
   out["cull_latency"] = cfg.cull_latency();
-  out["cache_bits"] = nb::make_tuple(cfg.node.storage_bits(), cfg.index.storage_bits(), cfg.vertex.storage_bits());
+  out["cache_bits"] = nb::make_tuple(sim::cache_storage_bits(cfg.cache.node), sim::cache_storage_bits(cfg.cache.index),
+                                     sim::cache_storage_bits(cfg.cache.vertex));
   return out;
 }
 
@@ -174,7 +199,7 @@ nb::dict iu_timing(const nb::dict& config) {
   out["cull_latency"] = cfg.cull_latency();
   out["test_occupancy"] = cfg.test_occupancy();
   out["cull_occupancy"] = cfg.cull_occupancy();
-  out["tu_latency"] = cfg.tu_latency;
+  out["tu_latency"] = cfg.tu_latency();
   out["dram_latency_cycles"] = cfg.dram_latency_cycles();
   out["dram_bytes_per_cycle"] = double(cfg.dram_millibytes_per_cycle()) / 1000.0;
   return out;
@@ -201,6 +226,20 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> iu_schedule(const nb::dict&
 }  // namespace
 
 void bind_sim(nb::module_& m) {
+  m.def("sim_validate", [](const nb::dict& config) { config_from_dict(config); }, nb::arg("config"),
+        "Check a flat configuration dict {\"section.key\": value} the way simulate does: ValueError "
+        "naming the key for an unknown key, a wrong type, a value out of its range or a broken "
+        "cross-key rule.");
+  m.def("sim_keys", &run_keys,
+        "The simulator's key table (generated from config/trisect.toml): one dict per key with name, "
+        "type, default, min, max, choices, pow2, unit, doc.");
+  m.def("cfg_iu_pipeline_latency", &cfg::iu_pipeline_latency, nb::arg("fold"), nb::arg("add_stages"),
+        nb::arg("mul_stages"), nb::arg("rec_stages"), nb::arg("cmp_stages"),
+        "trisect::cfg::iu_pipeline_latency (the generated C++ of the derived quantity).");
+  m.def("cfg_tu_latency", &cfg::tu_latency, nb::arg("add_stages"), nb::arg("mul_stages"),
+        "trisect::cfg::tu_latency (the generated C++ of the derived quantity).");
+  m.def("cfg_tag_count", &cfg::tag_count, nb::arg("tag_bits"),
+        "trisect::cfg::tag_count (the generated C++ of the derived quantity).");
   m.def("sim_iu_schedule", &iu_schedule, nb::arg("config"), nb::arg("requests"),
         "The simulator's intersection unit on a timed stream [(offer_cycle, is_cull)]: "
         "[(accept_cycle, result_cycle)].");

@@ -53,8 +53,8 @@ unsigned thread_count(std::size_t n, unsigned threads) {
 
 // work(item, trace_stats, frame_stats, thread_index)
 template <class Work>
-FrameStats parallel_items(std::size_t n, unsigned threads, const Work& work) {
-  threads = thread_count(n, threads);
+FrameStats parallel_items(std::size_t n, const TraceOptions& opt, const Work& work) {
+  const unsigned threads = thread_count(n, opt.threads);
   std::atomic<std::size_t> next{0};
   std::vector<FrameStats> per(threads);
   auto body = [&](unsigned k) {
@@ -62,9 +62,11 @@ FrameStats parallel_items(std::size_t n, unsigned threads, const Work& work) {
     bvh::TraceStats ts;
     FrameStats& fs = per[k];
     for (;;) {
+      if (opt.cancel && opt.cancel->load(std::memory_order_relaxed)) break;
       const std::size_t item = next.fetch_add(1, std::memory_order_relaxed);
       if (item >= n) break;
       work(item, ts, fs, k);
+      if (opt.items_done) opt.items_done->fetch_add(1, std::memory_order_relaxed);
     }
     fs.node_steps = ts.node_steps;
     fs.tri_tests = ts.tri_tests;
@@ -89,9 +91,9 @@ constexpr std::size_t kRayChunk = 256;
 
 template <class A>
 FrameStats trace_rays_t(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,
-                        unsigned threads) {
+                        const TraceOptions& opt) {
   const std::size_t chunks = (n + kRayChunk - 1) / kRayChunk;
-  return parallel_items(chunks, threads, [&](std::size_t c, bvh::TraceStats& ts, FrameStats& fs, unsigned) {
+  return parallel_items(chunks, opt, [&](std::size_t c, bvh::TraceStats& ts, FrameStats& fs, unsigned) {
     const std::size_t end = std::min(n, (c + 1) * kRayChunk);
     for (std::size_t i = c * kRayChunk; i < end; ++i) trace_one<A>(bvh, rays[i], i, out, ts, fs);
   });
@@ -143,19 +145,20 @@ double scene_scale(const bvh::Bvh& bvh, const Camera& cam) {
 
 template <class A>
 FrameStats render_rows_t(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row_begin, std::uint32_t row_end,
-                         const HitBuffers& out, unsigned threads, bool packet) {
+                         const HitBuffers& out, const TraceOptions& opt) {
+  const bool packet = opt.packet;
   constexpr std::uint32_t T = cfg::kRenderTile;
   const std::uint32_t w = cam.width();
   const std::uint32_t tiles_x = (w + T - 1) / T;
   const std::uint32_t tiles_y = (row_end - row_begin + T - 1) / T;
   const std::size_t n = std::size_t(tiles_x) * tiles_y;
-  std::vector<CullMemo> memos(packet ? thread_count(n, threads) : 0);
+  std::vector<CullMemo> memos(packet ? thread_count(n, opt.threads) : 0);
   for (auto& m : memos) {
     m.stamp.assign(bvh.nodes.size(), 0);
     m.mask.assign(bvh.nodes.size(), 0);
   }
   const double scale = packet ? scene_scale(bvh, cam) : 0.0;
-  return parallel_items(n, threads, [&](std::size_t item, bvh::TraceStats& ts, FrameStats& fs, unsigned k) {
+  return parallel_items(n, opt, [&](std::size_t item, bvh::TraceStats& ts, FrameStats& fs, unsigned k) {
     const std::uint32_t x0 = std::uint32_t(item % tiles_x) * T;
     const std::uint32_t y0 = row_begin + std::uint32_t(item / tiles_x) * T;
     const std::uint32_t x1 = std::min(w, x0 + T), y1 = std::min(row_end, y0 + T);
@@ -179,16 +182,21 @@ FrameStats render_rows_t(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t r
 
 FrameStats trace_rays(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,
                       const TraceOptions& opt) {
-  return opt.reference ? trace_rays_t<fp::RefArith>(bvh, rays, n, out, opt.threads)
-                       : trace_rays_t<fp::HostArith>(bvh, rays, n, out, opt.threads);
+  return opt.reference ? trace_rays_t<fp::RefArith>(bvh, rays, n, out, opt)
+                       : trace_rays_t<fp::HostArith>(bvh, rays, n, out, opt);
 }
 
 FrameStats render_rows(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row_begin, std::uint32_t row_end,
                        const HitBuffers& out, const TraceOptions& opt) {
   if (row_begin > row_end || row_end > cam.height() || row_begin % cfg::kRenderTile != 0)
     throw std::invalid_argument("render_rows: rows must be a tile-aligned range inside the image");
-  return opt.reference ? render_rows_t<fp::RefArith>(bvh, cam, row_begin, row_end, out, opt.threads, opt.packet)
-                       : render_rows_t<fp::HostArith>(bvh, cam, row_begin, row_end, out, opt.threads, opt.packet);
+  return opt.reference ? render_rows_t<fp::RefArith>(bvh, cam, row_begin, row_end, out, opt)
+                       : render_rows_t<fp::HostArith>(bvh, cam, row_begin, row_end, out, opt);
+}
+
+std::size_t tile_count(std::uint32_t width, std::uint32_t row_begin, std::uint32_t row_end) {
+  constexpr std::uint32_t T = cfg::kRenderTile;
+  return std::size_t((width + T - 1) / T) * ((row_end - row_begin + T - 1) / T);
 }
 
 bool packet_frustum(const Camera& cam, std::uint32_t x0, std::uint32_t y0, std::uint32_t x1, std::uint32_t y1,

@@ -6,6 +6,7 @@
 // count or on which thread traced what.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -42,7 +43,15 @@ struct TraceOptions {
   // Camera images only: each tile is a packet whose frustum is culled against the child
   // boxes of every node the packet reaches (docs/bvh.md "Packets"). Same per-pixel results.
   bool packet = false;
+  // Workers read this before each work item and stop taking items once it is true: the call
+  // then returns early with partly written buffers and partial statistics (Ctrl-C).
+  const std::atomic<bool>* cancel = nullptr;
+  // Incremented after each finished work item, for progress reports from another thread.
+  std::atomic<std::size_t>* items_done = nullptr;
 };
+
+// Work items of a camera band of rows [row_begin, row_end): tiles of cfg::kRenderTile pixels.
+std::size_t tile_count(std::uint32_t width, std::uint32_t row_begin, std::uint32_t row_end);
 
 // Frustum of the camera rays of pixels [x0, x1) x [y0, y1): four planes through the eye and
 // consecutive corner rays, normals unit length and pointing inwards, each pushed outwards by

@@ -6,11 +6,11 @@
 namespace trisect::sim {
 
 Cache::Cache(const CacheConfig& cfg, Dram& dram) : cfg_(cfg), dram_(dram) {
-  cfg_.validate("cache");
+  check_cache_geometry(cfg_, "cache");
   line_shift_ = std::countr_zero(cfg_.line_bytes);
-  set_mask_ = cfg_.sets() - 1;
+  set_mask_ = cache_sets(cfg_) - 1;
   bank_mask_ = cfg_.banks - 1;
-  ways_.resize(std::size_t(cfg_.sets()) * cfg_.ways);
+  ways_.resize(std::size_t(cache_sets(cfg_)) * cfg_.ways);
   bank_cycle_.assign(cfg_.banks, 0);
   fill_writes_.assign(cfg_.banks, {});
   inflight_.reserve(cfg_.mshrs);

@@ -1,76 +1,77 @@
-// Configuration of the cycle-level simulator (docs/simulator.md).
+// Configuration of the cycle-level simulator (docs/simulator.md, docs/configuration.md).
 //
-// Defaults come from config/trisect.toml through generated/trisect_config.hpp, so the
-// simulator's pipeline depths and Fold are the RTL's. Named variants (config/sim/*.toml) are
-// overlaid in Python (trisect.sim) and passed in field by field; validate() rejects bad
-// values with std::invalid_argument naming the field.
+// The fields, their defaults and the key table (name, type, range, setter) are generated from
+// config/trisect.toml into generated/trisect_config.hpp (cfg::RunParams, cfg::kRunKeys), so
+// the simulator's pipeline depths and Fold are the RTL's. This file is the one validator of
+// configuration values: set_key() type- and range-checks one value before it is stored,
+// SimConfig::validate() checks every key's range and the rules that relate keys. Errors are
+// std::invalid_argument with one line naming the key and what is allowed.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <string_view>
+
+#include "trisect_config.hpp"
 
 namespace trisect::sim {
 
-enum class Replacement { kLru, kFifo, kRandom };
+using Replacement = cfg::Replacement;
+using CacheConfig = cfg::CacheParams;
 
-Replacement parse_replacement(const std::string& name);
-const char* replacement_name(Replacement r);
+std::uint32_t cache_sets(const CacheConfig& c);
+// Data plus tag/valid bits, for the SRAM area model (addresses are 32-bit).
+std::uint64_t cache_storage_bits(const CacheConfig& c);
+// The geometry the cache's index masks need: powers of two, at least one set, banks <= lines,
+// hit_latency and mshrs >= 1. name ("cache.node") prefixes the message.
+void check_cache_geometry(const CacheConfig& c, const std::string& name);
 
-struct CacheConfig {
-  std::uint32_t size_bytes = 0, line_bytes = 0, ways = 0, banks = 0;
-  Replacement replacement = Replacement::kLru;
-  std::uint32_t hit_latency = 1, mshrs = 1;
-  std::uint32_t sets() const { return size_bytes / (line_bytes * ways); }
-  // Data plus tag/valid bits, for the SRAM area model (addresses are 32-bit).
-  std::uint64_t storage_bits() const;
-  void validate(const std::string& name) const;  // name: "cache.node" etc., for the message
+// A configuration value as the caller has it, before any conversion: an integer that did not
+// fit 64 bits (a huge Python int) keeps only its text and is rejected as out of range.
+struct RawValue {
+  enum class Kind { kInt, kBigInt, kReal, kBool, kString, kOther } kind = Kind::kInt;
+  std::int64_t i = 0;
+  double r = 0.0;
+  bool b = false;
+  std::string s;  // kString: the value; kBigInt: its text; kOther: how to show it (a list, None, ...)
+
+  static RawValue integer(std::int64_t v) { return {Kind::kInt, v, 0.0, false, {}}; }
+  static RawValue big_integer(std::string text) { return {Kind::kBigInt, 0, 0.0, false, std::move(text)}; }
+  static RawValue real(double v) { return {Kind::kReal, 0, v, false, {}}; }
+  static RawValue boolean(bool v) { return {Kind::kBool, 0, 0.0, v, {}}; }
+  static RawValue string(std::string v) { return {Kind::kString, 0, 0.0, false, std::move(v)}; }
+  static RawValue other(std::string shown) { return {Kind::kOther, 0, 0.0, false, std::move(shown)}; }
 };
 
-struct SimConfig {
-  // [sim]
-  std::uint32_t threads = 0, packet_width = 0, cull_min_rays = 0, units = 0;
-  // Entries of each thread's on-chip stack; deeper entries spill to external memory.
-  std::uint32_t stack_entries = 0;
-  std::uint32_t traversal_units = 0;  // TU pipelines per ray tracing unit
-  bool leaf_overlap = false;          // traverse on while a leaf's tests are in the IU
-  double clock_mhz = 0.0;
-  // [iu]: the RTL's parameters
-  std::uint32_t fold = 0;
-  bool cull = false;
-  std::uint32_t add_stages = 0, mul_stages = 0, rec_stages = 0, cmp_stages = 0, tag_bits = 0;
-  // [traversal]
-  std::uint32_t tu_latency = 0, stack_depth = 0;
-  // [render]
-  std::uint32_t tile = 0;
-  // caches and [dram]
-  CacheConfig node, index, vertex;
-  double dram_latency_ns = 0.0, dram_bandwidth_gbps = 0.0;
+// The table entry of "section.key", or nullptr.
+const cfg::RunKey* find_key(std::string_view name);
 
-  static SimConfig defaults();  // config/trisect.toml as generated
+struct SimConfig : cfg::RunParams {
+  static SimConfig defaults() { return {}; }  // config/trisect.toml as generated
+
+  // Type- and range-checks v for `key` and stores it; unknown keys and sections are errors.
+  void set(std::string_view key, const RawValue& v);
+  // Every key's range, then the cross-key rules (threads <= 2^tag_bits, cache geometry, ...).
   void validate() const;
 
-  // Cycles from the IU accepting a request to its result being valid at the output, as in
-  // rtl/iu.sv (H3): preprocess (sub), cross (mul + sub), dot (mul + add + add), the REC wait
-  // (RecStages; Fold 2 with a combinational REC still waits one cycle for phase B's t', v'),
-  // the scaling multiplier, the u + v adder, the comparators, then one cycle through the
-  // output FIFO (out_valid rises Latency + 1 cycles after accept). Culling requests travel
-  // the same pipeline and leave in order with the same latency.
-  std::uint32_t iu_pipeline_latency() const {
-    const std::uint32_t t_norm = add_stages + (mul_stages + add_stages) + (mul_stages + 2 * add_stages);
-    const std::uint32_t rec_wait = (fold == 2 && rec_stages == 0) ? 1 : rec_stages;
-    return t_norm + rec_wait + mul_stages + add_stages + cmp_stages;
+  // Cycles from the IU accepting a request to its result being valid at the output: the
+  // pipeline (cfg::iu_pipeline_latency, the RTL's timeline) plus one cycle through the output
+  // FIFO. Culling requests travel the same pipeline and leave in order with the same latency.
+  std::uint32_t iu_latency() const {
+    return cfg::iu_pipeline_latency(iu.fold, iu.add_stages, iu.mul_stages, iu.rec_stages, iu.cmp_stages) + 1;
   }
-  std::uint32_t iu_latency() const { return iu_pipeline_latency() + 1; }
   std::uint32_t cull_latency() const { return iu_latency(); }
   // IU issue slots a request occupies: the RTL accepts one request (test or cull) every Fold
   // cycles (Fold 2 runs phase A then phase B on one cross and two dot modules; a cull does
   // planes 0, 1 in phase A and 2, 3 in phase B).
-  std::uint32_t test_occupancy() const { return fold; }
-  std::uint32_t cull_occupancy() const { return fold; }
+  std::uint32_t test_occupancy() const { return iu.fold; }
+  std::uint32_t cull_occupancy() const { return iu.fold; }
+  // One pipelined node step of the traversal unit (rtl/trisect_tu_step.sv).
+  std::uint32_t tu_latency() const { return cfg::tu_latency(iu.add_stages, iu.mul_stages); }
   std::uint32_t dram_latency_cycles() const;
   // Bus cap in thousandths of a byte per cycle (integer, so the cap is exact).
   std::uint64_t dram_millibytes_per_cycle() const;
-  std::uint32_t packet_rays() const { return packet_width * packet_width; }
+  std::uint32_t packet_rays() const { return sim.packet_width * sim.packet_width; }
 };
 
 }  // namespace trisect::sim

@@ -2,7 +2,7 @@
 //  * per cycle, per unit, in this order: thread wake-ups due this cycle, ray generator,
 //    node / index / vertex cache ports, traversal unit issue, intersection unit issue;
 //  * a thread waits on exactly one thing at a time (a cache request list, the TU, the IU, a
-//    fixed delay); when its wait ends it evaluates the functional step (H1's pure functions)
+//    fixed delay); when its wait ends it evaluates the functional step (the functional model's pure functions)
 //    and moves to its next wait;
 //  * when no queue holds work the loop jumps to the next wake-up (exact: nothing can happen
 //    in between).
@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <queue>
 #include <stdexcept>
@@ -92,8 +93,8 @@ struct Counters {
 
 struct Unit {
   Unit(const SimConfig& cfg, Dram& dram)
-      : node(cfg.node, dram), index(cfg.index, dram), vertex(cfg.vertex, dram),
-        tu(cfg.tu_latency, cfg.traversal_units), iu(cfg) {}
+      : node(cfg.cache.node, dram), index(cfg.cache.index, dram), vertex(cfg.cache.vertex, dram),
+        tu(cfg.tu_latency(), cfg.sim.traversal_units), iu(cfg) {}
   Cache node, index, vertex;
   TraversalUnit tu;
   IntersectionUnit iu;
@@ -116,17 +117,17 @@ class Simulator {
             const SimConfig& cfg)
       : bvh_(bvh), rays_(rays), w_(width), h_(height), cfg_(cfg),
         dram_(cfg.dram_latency_cycles(), cfg.dram_millibytes_per_cycle()), P_(cfg.packet_rays()),
-        depth_(cfg.stack_depth), stack_entry_bytes_(4 + (P_ + 7) / 8 + 4 * P_) {
+        depth_(cfg.traversal.stack_depth), stack_entry_bytes_(4 + (P_ + 7) / 8 + 4 * P_) {
     if (std::uint64_t(width) * height != rays.size())
       throw std::invalid_argument("simulate: rays.size() must equal width * height");
     if (width == 0 || height == 0) throw std::invalid_argument("simulate: empty image");
     if (bvh.nodes.empty()) throw std::invalid_argument("simulate: empty BVH");
-    if (bvh.depth > cfg.stack_depth)
+    if (bvh.depth > cfg.traversal.stack_depth)
       throw std::invalid_argument("simulate: BVH depth " + std::to_string(bvh.depth) +
-                                  " exceeds the traversal stack depth " + std::to_string(cfg.stack_depth));
+                                  " exceeds the traversal stack depth " + std::to_string(cfg.traversal.stack_depth));
   }
 
-  SimResult run(const Progress& progress);
+  SimResult run(const Progress& progress, const Interrupt& interrupt);
 
  private:
   void make_packets();
@@ -159,11 +160,11 @@ class Simulator {
   std::uint64_t rays_done_ = 0, last_result_ = 0;
 };
 
-// Tiles of cfg.tile x cfg.tile pixels in scanline order; inside a tile, packets of
+// Tiles of render.tile x render.tile pixels in scanline order; inside a tile, packets of
 // packet_width x packet_width in scanline order; inside a packet, rays in scanline order.
 // Pixels outside the image are simply absent (edge packets are smaller).
 void Simulator::make_packets() {
-  const std::uint32_t T = cfg_.tile, pw = cfg_.packet_width;
+  const std::uint32_t T = cfg_.render.tile, pw = cfg_.sim.packet_width;
   packet_rays_.reserve(rays_.size());
   for (std::uint32_t ty = 0; ty < h_; ty += T)
     for (std::uint32_t tx = 0; tx < w_; tx += T)
@@ -173,7 +174,7 @@ void Simulator::make_packets() {
           for (std::uint32_t y = py; y < std::min(py + pw, h_); ++y)
             for (std::uint32_t x = px; x < std::min(px + pw, w_); ++x) packet_rays_.push_back(y * w_ + x);
           p.count = std::uint32_t(packet_rays_.size()) - p.first;
-          if (P_ > 1 && cfg_.cull) build_frustum(p);
+          if (P_ > 1 && cfg_.iu.cull) build_frustum(p);
           packets_.push_back(p);
         }
 }
@@ -283,7 +284,7 @@ void Simulator::pop_or_finish(Unit& u, std::uint32_t uid, std::uint32_t tid, std
     if (t.onchip == 0) {
       // On-chip stack empty, entries spilled: refill up to stack_entries of them from memory
       // (one read); the thread waits for it, then pops on.
-      const std::uint32_t n = std::min(t.sp, cfg_.stack_entries);
+      const std::uint32_t n = std::min(t.sp, cfg_.sim.stack_entries);
       t.onchip = n;
       ++u.c.stack_refills;
       u.c.stack_bytes += n * stack_entry_bytes_;
@@ -365,7 +366,7 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
       t.culled = 0;
       t.done_mask = 0;
       const std::uint32_t active = std::popcount(t.mask);
-      if (pk.frustum_ok && active >= cfg_.cull_min_rays) {
+      if (pk.frustum_ok && active >= cfg_.sim.cull_min_rays) {
         // Leader-first (docs/simulator.md "Packets"): the TU issues the packet's rays back to
         // back; when the first active ray misses both children, its result comes back after
         // the TU latency, by which time min(latency, active) rays have been issued, and the
@@ -380,11 +381,11 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
           any = !(bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0) &&
                 bvh::slab_test<A>(state_[lead], node.box[c], tbest(lead), tn);
         }
-        if (!any && active > cfg_.tu_latency) {
+        if (!any && active > cfg_.tu_latency()) {
           std::uint64_t first = 0, m = t.mask;
-          for (std::uint32_t k = 0; k < cfg_.tu_latency; ++k, m &= m - 1) first |= m & (~m + 1);
+          for (std::uint32_t k = 0; k < cfg_.tu_latency(); ++k, m &= m - 1) first |= m & (~m + 1);
           t.done_mask = first;
-          t.ops = cfg_.tu_latency;
+          t.ops = cfg_.tu_latency();
           t.op_i = 0;
           t.ready = 0;
           t.phase = Phase::kLeaderStepped;
@@ -494,7 +495,7 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
           u.stack_tnear[k * P_ + r] = tn[s][r];
         }
         ++t.sp;
-        if (t.onchip == cfg_.stack_entries) {
+        if (t.onchip == cfg_.sim.stack_entries) {
           // On-chip stack full: its bottom entry is written to memory (posted, no wait).
           dram_.read(now, stack_entry_bytes_);
           ++u.c.stack_spills;
@@ -588,37 +589,46 @@ void Simulator::serve_cache(Cache& cache, RingQueue& q, Unit& u, std::uint32_t u
   }
 }
 
-SimResult Simulator::run(const Progress& progress) {
+SimResult Simulator::run(const Progress& progress, const Interrupt& interrupt) {
   fp::FpEnvGuard guard;  // HostArith equals the reference only under FTZ/DAZ/RNE
   make_packets();
   state_.resize(rays_.size());
   hits_.assign(rays_.size(), bvh::HitRecord{});
-  units_.reserve(cfg_.units);
-  for (std::uint32_t i = 0; i < cfg_.units; ++i) {
+  units_.reserve(cfg_.sim.units);
+  for (std::uint32_t i = 0; i < cfg_.sim.units; ++i) {
     units_.emplace_back(cfg_, dram_);
     Unit& u = units_.back();
-    u.threads.resize(cfg_.threads);
+    u.threads.resize(cfg_.sim.threads);
     // Longest request list: a full leaf, 15 triangles x 3 vertices x 2 lines each.
     for (Thread& t : u.threads) t.lines.reserve(6 * bvh::kMaxLeafCount);
-    for (std::uint32_t k = cfg_.threads; k-- > 0;) u.free_threads.push_back(k);
-    for (RingQueue* q : {&u.node_q, &u.index_q, &u.vertex_q, &u.tu_q, &u.iu_q}) q->init(cfg_.threads);
-    u.stack_ref.assign(std::size_t(cfg_.threads) * depth_, 0);
-    u.stack_mask.assign(std::size_t(cfg_.threads) * depth_, 0);
-    u.stack_tnear.assign(std::size_t(cfg_.threads) * depth_ * P_, V{});
+    for (std::uint32_t k = cfg_.sim.threads; k-- > 0;) u.free_threads.push_back(k);
+    for (RingQueue* q : {&u.node_q, &u.index_q, &u.vertex_q, &u.tu_q, &u.iu_q}) q->init(cfg_.sim.threads);
+    u.stack_ref.assign(std::size_t(cfg_.sim.threads) * depth_, 0);
+    u.stack_mask.assign(std::size_t(cfg_.sim.threads) * depth_, 0);
+    u.stack_tnear.assign(std::size_t(cfg_.sim.threads) * depth_ * P_, V{});
   }
   // Tiles are dealt to the units round-robin (a unit renders every units-th tile).
   {
-    const std::uint32_t tiles_x = (w_ + cfg_.tile - 1) / cfg_.tile;
+    const std::uint32_t tiles_x = (w_ + cfg_.render.tile - 1) / cfg_.render.tile;
     for (std::uint32_t p = 0; p < packets_.size(); ++p) {
       const std::uint32_t id = packet_rays_[packets_[p].first];
-      const std::uint32_t tile = (id / w_ / cfg_.tile) * tiles_x + (id % w_) / cfg_.tile;
-      units_[tile % cfg_.units].packets.push_back(p);
+      const std::uint32_t tile = (id / w_ / cfg_.render.tile) * tiles_x + (id % w_) / cfg_.render.tile;
+      units_[tile % cfg_.sim.units].packets.push_back(p);
     }
   }
 
   const std::uint64_t total = rays_.size();
   std::uint64_t next_report = total / 100 + 1, now = 0;
+  // The clock is read every 1024 iterations (one iteration is at most a few microseconds).
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::milliseconds(kInterruptPeriodMs);
+  auto next_poll = Clock::now() + period;
+  std::uint32_t iterations = 0;
   for (;;) {
+    if (interrupt && (++iterations & 1023u) == 0 && Clock::now() >= next_poll) {
+      interrupt();
+      next_poll = Clock::now() + period;
+    }
     while (!wakes_.empty() && wakes_.top().t == now) {
       const Wake w = wakes_.top();
       wakes_.pop();
@@ -659,7 +669,7 @@ SimResult Simulator::run(const Progress& progress) {
           t.ready = t.phase == Phase::kCulled ? u.iu.send_cull(now) : u.iu.send_test(now);
           if (++t.op_i == t.ops) {
             u.iu_q.pop();
-            if (t.phase == Phase::kTested && cfg_.leaf_overlap) {
+            if (t.phase == Phase::kTested && cfg_.sim.leaf_overlap) {
               t.phase = Phase::kIssued;  // continue next cycle, results still in flight
               wake_at(uid, tid, now + 1);
             } else {
@@ -759,15 +769,15 @@ SimResult Simulator::run(const Progress& progress) {
       u.iu.register_stats(reg, p + "iu");
     }
   }
-  reg.add_real("config.threads", cfg_.threads);
-  reg.add_real("config.packet_width", cfg_.packet_width);
-  reg.add_real("config.fold", cfg_.fold);
+  reg.add_real("config.threads", cfg_.sim.threads);
+  reg.add_real("config.packet_width", cfg_.sim.packet_width);
+  reg.add_real("config.fold", cfg_.iu.fold);
   reg.add_real("config.iu_latency", cfg_.iu_latency());
   reg.add_real("config.cull_latency", cfg_.cull_latency());
-  reg.add_real("config.tu_latency", cfg_.tu_latency);
+  reg.add_real("config.tu_latency", cfg_.tu_latency());
   reg.add_real("config.dram_latency_cycles", cfg_.dram_latency_cycles());
   reg.add_real("config.dram_bytes_per_cycle", double(cfg_.dram_millibytes_per_cycle()) / 1000.0);
-  reg.add_real("config.clock_mhz", cfg_.clock_mhz);
+  reg.add_real("config.clock_mhz", cfg_.sim.clock_mhz);
   res.stats_json = reg.json();
   res.hits = std::move(hits_);
   return res;
@@ -776,18 +786,19 @@ SimResult Simulator::run(const Progress& progress) {
 }  // namespace
 
 SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays, std::uint32_t width,
-                        std::uint32_t height, const SimConfig& cfg, const Progress& progress) {
+                        std::uint32_t height, const SimConfig& cfg, const Progress& progress,
+                        const Interrupt& interrupt) {
   cfg.validate();  // before any component is built from it
   Simulator s(bvh, rays, width, height, cfg);
-  return s.run(progress);
+  return s.run(progress, interrupt);
 }
 
 SimResult simulate(const bvh::Bvh& bvh, const render::Camera& camera, const SimConfig& cfg,
-                   const Progress& progress) {
+                   const Progress& progress, const Interrupt& interrupt) {
   std::vector<model::Ray> rays(std::size_t(camera.width()) * camera.height());
   for (std::uint32_t y = 0; y < camera.height(); ++y)
     for (std::uint32_t x = 0; x < camera.width(); ++x) rays[std::size_t(y) * camera.width() + x] = camera.ray(x, y);
-  return simulate_rays(bvh, rays, camera.width(), camera.height(), cfg, progress);
+  return simulate_rays(bvh, rays, camera.width(), camera.height(), cfg, progress, interrupt);
 }
 
 }  // namespace trisect::sim

@@ -3,7 +3,7 @@
 // One frame of primary rays through `units` ray tracing units that share one DRAM bus. Each
 // unit: ray generator (tiles, packets, packet frustum), thread scheduler (`threads` packets
 // in flight, each with its stack), traversal unit, intersection unit (tests and culling),
-// node / triangle-index / vertex caches, result buffer. The arithmetic is H1's
+// node / triangle-index / vertex caches, result buffer. The arithmetic is the functional model's
 // (bvh/traverse.hpp, model/intersect.hpp, fp::HostArith inside FpEnvGuard), so the per-ray
 // results are those of the functional renderer, bit for bit.
 #pragma once
@@ -27,16 +27,21 @@ struct SimResult {
   std::string stats_json;            // every registered counter (docs/simulator.md)
 };
 
-// Called now and then with (rays finished, rays total); may throw to abort.
+// Called after every 1 % of the rays with (rays finished, rays total); may throw to abort.
 using Progress = std::function<void(std::uint64_t, std::uint64_t)>;
+// Called at least every kInterruptPeriodMs of wall time while the cycle loop runs, however
+// few rays finish; throws to abort (the Python binding raises KeyboardInterrupt through it).
+using Interrupt = std::function<void()>;
+inline constexpr int kInterruptPeriodMs = 50;
 
 // Primary rays of `camera` (pixel (x, y) = rays[y * width + x]).
 SimResult simulate(const bvh::Bvh& bvh, const render::Camera& camera, const SimConfig& cfg,
-                   const Progress& progress = {});
+                   const Progress& progress = {}, const Interrupt& interrupt = {});
 
 // Arbitrary rays laid out as a width x height image (tiles and packets are formed over this
 // layout). A packet is frustum-culled only when all its rays share one origin.
 SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays, std::uint32_t width,
-                        std::uint32_t height, const SimConfig& cfg, const Progress& progress = {});
+                        std::uint32_t height, const SimConfig& cfg, const Progress& progress = {},
+                        const Interrupt& interrupt = {});
 
 }  // namespace trisect::sim

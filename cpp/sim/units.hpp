@@ -1,7 +1,7 @@
 // Pipelined datapath units of the ray tracing unit, as timing models with narrow
 // interfaces (can_accept / send): the traversal unit (one node step per cycle) and the
 // intersection unit (one test every Fold cycles, culling requests on the same multipliers).
-// The arithmetic they stand for is H1's pure functions (bvh/traverse.hpp,
+// The arithmetic they stand for is the functional model's pure functions (bvh/traverse.hpp,
 // model/intersect.hpp), evaluated by the simulator when the result is due.
 #pragma once
 

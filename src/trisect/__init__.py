@@ -14,6 +14,11 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from trisect.scene import Camera, Frame, Hits, Mesh, Scene, SceneError, load_mesh
+from trisect.camera import Camera, CameraError
+from trisect.limits import LimitError
+from trisect.mesh import Mesh, SceneError
+from trisect.mesh_io import load_mesh
+from trisect.scene import Frame, Hits, Scene
 
-__all__ = ["Camera", "Frame", "Hits", "Mesh", "Scene", "SceneError", "load_mesh", "__version__"]
+__all__ = ["Camera", "CameraError", "Frame", "Hits", "LimitError", "Mesh", "Scene", "SceneError", "load_mesh",
+           "__version__"]

@@ -1,172 +1,204 @@
-"""Configuration: the Python view of config/trisect.toml (generated `_config.py`) and the
-simulator's named configurations overlaid on it (NAME.toml files, `--set SECTION.KEY=VALUE`)."""
+"""The simulator's per-run configuration, built on the key descriptors of config/trisect.toml
+(the generated `trisect._config`).
+
+A configuration is a nested dict like the file ({"sim": {"threads": 8, ...}, "cache":
+{"node": {...}}, ...}): `base_config()` holds the defaults, a named configuration (package
+data `trisect/data/configs/NAME.toml`, or the path of a .toml file) and `--set SECTION.KEY=VALUE`
+overlay the keys marked `runtime`, and `validate()` hands every value to the one validator, the
+C++ one (`trisect._core.sim_validate`, cpp/sim/config.cpp), which checks types, each key's range
+and the rules relating keys. Derived keys (traversal.latency, iu.tags) are recomputed after.
+Errors are `ConfigError`: a `UserError` (one line, exit 2) and a `ValueError`.
+"""
 from __future__ import annotations
 
 import copy
 import tomllib
+from importlib import resources
+from importlib.resources.abc import Traversable
 from pathlib import Path
 
-from trisect._config import CONFIG
+from trisect import _config, _core
+from trisect._config import CONFIG, DESCRIPTORS
+from trisect.errors import UserError
 
-# Sections and keys a simulator configuration may set (others belong to other parts of the
-# project and are not overridable here). Values are type-checked against config/trisect.toml.
-SIM_KEYS = {
-    "sim": tuple(CONFIG["sim"]),
-    "iu": ("fold", "cull", "add_stages", "mul_stages", "rec_stages", "cmp_stages", "tag_bits"),
-    "traversal": ("latency", "stack_depth"),
-    "render": ("tile",),
-    "cache.node": tuple(CONFIG["cache"]["node"]),
-    "cache.index": tuple(CONFIG["cache"]["index"]),
-    "cache.vertex": tuple(CONFIG["cache"]["vertex"]),
-    "dram": tuple(CONFIG["dram"]),
-}
-# Used by the Python area model only, never sent to the C++ core.
-PY_ONLY = {("sim", "placement_utilization"), ("sim", "sram_um2_per_bit"), ("sim", "sram_2p_um2_per_bit")}
-POW2 = {("sim", "packet_width")} | {(f"cache.{c}", k) for c in ("node", "index", "vertex")
-                                     for k in ("size_bytes", "line_bytes", "ways", "banks")}
-REPLACEMENTS = ("lru", "fifo", "random")
-PAPER_AREA_MM2 = 2.89
+# Keys a run may change, in file order; the top-level tables that hold them.
+RUNTIME_KEYS = tuple(p for p, d in DESCRIPTORS.items() if d["runtime"])
+SECTIONS = tuple(dict.fromkeys(p.split(".", 1)[0] for p in RUNTIME_KEYS))
+# A configuration file is a few hundred bytes; refuse to read anything absurdly larger.
+MAX_CONFIG_BYTES = 1 << 20
 
 
-def repo_root() -> Path:
-    return Path(__file__).resolve().parents[2]
+class ConfigError(UserError, ValueError):
+    """A configuration that cannot be used: unknown key, bad value, unreadable file."""
 
 
-def config_dir() -> Path:
-    return repo_root() / "config" / "sim"
+def config_dir() -> Traversable:
+    """The named configurations shipped with the package."""
+    return resources.files("trisect") / "data" / "configs"
 
 
 def list_configs() -> list[str]:
     d = config_dir()
-    return sorted(p.stem for p in d.glob("*.toml")) if d.is_dir() else []
+    return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".toml")) if d.is_dir() else []
 
 
-def _section(cfg: dict, name: str) -> dict:
-    if name.startswith("cache."):
-        return cfg["cache"][name.split(".", 1)[1]]
-    return cfg[name]
+def describe_configs() -> dict[str, str]:
+    """Name -> the `description` line of each named configuration."""
+    return {n: _read(config_dir() / f"{n}.toml", n).get("description", "") for n in list_configs()}
 
 
 def base_config() -> dict:
-    """The simulator-relevant part of config/trisect.toml (a deep copy)."""
-    return {k: copy.deepcopy(CONFIG[k]) for k in ("sim", "iu", "traversal", "render", "cache", "dram")}
+    """The tables of config/trisect.toml that hold simulator keys, as defaults (a deep copy)."""
+    return {s: copy.deepcopy(CONFIG[s]) for s in SECTIONS}
+
+
+def _get(cfg: dict, path: str):
+    d = cfg
+    for part in path.split("."):
+        d = d[part]
+    return d
+
+
+def _put(cfg: dict, path: str, value) -> None:
+    *tables, key = path.split(".")
+    d = cfg
+    for t in tables:
+        d = d.setdefault(t, {})
+    d[key] = value
 
 
 def _set(cfg: dict, section: str, key: str, value, where: str) -> None:
-    if section not in SIM_KEYS:
-        raise ValueError(f"{where}: unknown section [{section}] (allowed: {', '.join(SIM_KEYS)})")
-    if key not in SIM_KEYS[section]:
-        raise ValueError(f"{where}: unknown key {key!r} in [{section}] (allowed: {', '.join(SIM_KEYS[section])})")
-    sec = _section(cfg, section)
-    old = sec[key]
-    if isinstance(old, bool):
-        ok = isinstance(value, bool)
-    elif isinstance(old, int):
-        ok = isinstance(value, int) and not isinstance(value, bool)
-    elif isinstance(old, float):
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-        value = float(value) if ok else value
-    else:
-        ok = isinstance(value, str)
-    if not ok:
-        raise ValueError(f"{where}: [{section}] {key} must be {type(old).__name__}, got {value!r}")
-    sec[key] = value
+    """Store one raw value; the validator checks it. Only the key's existence is checked here."""
+    path = f"{section}.{key}"
+    d = DESCRIPTORS.get(path)
+    if d is not None and d["derived"]:
+        fn, args = d["derived"]
+        raise ConfigError(f"{where}: {path} is derived ({fn} of {', '.join(args)}); set those instead")
+    if d is not None and not d["runtime"]:
+        raise ConfigError(f"{where}: {path} is fixed when the project is built (config/trisect.toml); "
+                          "a run cannot change it")
+    if d is None:
+        known = [p.rpartition(".")[2] for p in RUNTIME_KEYS if p.rpartition(".")[0] == section]
+        if known:
+            raise ConfigError(f"{where}: unknown key {key!r} in [{section}] (known: {', '.join(known)})")
+        tables = dict.fromkeys(p.rpartition(".")[0] for p in RUNTIME_KEYS)
+        raise ConfigError(f"{where}: unknown section [{section}] (known: {', '.join(tables)})")
+    _put(cfg, path, value)
 
 
-def validate(cfg: dict, where: str = "config") -> None:
-    """Clear errors for values the simulator cannot use (the C++ core checks them again)."""
-    for section, keys in SIM_KEYS.items():
-        sec = _section(cfg, section)
-        for k in keys:
-            v = sec[k]
-            if isinstance(v, (int, float)) and not isinstance(v, bool) and v < 0:
-                raise ValueError(f"{where}: [{section}] {k} must not be negative, got {v}")
-            if (section, k) in POW2 and (v <= 0 or v & (v - 1)):
-                raise ValueError(f"{where}: [{section}] {k} must be a power of two, got {v}")
-    for c in ("node", "index", "vertex"):
-        cc = cfg["cache"][c]
-        if cc["replacement"] not in REPLACEMENTS:
-            raise ValueError(f"{where}: [cache.{c}] replacement must be one of {', '.join(REPLACEMENTS)}, "
-                             f"got {cc['replacement']!r}")
-        if cc["line_bytes"] * cc["ways"] > cc["size_bytes"]:
-            raise ValueError(f"{where}: [cache.{c}] size_bytes must be >= line_bytes * ways")
-    s = cfg["sim"]
-    if s["threads"] < 1 or s["threads"] > 1 << cfg["iu"]["tag_bits"]:
-        raise ValueError(f"{where}: [sim] threads must be in 1..2^iu.tag_bits = {1 << cfg['iu']['tag_bits']}")
-    if cfg["iu"]["fold"] not in (1, 2):
-        raise ValueError(f"{where}: [iu] fold must be 1 or 2, got {cfg['iu']['fold']}")
-    if not 0 < s["placement_utilization"] <= 1:
-        raise ValueError(f"{where}: [sim] placement_utilization must be in (0, 1]")
-    if s["clock_mhz"] <= 0:
-        raise ValueError(f"{where}: [sim] clock_mhz must be > 0")
-    for k in ("sram_um2_per_bit", "sram_2p_um2_per_bit"):
-        if not s[k] > 0:
-            raise ValueError(f"{where}: [sim] {k} must be > 0, got {s[k]}")
+def _leaves(data: dict, prefix: str = ""):
+    """(dotted path, value) of every key in a parsed TOML document; descriptor paths stop the walk."""
+    for k, v in data.items():
+        path = f"{prefix}.{k}" if prefix else k
+        if isinstance(v, dict) and path not in DESCRIPTORS:
+            yield from _leaves(v, path)
+        else:
+            yield path, v
 
 
 def _overlay(cfg: dict, data: dict, where: str) -> None:
-    for section, body in data.items():
-        if section == "description" and isinstance(body, str):
+    for path, value in _leaves(data):
+        if path == "description" and isinstance(value, str):
             continue
-        if section == "cache" and isinstance(body, dict):
-            for sub, b in body.items():
-                if not isinstance(b, dict):
-                    raise ValueError(f"{where}: [cache] must contain tables [cache.node|index|vertex]")
-                for k, v in b.items():
-                    _set(cfg, f"cache.{sub}", k, v, where)
-            continue
-        if not isinstance(body, dict):
-            raise ValueError(f"{where}: unknown top-level key {section!r}")
-        for k, v in body.items():
-            _set(cfg, section, k, v, where)
+        section, _, key = path.rpartition(".")
+        if not section:
+            raise ConfigError(f"{where}: unknown top-level key {key!r} (expected tables such as [sim], [iu])")
+        _set(cfg, section, key, value, where)
 
 
-def parse_set(items: list[str]) -> list[tuple[str, str, object]]:
-    """`--set cache.node.size_bytes=4096` -> (section, key, value); values parsed as TOML."""
+def _read(src: Traversable | Path, where: str) -> dict:
+    try:
+        with src.open("rb") as f:
+            raw = f.read(MAX_CONFIG_BYTES + 1)
+    except OSError as exc:
+        raise ConfigError(f"{where}: cannot read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_CONFIG_BYTES:
+        raise ConfigError(f"{where}: larger than {MAX_CONFIG_BYTES} bytes: not a configuration file")
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ConfigError(f"{where}: not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{where}: not valid TOML: {exc}") from None
+    except ValueError as exc:  # e.g. an integer with more digits than Python converts
+        raise ConfigError(f"{where}: {exc}") from None
+
+
+def parse_set(items: list[str] | None) -> list[tuple[str, str, object]]:
+    """`--set cache.node.size_bytes=4096` -> (section, key, value); values parsed as TOML, a bare
+    word (replacement=fifo) as a string."""
     out = []
     for it in items or ():
-        if "=" not in it:
-            raise ValueError(f"--set {it!r}: expected SECTION.KEY=VALUE")
-        lhs, rhs = it.split("=", 1)
+        lhs, eq, rhs = it.partition("=")
         section, _, key = lhs.strip().rpartition(".")
-        if not section:
-            raise ValueError(f"--set {it!r}: expected SECTION.KEY=VALUE")
+        if not eq or not section or not key:
+            raise ConfigError(f"--set {it[:80]!r}: expected SECTION.KEY=VALUE")
         try:
             value = tomllib.loads(f"v = {rhs.strip()}")["v"]
         except tomllib.TOMLDecodeError:
-            value = rhs.strip()  # a bare word, e.g. replacement=fifo
+            value = rhs.strip()
+        except ValueError:  # Python refuses integers of more than 4300 digits
+            raise ConfigError(f"--set {lhs.strip()}: a value of {len(rhs.strip())} characters is far outside "
+                              "any allowed range") from None
         out.append((section, key, value))
     return out
 
 
+def core_dict(cfg: dict) -> dict:
+    """Flat {"section.key": value} of every runtime key: what the C++ core reads."""
+    try:
+        return {p: _get(cfg, p) for p in RUNTIME_KEYS}
+    except (KeyError, TypeError):
+        missing = [p for p in RUNTIME_KEYS if not _has(cfg, p)]
+        raise ConfigError(f"configuration lacks {', '.join(missing[:5])}") from None
+
+
+def _has(cfg: dict, path: str) -> bool:
+    try:
+        _get(cfg, path)
+        return True
+    except (KeyError, TypeError):
+        return False
+
+
+def validate(cfg: dict, where: str = "config") -> None:
+    """The C++ validator on every runtime value: ConfigError naming the key and what is allowed."""
+    try:
+        _core.sim_validate(core_dict(cfg))
+    except ValueError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+
+
+def _normalize(cfg: dict) -> None:
+    """After validation: reals as float (a TOML 4 is an int) and derived keys recomputed."""
+    for path, d in DESCRIPTORS.items():
+        if path.split(".", 1)[0] not in cfg:
+            continue
+        if d["type"] == "real" and d["runtime"]:
+            _put(cfg, path, float(_get(cfg, path)))
+        elif d["derived"]:
+            fn, args = d["derived"]
+            _put(cfg, path, getattr(_config, fn)(*(int(_get(cfg, a)) for a in args)))
+
+
 def load_config(name: str | None = None, sets: list[tuple[str, str, object]] | None = None) -> dict:
-    """config/trisect.toml + config/sim/NAME.toml (or a .toml path) + --set overrides."""
+    """Defaults + the named configuration (or .toml path) + --set overrides, validated."""
     cfg = base_config()
     if name:
-        p = Path(name)
-        if not (p.suffix == ".toml" and p.exists()):
-            p = config_dir() / f"{name}.toml"
-        if not p.exists():
-            raise ValueError(f"unknown simulator configuration {name!r} (known: {', '.join(list_configs()) or 'none'};"
-                             f" or give the path of a .toml file)")
-        try:
-            data = tomllib.loads(p.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"{p}: not valid TOML: {exc}") from None
-        _overlay(cfg, data, str(p))
-        validate(cfg, str(p))
+        if name.endswith(".toml") or "/" in name or "\\" in name:
+            src: Traversable | Path = Path(name)
+            if not src.is_file():
+                raise ConfigError(f"{name}: no such configuration file")
+        elif name in list_configs():
+            src = config_dir() / f"{name}.toml"
+        else:
+            raise ConfigError(f"unknown simulator configuration {name!r} (known: {', '.join(list_configs()) or 'none'};"
+                              " or give the path of a .toml file)")
+        where = str(src) if isinstance(src, Path) else name
+        _overlay(cfg, _read(src, where), where)
+        validate(cfg, where)
     for section, key, value in sets or ():
         _set(cfg, section, key, value, "--set")
     validate(cfg, "--set" if sets else "config")
+    _normalize(cfg)
     return cfg
-
-
-def core_dict(cfg: dict) -> dict:
-    """Flat {"section.key": value} of everything the C++ core reads."""
-    out = {}
-    for section, keys in SIM_KEYS.items():
-        sec = _section(cfg, section)
-        for k in keys:
-            if (section, k) not in PY_ONLY:
-                out[f"{section}.{k}"] = sec[k]
-    return out

@@ -11,13 +11,12 @@ import math
 
 import numpy as np
 
-from trisect.scene import Camera, Mesh
+from trisect.mesh import Mesh
 
-__all__ = ["build", "CAMERA"]
+__all__ = ["build"]
 
-# The camera also lives in scenes/manifest.toml ([scenes.default]); this copy is what the
-# Python API uses without the manifest, and a test checks that the two are equal.
-CAMERA = Camera(eye=(0.0, 4.2, 10.0), target=(0.0, 0.6, -5.0), up=(0.0, 1.0, 0.0), vfov=50.0)
+# Its camera is in the scene manifest (trisect/data/scenes.toml, [scenes.default]):
+# trisect.manifest.get_scene("default").camera().
 
 TERRAIN_CELLS = 160  # per side: 2 * 160^2 = 51,200 triangles
 

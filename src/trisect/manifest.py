@@ -1,36 +1,36 @@
-"""The scene manifest (`scenes/manifest.toml`): benchmark meshes, their expected triangle counts
-and one fixed camera each (SPEC 2.5). Mesh files are read from the shared data directory
-beside the checkout, `<repo>/../shared/data/meshes`, or from `$TRISECT_DATA` when set (the
-directory holding the mesh files)."""
+"""The scene manifest: benchmark meshes, their expected triangle counts and fixed cameras
+(SPEC 2.5), shipped as package data `trisect/data/scenes.toml` (read through
+importlib.resources, so an installed wheel has it too).
+
+Mesh files are not package data: they are read from `$TRISECT_DATA` when set (the directory
+holding the mesh files), else from `../shared/data/meshes` beside a source checkout.
+"""
 from __future__ import annotations
 
 import os
 import tomllib
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
-from trisect.scene import Camera, Mesh, SceneError, load_mesh
+from trisect import default_scene
+from trisect.camera import Camera
+from trisect.mesh import Mesh, SceneError
+from trisect.mesh_io import load_mesh
 
-__all__ = ["ManifestScene", "load_manifest", "repo_root", "data_dir", "get_scene", "scene_names"]
+__all__ = ["ManifestScene", "load_manifest", "data_dir", "get_scene", "scene_names", "DATA_ENV"]
 
-DEFAULT_NAME = "default"
-
-
-def repo_root() -> Path:
-    """The checkout holding this package (src/trisect/manifest.py -> repo)."""
-    return Path(__file__).resolve().parents[2]
-
-
-def manifest_path() -> Path:
-    return repo_root() / "scenes" / "manifest.toml"
+DATA_ENV = "TRISECT_DATA"
+_RESOURCE = ("data", "scenes.toml")
 
 
 def data_dir() -> Path:
-    """Where mesh files live: $TRISECT_DATA, else <repo>/../shared/data/meshes."""
-    env = os.environ.get("TRISECT_DATA")
+    """Where mesh files live: $TRISECT_DATA, else ../shared/data/meshes beside the checkout
+    (src/trisect/manifest.py -> <checkout>/../shared/data/meshes)."""
+    env = os.environ.get(DATA_ENV)
     if env:
         return Path(env)
-    return repo_root().parent / "shared" / "data" / "meshes"
+    return Path(__file__).resolve().parents[3] / "shared" / "data" / "meshes"
 
 
 @dataclass
@@ -57,19 +57,20 @@ class ManifestScene:
     def load(self) -> Mesh:
         """The mesh; SceneError when the data is missing or has the wrong triangle count."""
         if self.file is None:
-            from trisect import default_scene
-
-            return default_scene.build()
-        p = self.path
-        if not p.exists():
-            raise SceneError(
-                f"scene '{self.name}': data file {p} not found (the meshes live in "
-                f"../shared/data/meshes beside the checkout; set TRISECT_DATA to their directory)"
-            )
-        mesh = load_mesh(p)
+            mesh = default_scene.build()
+            where = "the generated scene"
+        else:
+            p = self.path
+            if not p.exists():
+                raise SceneError(
+                    f"scene '{self.name}': data file {p} not found (the meshes live in "
+                    f"../shared/data/meshes beside the checkout; set {DATA_ENV} to their directory)"
+                )
+            mesh = load_mesh(p)
+            where = str(p)
         if len(mesh.faces) != self.triangles:
             raise SceneError(
-                f"scene '{self.name}': {p} has {len(mesh.faces)} triangles, the manifest "
+                f"scene '{self.name}': {where} has {len(mesh.faces)} triangles, the manifest "
                 f"expects {self.triangles} (wrong or modified file?)"
             )
         return mesh
@@ -82,34 +83,39 @@ def _vec(entry: dict, key: str, where: str) -> tuple[float, float, float]:
     return tuple(float(x) for x in v)
 
 
-def _builtin_only() -> dict[str, ManifestScene]:
-    """Without a checkout (a non-editable install has no scenes/manifest.toml) only the
-    generated scene is available; its camera is the module's copy of the manifest's."""
-    from trisect import default_scene
-
-    return {DEFAULT_NAME: ManifestScene(DEFAULT_NAME, "built-in generated scene", None, 0,
-                                        {"main": default_scene.CAMERA})}
+def _read(path: Path | None) -> tuple[str, str]:
+    """(text, name for messages) of the given manifest file, or of the packaged one."""
+    if path is not None:
+        try:
+            return Path(path).read_text(encoding="utf-8"), str(path)
+        except FileNotFoundError:
+            raise SceneError(f"{path}: scene manifest not found") from None
+    res = resources.files("trisect").joinpath(*_RESOURCE)
+    try:
+        return res.read_text(encoding="utf-8"), "trisect/" + "/".join(_RESOURCE)
+    except FileNotFoundError:
+        raise SceneError(f"the package data trisect/{'/'.join(_RESOURCE)} is missing: a broken "
+                         "install (reinstall trisect)") from None
 
 
 def load_manifest(path: Path | None = None) -> dict[str, ManifestScene]:
-    if path is None and not manifest_path().exists():
-        return _builtin_only()
-    path = path or manifest_path()
+    """The scenes of a manifest file (default: the packaged one), in file order."""
+    text, name = _read(path)
     try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise SceneError(f"{path}: scene manifest not found") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{path}: invalid TOML ({exc})") from None
+        raise SceneError(f"{name}: invalid TOML ({exc})") from None
     scenes = {}
-    for name, entry in data.get("scenes", {}).items():
-        where = f"{path}: [scenes.{name}]"
+    for sname, entry in data.get("scenes", {}).items():
+        where = f"{name}: [scenes.{sname}]"
         cams = {}
         for cname, c in entry.get("cameras", {}).items():
             cw = f"{where}.cameras.{cname}"
+            vfov = c.get("vfov", 60.0)
+            if not isinstance(vfov, (int, float)):
+                raise SceneError(f"{cw}: 'vfov' must be a number of degrees, got {vfov!r}")
             try:
-                cams[cname] = Camera(_vec(c, "eye", cw), _vec(c, "target", cw),
-                                     _vec(c, "up", cw), float(c.get("vfov", 60.0)))
+                cams[cname] = Camera(_vec(c, "eye", cw), _vec(c, "target", cw), _vec(c, "up", cw), float(vfov))
             except ValueError as exc:
                 raise SceneError(f"{cw}: {exc}") from None
         if not cams:
@@ -118,10 +124,16 @@ def load_manifest(path: Path | None = None) -> dict[str, ManifestScene]:
         file = entry.get("file")
         if (gen is None) == (file is None):
             raise SceneError(f"{where}: needs exactly one of 'file' or 'generator'")
-        scenes[name] = ManifestScene(name, entry.get("description", ""), file,
-                                     int(entry.get("triangles", 0)), cams)
+        if gen is not None and gen != default_scene.__name__:
+            raise SceneError(f"{where}: unknown generator {gen!r} (known: {default_scene.__name__})")
+        if file is not None and not isinstance(file, str):
+            raise SceneError(f"{where}: 'file' must be a file name, got {file!r}")
+        tri = entry.get("triangles")
+        if not (isinstance(tri, int) and tri > 0):
+            raise SceneError(f"{where}: 'triangles' must be a positive whole number, got {tri!r}")
+        scenes[sname] = ManifestScene(sname, str(entry.get("description", "")), file, tri, cams)
     if not scenes:
-        raise SceneError(f"{path}: no [scenes.*] entries")
+        raise SceneError(f"{name}: no [scenes.*] entries")
     return scenes
 
 
@@ -132,8 +144,6 @@ def scene_names() -> list[str]:
 def get_scene(name: str) -> ManifestScene:
     scenes = load_manifest()
     if name not in scenes:
-        missing = "" if manifest_path().exists() else (
-            f"; the scene manifest {manifest_path()} is missing: install from a checkout with pip install -e .")
         raise SceneError(f"unknown scene '{name}' (manifest scenes: {', '.join(scenes)}; or give a mesh "
-                         f"file path{missing})")
+                         f"file path)")
     return scenes[name]

@@ -12,13 +12,17 @@ from pathlib import Path
 
 import numpy as np
 
+from trisect.outputs import atomic_group, atomic_path
 from trisect.scene import Frame, Scene
 
-__all__ = ["object_ids", "connected_parts", "facing_ratio", "shade", "save_png", "save_npy"]
+__all__ = ["object_ids", "connected_parts", "facing_ratio", "shade", "save_png", "save_npy",
+           "save_npy_buffer", "NPY_BUFFERS"]
 
 BACKGROUND = (38, 42, 54)
 AMBIENT = 0.18
 RANGE_TRIANGLES = 2048  # triangle-id range per colour when the mesh has no usable parts
+SHADE_BATCH = 1 << 18   # pixels shaded per pass
+NPY_BUFFERS = ("hit", "t", "u", "v", "triangle_id")
 
 
 def connected_parts(faces: np.ndarray, num_vertices: int) -> np.ndarray:
@@ -89,8 +93,8 @@ def facing_ratio(scene: Scene, eye, triangle_id: np.ndarray, u: np.ndarray, v: n
     if not sel.any():
         return out.reshape(np.shape(triangle_id))
     f = scene.faces[tid[sel]]
-    vt = scene.vertices.astype(np.float64)
-    v0, v1, v2 = vt[f[:, 0]], vt[f[:, 1]], vt[f[:, 2]]
+    vt = scene.vertices
+    v0, v1, v2 = (vt[f[:, k]].astype(np.float64) for k in range(3))
     e1, e2 = v1 - v0, v2 - v0
     n = np.cross(e1, e2)
     p = v0 + np.asarray(u).ravel()[sel, None] * e1 + np.asarray(v).ravel()[sel, None] * e2
@@ -103,32 +107,53 @@ def facing_ratio(scene: Scene, eye, triangle_id: np.ndarray, u: np.ndarray, v: n
 
 
 def shade(frame: Frame, scene: Scene) -> np.ndarray:
-    """uint8 RGB image (height, width, 3) of a frame."""
+    """uint8 RGB image (height, width, 3) of a frame, shaded in batches of SHADE_BATCH pixels
+    (the float64 temporaries stay bounded whatever the image size)."""
     keys, _ = object_ids(scene)
-    tid = frame.triangle_id
-    hit = tid >= 0
-    img = np.empty(tid.shape + (3,), dtype=np.float64)
-    img[:] = np.asarray(BACKGROUND, dtype=np.float64) / 255.0
-    if hit.any():
-        fr = facing_ratio(scene, frame.camera.eye, tid, frame.u, frame.v)
-        base = palette(keys[tid[hit]])
-        img[hit] = base * (AMBIENT + (1 - AMBIENT) * fr[hit])[:, None]
-    return np.clip(np.round(img * 255.0), 0, 255).astype(np.uint8)
+    tid = np.asarray(frame.triangle_id).reshape(-1)
+    u = np.asarray(frame.u).reshape(-1)
+    v = np.asarray(frame.v).reshape(-1)
+    out = np.empty((tid.size, 3), dtype=np.uint8)
+    background = np.asarray(BACKGROUND, dtype=np.float64) / 255.0
+    for k in range(0, tid.size, SHADE_BATCH):
+        t = tid[k:k + SHADE_BATCH]
+        hit = t >= 0
+        img = np.empty((len(t), 3), dtype=np.float64)
+        img[:] = background
+        if hit.any():
+            fr = facing_ratio(scene, frame.camera.eye, t, u[k:k + SHADE_BATCH], v[k:k + SHADE_BATCH])
+            img[hit] = palette(keys[t[hit]]) * (AMBIENT + (1 - AMBIENT) * fr[hit])[:, None]
+        out[k:k + SHADE_BATCH] = np.clip(np.round(img * 255.0), 0, 255).astype(np.uint8)
+    return out.reshape(np.shape(frame.triangle_id) + (3,))
 
 
-def save_png(image: np.ndarray, path: str | Path) -> None:
+def save_png(image: np.ndarray, path: str | Path, *, atomic: bool = True) -> None:
+    """Write an RGB image as PNG; atomic=True through trisect.outputs (a temporary file renamed
+    into place); atomic=False writes `path` directly (it is already a temporary path)."""
     from PIL import Image
 
-    Image.fromarray(image, "RGB").save(str(path), format="PNG", optimize=False)
+    if not atomic:
+        Image.fromarray(image, "RGB").save(str(path), format="PNG", optimize=False)
+        return
+    with atomic_path(path) as tmp:
+        Image.fromarray(image, "RGB").save(str(tmp), format="PNG", optimize=False)
+
+
+def save_npy_buffer(frame: Frame, name: str, path: str | Path) -> None:
+    """Write one buffer of the frame (one of NPY_BUFFERS, shape (height, width)) to `path` as is."""
+    if name not in NPY_BUFFERS:
+        raise ValueError(f"unknown frame buffer {name!r} (buffers: {', '.join(NPY_BUFFERS)})")
+    with open(path, "wb") as fh:
+        np.save(fh, getattr(frame, name))
 
 
 def save_npy(frame: Frame, directory: str | Path) -> list[Path]:
-    """Write hit, t, u, v, triangle_id as .npy files (shape (height, width)) into directory."""
+    """Write hit, t, u, v, triangle_id as .npy files (shape (height, width)) into directory,
+    all renamed into place together once every file is complete."""
     d = Path(directory)
     d.mkdir(parents=True, exist_ok=True)
-    out = []
-    for name in ("hit", "t", "u", "v", "triangle_id"):
-        p = d / f"{name}.npy"
-        np.save(p, getattr(frame, name))
-        out.append(p)
-    return out
+    paths = [d / f"{name}.npy" for name in NPY_BUFFERS]
+    with atomic_group() as group:
+        for name, p in zip(NPY_BUFFERS, paths):
+            save_npy_buffer(frame, name, group.path(p))
+    return paths

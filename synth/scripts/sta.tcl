@@ -1,6 +1,9 @@
 # Step 3 of `trisect synth`: static timing of the mapped netlist with OpenSTA.
 # Typical corner, ideal clock, no wire load (the SKY130 liberty has none; the same is applied
 # to SG13G2). The wrapper registers every port, so every path is register to register.
+# Writes ${json}: the worst setup path as JSON (schema in docs/synthesis.md). Times come from
+# the PathEnd methods, which return seconds whatever the liberty's time unit; point arrivals
+# (get_property, in the library unit) are scaled by it.
 read_liberty ${lib}
 read_verilog ${netlist}
 link_design ${wrap_top}
@@ -10,9 +13,36 @@ set_input_delay 0 -clock clk $$data_inputs
 set_output_delay 0 -clock clk [all_outputs]
 set_driving_cell -lib_cell ${driver} -pin ${driver_pin} $$data_inputs
 set_load ${load_pf} [all_outputs]
-puts "TRISECT-BEGIN-PATH"
-report_checks -path_delay max -group_count 1 -digits 4 -fields {fanout}
-puts "TRISECT-END-PATH"
-# worst_slack_cmd returns seconds (SI units), independent of the liberty time unit.
-puts "TRISECT worst_slack_s [sta::worst_slack_cmd max]"
-report_tns -digits 4
+
+proc json_str {s} { return "\"[string map {\\ \\\\ \" \\\" \n \\n \t \\t} $$s]\"" }
+proc ns {seconds} { return [format %.6f [expr {$$seconds * 1e9}]] }
+
+set ends [find_timing_paths -path_delay max -group_count 1]
+set f [open ${json} w]
+if {[llength $$ends] == 0} {
+  puts $$f "{\"schema\": 1, \"constrained\": false}"
+} else {
+  set pe [lindex $$ends 0]
+  set unit [sta::unit_scale time]
+  set points {}
+  set cells {}
+  foreach p [get_property $$pe points] {
+    set pin [get_property $$p pin]
+    set inst ""
+    if {![$$pin is_top_level_port]} {
+      set inst [get_full_name [$$pin instance]]
+      if {[lsearch -exact $$cells $$inst] < 0} { lappend cells $$inst }
+    }
+    lappend points "{\"pin\": [json_str [get_full_name $$pin]], \"instance\": [json_str $$inst], \"arrival_ns\": [ns [expr {[get_property $$p arrival] * $$unit}]]}"
+  }
+  puts $$f "{\"schema\": 1, \"constrained\": true, \"period_ns\": [ns [$$pe target_clk_time]],"
+  puts $$f " \"slack_ns\": [ns [$$pe slack]], \"arrival_ns\": [ns [$$pe data_arrival_time]],"
+  puts $$f " \"required_ns\": [ns [$$pe data_required_time]], \"setup_ns\": [ns [$$pe margin]],"
+  puts $$f " \"worst_slack_ns\": [ns [sta::worst_slack_cmd max]],"
+  puts $$f " \"startpoint\": [json_str [get_full_name [get_property $$pe startpoint]]],"
+  puts $$f " \"endpoint\": [json_str [get_full_name [get_property $$pe endpoint]]],"
+  puts $$f " \"cells\": [llength $$cells], \"points\": \[[join $$points {, }]\]}"
+}
+close $$f
+# the human-readable path, for the log only
+report_checks -path_delay max -group_count 1 -digits 4

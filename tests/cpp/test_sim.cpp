@@ -4,6 +4,9 @@
 // count of one thread on a known path). Seeds are printed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -19,6 +22,7 @@
 #include "sim/dram.hpp"
 #include "sim/sim.hpp"
 #include "sim/units.hpp"
+#include "trisect_config.hpp"
 
 #include "test_mesh.hpp"
 
@@ -101,13 +105,13 @@ TEST(SimEquivalence, GeneratedSceneManyConfigs) {
   };
   for (const Variant& v : variants) {
     sim::SimConfig c = small_config();
-    c.threads = v.threads;
-    c.packet_width = v.packet;
-    c.fold = v.fold;
-    c.units = v.units;
-    c.cull = v.cull;
-    c.node.size_bytes = 512;  // small caches: many misses, merges and evictions
-    c.vertex.replacement = sim::Replacement::kRandom;
+    c.sim.threads = v.threads;
+    c.sim.packet_width = v.packet;
+    c.iu.fold = v.fold;
+    c.sim.units = v.units;
+    c.iu.cull = v.cull;
+    c.cache.node.size_bytes = 512;  // small caches: many misses, merges and evictions
+    c.cache.vertex.replacement = sim::Replacement::kRandom;
     const sim::SimResult s = sim::simulate(b, cam, c);
     expect_same(ref, s, b, v.name);
     EXPECT_GT(s.cycles, 0u);
@@ -122,8 +126,8 @@ TEST(SimEquivalence, CullingHappensAndIsExact) {
   const render::Camera cam = scene_camera(64, 48);
   const render::Frame ref = render::render_frame(b, cam);
   sim::SimConfig c = sim::SimConfig::defaults();
-  c.packet_width = 4;
-  c.cull_min_rays = 1;
+  c.sim.packet_width = 4;
+  c.sim.cull_min_rays = 1;
   const sim::SimResult s = sim::simulate(b, cam, c);
   expect_same(ref, s, b, "packet 4, cull always");
   EXPECT_NE(s.stats_json.find("\"iu.culls\": "), std::string::npos);
@@ -141,8 +145,8 @@ TEST(SimEquivalence, ShortStackSpillsAndRefills) {
   for (std::uint32_t entries : {1u, 2u}) {
     for (std::uint32_t packet : {1u, 2u}) {
       sim::SimConfig c = sim::SimConfig::defaults();
-      c.stack_entries = entries;
-      c.packet_width = packet;
+      c.sim.stack_entries = entries;
+      c.sim.packet_width = packet;
       const sim::SimResult s = sim::simulate(b, cam, c);
       std::string what = "stack_entries ";
       what += std::to_string(entries);
@@ -162,10 +166,10 @@ TEST(SimEquivalence, LeafOverlapSameResults) {
   const render::Frame ref = render::render_frame(b, cam);
   for (std::uint32_t packet : {1u, 2u, 4u}) {
     sim::SimConfig c = sim::SimConfig::defaults();
-    c.leaf_overlap = true;
-    c.packet_width = packet;
-    c.cull_min_rays = 9;
-    c.stack_entries = 2;
+    c.sim.leaf_overlap = true;
+    c.sim.packet_width = packet;
+    c.sim.cull_min_rays = 9;
+    c.sim.stack_entries = 2;
     std::string what = "leaf overlap, packet ";
     what += std::to_string(packet);
     expect_same(ref, sim::simulate(b, cam, c), b, what);
@@ -177,8 +181,8 @@ TEST(SimEquivalence, Deterministic) {
   const bvh::Bvh b = bvh::build(m.v, m.f);
   const render::Camera cam = scene_camera(40, 32);
   sim::SimConfig c = sim::SimConfig::defaults();
-  c.packet_width = 2;
-  c.vertex.replacement = sim::Replacement::kRandom;
+  c.sim.packet_width = 2;
+  c.cache.vertex.replacement = sim::Replacement::kRandom;
   const sim::SimResult a = sim::simulate(b, cam, c), d = sim::simulate(b, cam, c);
   EXPECT_EQ(a.cycles, d.cycles);
   EXPECT_EQ(a.stats_json, d.stats_json);
@@ -203,7 +207,7 @@ static sim::CacheConfig lru_cache(std::uint32_t size, std::uint32_t line, std::u
 TEST(SimTiming, IntersectionUnitThroughputIsOneOverFold) {
   for (std::uint32_t fold : {1u, 2u}) {
     sim::SimConfig c = sim::SimConfig::defaults();
-    c.fold = fold;
+    c.iu.fold = fold;
     sim::IntersectionUnit iu(c);
     // Offer a test every cycle for 1000 cycles: exactly 1000 / Fold are accepted, results
     // come out exactly iu_latency() cycles after their issue.
@@ -249,18 +253,18 @@ TEST(SimTiming, TraversalUnitStepsPerCycle) {
 
 TEST(SimTiming, IuLatencyIsSumOfStages) {
   sim::SimConfig c = sim::SimConfig::defaults();
-  c.add_stages = 2;
-  c.mul_stages = 3;
-  c.rec_stages = 4;
-  c.cmp_stages = 1;
-  c.fold = 2;
+  c.iu.add_stages = 2;
+  c.iu.mul_stages = 3;
+  c.iu.rec_stages = 4;
+  c.iu.cmp_stages = 1;
+  c.iu.fold = 2;
   // pre 2 + cross (3 + 2) + dot (3 + 2 + 2) + rec 4 + mul 3 + add 2 + cmp 1 = 24, + 1 FIFO
   EXPECT_EQ(c.iu_latency(), 25u);
   EXPECT_EQ(c.cull_latency(), 25u);
   // Fold 2 with a combinational REC still waits one cycle for phase B.
-  c.rec_stages = 0;
+  c.iu.rec_stages = 0;
   EXPECT_EQ(c.iu_latency(), 22u);
-  c.fold = 1;
+  c.iu.fold = 1;
   EXPECT_EQ(c.iu_latency(), 21u);
 }
 
@@ -435,23 +439,23 @@ TEST(SimTiming, SingleThreadKnownPathHandComputed) {
   ray.tmin = 0u;
   ray.tmax = fp::kPosInf;
   sim::SimConfig c = sim::SimConfig::defaults();
-  c.threads = 1;
-  c.packet_width = 1;
-  c.clock_mhz = 100.0;
-  c.dram_latency_ns = 100.0;      // 10 cycles
-  c.dram_bandwidth_gbps = 3.2;    // 32 bytes per cycle
-  c.node.line_bytes = 64;
-  c.index.line_bytes = 32;
-  c.vertex.line_bytes = 32;
-  c.node.hit_latency = c.index.hit_latency = c.vertex.hit_latency = 1;
-  c.vertex.banks = 1;
+  c.sim.threads = 1;
+  c.sim.packet_width = 1;
+  c.sim.clock_mhz = 100.0;
+  c.dram.latency_ns = 100.0;      // 10 cycles
+  c.dram.bandwidth_gbps = 3.2;    // 32 bytes per cycle
+  c.cache.node.line_bytes = 64;
+  c.cache.index.line_bytes = 32;
+  c.cache.vertex.line_bytes = 32;
+  c.cache.node.hit_latency = c.cache.index.hit_latency = c.cache.vertex.hit_latency = 1;
+  c.cache.vertex.banks = 1;
   const sim::SimResult s = sim::simulate_rays(b, {ray}, 1, 1, c);
   ASSERT_TRUE(s.hits[0].hit);
   // Hand-computed timeline (docs/simulator.md "A single ray"):
   //  cycle 0      ray generator starts the packet (1 ray: 1 cycle of ray setup)
   //  cycle 1      node fetch: miss; 64 B at 32 B/cycle move in cycles 11, 12: ready 13
   //  cycle 13     one TU step; result at 13 + tu_latency
-  const std::uint64_t t_step = 13 + c.tu_latency;
+  const std::uint64_t t_step = 13 + c.tu_latency();
   //  t_step       index fetch of the leaf (12 B in one 32 B line): miss, moves in cycle
   //               t_step + 10, ready t_step + 11
   const std::uint64_t t_idx = t_step + 11;
@@ -464,23 +468,173 @@ TEST(SimTiming, SingleThreadKnownPathHandComputed) {
   EXPECT_EQ(s.cycles, expect) << s.stats_json;
 }
 
-TEST(SimConfig, ValidationRejectsBadValues) {
-  auto bad = [](auto mutate) {
-    sim::SimConfig c = sim::SimConfig::defaults();
-    mutate(c);
-    EXPECT_THROW(c.validate(), std::invalid_argument);
+// ---- configuration: the one validator ---------------------------------------------------
+
+namespace {
+
+// set(key, v) must throw one line naming the key and containing `what`.
+void expect_rejected(const std::string& key, const sim::RawValue& v, const std::string& what) {
+  sim::SimConfig c;
+  try {
+    c.set(key, v);
+    ADD_FAILURE() << key << ": accepted a bad value (expected '" << what << "')";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(key), std::string::npos) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << key << ": " << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+}
+
+void expect_accepted(const std::string& key, const sim::RawValue& v) {
+  sim::SimConfig c;
+  EXPECT_NO_THROW(c.set(key, v)) << key;
+}
+
+void expect_invalid(const sim::SimConfig& c, const std::string& what) {
+  try {
+    c.validate();
+    ADD_FAILURE() << "validate() accepted a configuration breaking: " << what;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
+TEST(SimConfig, DefaultsValidate) { EXPECT_NO_THROW(sim::SimConfig::defaults().validate()); }
+
+// Every key of the generated table: each bound, each wrong type, huge and non-finite values.
+TEST(SimConfig, EveryKeyRangeEnforced) {
+  using R = sim::RawValue;
+  for (const cfg::RunKey& k : cfg::kRunKeys) {
+    const std::string key = k.name;
+    SCOPED_TRACE(key);
+    switch (k.type) {
+      case cfg::KeyType::kInt:
+        if (!k.values.empty()) {
+          for (std::int64_t v : k.values) expect_accepted(key, R::integer(v));
+          const std::int64_t above = *std::max_element(k.values.begin(), k.values.end()) + 1;
+          expect_rejected(key, R::integer(above), "is not one of");
+        } else {
+          expect_accepted(key, R::integer(k.imin));
+          expect_accepted(key, R::integer(k.imax));
+          expect_rejected(key, R::integer(k.imax + 1), "out of range");
+          expect_rejected(key, R::integer(k.imin - 1), k.imin == 0 ? "must not be negative" : "out of range");
+          expect_rejected(key, R::integer(4294967295), "out of range");
+          expect_rejected(key, R::integer(-4294967296), "must not be negative");
+          if (k.pow2) {
+            std::int64_t odd = k.imin + 1;
+            while (std::has_single_bit(std::uint64_t(odd))) ++odd;
+            if (odd <= k.imax) expect_rejected(key, R::integer(odd), "power of two");
+          }
+        }
+        expect_rejected(key, R::big_integer("100000000000000000000000"), "out of range");
+        expect_rejected(key, R::real(1.5), "must be int");
+        expect_rejected(key, R::real(2.0), "must be int");
+        expect_rejected(key, R::boolean(true), "must be int");
+        expect_rejected(key, R::string("8"), "must be int");
+        break;
+      case cfg::KeyType::kReal:
+        expect_accepted(key, R::real(k.rmin));
+        expect_accepted(key, R::real(k.rmax));
+        expect_rejected(key, R::real(k.rmax * 2 + 1), "out of range");
+        expect_rejected(key, R::real(1e300), "out of range");
+        expect_rejected(key, R::real(k.rmin - 0.5 - std::fabs(k.rmin)),
+                        k.rmin >= 0 ? "must not be negative" : "out of range");
+        expect_rejected(key, R::real(std::nan("")), "not a finite number");
+        expect_rejected(key, R::real(INFINITY), "not a finite number");
+        expect_rejected(key, R::real(-INFINITY), "not a finite number");
+        expect_rejected(key, R::big_integer("100000000000000000000000"), "out of range");
+        expect_rejected(key, R::boolean(false), "must be float");
+        expect_rejected(key, R::string("1.0"), "must be float");
+        break;
+      case cfg::KeyType::kBool:
+        expect_accepted(key, R::boolean(true));
+        expect_rejected(key, R::integer(1), "must be bool");
+        expect_rejected(key, R::string("true"), "must be bool");
+        break;
+      case cfg::KeyType::kChoice:
+        for (const char* n : k.names) expect_accepted(key, R::string(n));
+        expect_rejected(key, R::string("plru"), "is not one of");
+        expect_rejected(key, R::integer(0), "must be str");
+        break;
+    }
+    expect_rejected(key, R::other("[1, 2] (list)"), "must be");
+  }
+}
+
+// The same ranges hold for a configuration built field by field in C++.
+TEST(SimConfig, ValidateChecksEveryKeyRange) {
+  for (const cfg::RunKey& k : cfg::kRunKeys) {
+    sim::SimConfig c;
+    cfg::KeyValue v = k.get(c);
+    if (k.type == cfg::KeyType::kInt) v.i = k.values.empty() ? k.imax + 1 : 0;
+    else if (k.type == cfg::KeyType::kReal) v.r = k.rmax * 2 + 1;
+    else if (k.type == cfg::KeyType::kChoice) v.i = std::int64_t(k.names.size());
+    else continue;  // every bool is valid
+    k.set(c, v);
+    expect_invalid(c, k.name);
+  }
+}
+
+// The values the issue reported overflowing into the timing: rejected, the range named.
+TEST(SimConfig, OverflowingValuesRejected) {
+  expect_rejected("dram.latency_ns", sim::RawValue::real(1e300), "allowed: 0..1000000 ns");
+  expect_rejected("iu.add_stages", sim::RawValue::integer(4294967295), "allowed: 0..8 cycles");
+  expect_rejected("iu.tag_bits", sim::RawValue::integer(40), "allowed: 1..16 bits");
+}
+
+TEST(SimConfig, UnknownKeysNamed) {
+  expect_rejected("sim.nope", sim::RawValue::integer(1), "unknown key 'sim.nope' (known keys of [sim]: threads,");
+  expect_rejected("cash.node.size_bytes", sim::RawValue::integer(1), "unknown section [cash.node]");
+  expect_rejected("traversal.latency", sim::RawValue::integer(9), "unknown key 'traversal.latency'");
+}
+
+TEST(SimConfig, CrossKeyRules) {
+  struct Case {
+    const char* what;
+    void (*mutate)(sim::SimConfig&);
   };
-  sim::SimConfig::defaults().validate();
-  bad([](sim::SimConfig& c) { c.threads = 0; });
-  bad([](sim::SimConfig& c) { c.threads = 65; });
-  bad([](sim::SimConfig& c) { c.packet_width = 3; });
-  bad([](sim::SimConfig& c) { c.fold = 3; });
-  bad([](sim::SimConfig& c) { c.node.size_bytes = 1000; });
-  bad([](sim::SimConfig& c) { c.vertex.ways = 3; });
-  bad([](sim::SimConfig& c) { c.index.line_bytes = 0; });
-  bad([](sim::SimConfig& c) { c.dram_bandwidth_gbps = -1; });
-  bad([](sim::SimConfig& c) { c.clock_mhz = 0; });
-  EXPECT_THROW(sim::parse_replacement("plru"), std::invalid_argument);
+  const Case cases[] = {
+      {"2^iu.tag_bits = 64 thread tags", [](sim::SimConfig& c) { c.sim.threads = 65; }},
+      {"2^iu.tag_bits = 2 thread tags", [](sim::SimConfig& c) { c.iu.tag_bits = 1; c.sim.threads = 3; }},
+      {"must divide render.tile", [](sim::SimConfig& c) { c.render.tile = 6; c.sim.packet_width = 4; }},
+      {"must be >= bvh.max_depth", [](sim::SimConfig& c) { c.traversal.stack_depth = cfg::kBvhMaxDepth - 1; }},
+      {"must not exceed traversal.stack_depth",
+       [](sim::SimConfig& c) { c.traversal.stack_depth = 64; c.sim.stack_entries = 65; }},
+      {"at least one set", [](sim::SimConfig& c) { c.cache.node.size_bytes = 256; c.cache.node.ways = 8; }},
+      {"must not exceed the 4 lines",
+       [](sim::SimConfig& c) { c.cache.vertex.size_bytes = 128; c.cache.vertex.ways = 1; c.cache.vertex.banks = 8; }},
+      {"below 0.001 bytes per cycle",
+       [](sim::SimConfig& c) { c.dram.bandwidth_gbps = 0.001; c.sim.clock_mhz = 10000.0; }},
+  };
+  for (const Case& k : cases) {
+    sim::SimConfig c;
+    k.mutate(c);
+    expect_invalid(c, k.what);
+  }
+  // Edges that are allowed.
+  sim::SimConfig c;
+  c.iu.tag_bits = 1;
+  c.sim.threads = 2;
+  EXPECT_NO_THROW(c.validate());
+  c = {};
+  c.traversal.stack_depth = cfg::kBvhMaxDepth;
+  c.sim.stack_entries = cfg::kBvhMaxDepth;
+  EXPECT_NO_THROW(c.validate());
+}
+
+TEST(SimConfig, DerivedQuantities) {
+  // The generated constexpr functions, hand-summed (the Python test compares them with the
+  // generated Python, the RTL harness measures the SV one).
+  static_assert(cfg::iu_pipeline_latency(2, 2, 2, 3, 0) + 1 == 20);
+  static_assert(cfg::tu_latency(2, 2) == 9 && cfg::kTraversalLatency == cfg::tu_latency(cfg::kIuAddStages, cfg::kIuMulStages));
+  static_assert(cfg::tag_count(6) == 64 && cfg::kIuTags == cfg::tag_count(cfg::kIuTagBits));
+  sim::SimConfig c;
+  c.iu.add_stages = 1;
+  c.iu.mul_stages = 3;
+  EXPECT_EQ(c.tu_latency(), 1u + 6u + 3u);
 }
 
 TEST(SimConfig, SimulateRejectsBadInput) {
@@ -490,21 +644,43 @@ TEST(SimConfig, SimulateRejectsBadInput) {
   const bvh::Bvh b = bvh::build(m.v, m.f);
   const render::Camera cam({0.2, 0.2, 0.0}, {0.2, 0.2, 1.0}, {0.0, 1.0, 0.0}, 40.0, 4, 4);
   sim::SimConfig c = sim::SimConfig::defaults();
-  c.dram_bandwidth_gbps = 0.0;
+  c.dram.bandwidth_gbps = 0.0;
   EXPECT_THROW(sim::simulate(b, cam, c), std::invalid_argument);
   c = sim::SimConfig::defaults();
-  c.stack_depth = 0;
+  c.traversal.stack_depth = 0;
   EXPECT_THROW(sim::simulate(b, cam, c), std::invalid_argument);
   c = sim::SimConfig::defaults();
   EXPECT_THROW(sim::simulate_rays(b, std::vector<model::Ray>(3), 2, 2, c), std::invalid_argument);
-  // A stack shallower than the tree: rejected up front, never overflowed.
-  const Mesh big = scene_mesh(5, 12);
-  const bvh::Bvh deep = bvh::build(big.v, big.f);
-  ASSERT_GE(deep.depth, 3u);
-  c = sim::SimConfig::defaults();
-  c.stack_depth = deep.depth - 1;
-  c.stack_entries = 2;
-  EXPECT_THROW(sim::simulate(deep, cam, c), std::invalid_argument);
-  c.stack_depth = deep.depth;
-  EXPECT_NO_THROW(sim::simulate(deep, cam, c));
+}
+
+// The interrupt hook runs every kInterruptPeriodMs however few rays finish, and an exception
+// thrown from it ends the run (the binding raises KeyboardInterrupt this way).
+TEST(SimInterrupt, HookRunsOftenAndAborts) {
+  const std::uint32_t seed = 11;
+  std::printf("seed %u\n", seed);
+  const Mesh m = scene_mesh(seed, 40);
+  const bvh::Bvh b = bvh::build(m.v, m.f);
+  const render::Camera cam = scene_camera(320, 240);
+  sim::SimConfig c;
+  c.sim.threads = 1;  // slow on purpose: a run of about a second or more
+  c.sim.packet_width = 1;
+  using Clock = std::chrono::steady_clock;
+  struct Stop {};
+  std::vector<Clock::time_point> calls;
+  const auto t0 = Clock::now();
+  EXPECT_THROW(sim::simulate(b, cam, c, {},
+                             [&] {
+                               calls.push_back(Clock::now());
+                               if (calls.size() == 4) throw Stop{};
+                             }),
+               Stop);
+  ASSERT_EQ(calls.size(), 4u);
+  double worst_ms = std::chrono::duration<double, std::milli>(calls[0] - t0).count();
+  for (std::size_t i = 1; i < calls.size(); ++i)
+    worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(calls[i] - calls[i - 1]).count());
+  std::printf("longest gap between interrupt polls: %.1f ms\n", worst_ms);
+  // Ctrl-C must stop a run within a second; the margin is for a loaded machine.
+  EXPECT_LT(worst_ms, 500.0);
+  // Aborted after the 4th poll: well before the frame could have finished.
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 1.0);
 }

@@ -1,14 +1,16 @@
-// Co-simulation of rtl/iu.sv against model::intersect_ref / intersect_folded_ref / cull_ref
+// Co-simulation of rtl/trisect_iu.sv against model::intersect_ref / intersect_folded_ref / cull_ref
 // (cpp/model/intersect.hpp). Every output bit of every result is compared; a scoreboard keyed
 // by tag checks that no result is lost, duplicated or altered under random input gaps and
 // random output backpressure; throughput and latency are measured.
 //
 //   iu_cosim [--seed S] [--random N] [--cull-frac PCT] [--gap PCT] [--stall PCT]
-//            [--stream FILE ...] [--perf N] [--xrand SEED]
-//   iu_cosim --replay tri W0,W1,...,W17   (ray o,d,tmin,tmax; v0,v1,v2; id — hex words)
-//   iu_cosim --replay cull W0,...,W21     (4 planes n0,n1,n2,d; lo; hi — hex words)
+//            [--stream FILE ...] [--perf N] [--xrand SEED] [--json PATH]
+//   iu_cosim --replay tri W0,W1,...,W17   (ray o,d,tmin,tmax; v0,v1,v2; id - hex words)
+//   iu_cosim --replay cull W0,...,W21     (4 planes n0,n1,n2,d; lo; hi - hex words)
 //
-// Built once per configuration with -GFold=... -GCull=... (see src/trisect/rtl.py).
+// Built once per configuration with -GFold=F -GCull=C and -DIU_FOLD=F -DIU_CULL=C (and the
+// -G<Unit>Stages of a depth variant, src/trisect/hw/cosim.py). --json PATH writes the result
+// in the schema of docs/rtl.md ("trisect.cosim/1"); stdout is for people only.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,10 +21,11 @@
 #include <vector>
 
 #include "../cosim_util.hpp"
-#include "Viu.h"
+#include "Vtrisect_iu.h"
 #include "model/fp32.hpp"
 #include "model/fp32_verify.hpp"
 #include "model/intersect.hpp"
+#include "trisect_config.hpp"
 #include "verilated.h"
 
 #ifndef IU_FOLD
@@ -31,20 +34,28 @@
 #ifndef IU_CULL
 #error "IU_CULL must be defined (0 or 1) to match the -GCull of the build"
 #endif
-#ifndef IU_TAG_BITS
-#define IU_TAG_BITS 6
-#endif
-
 namespace fp = trisect::fp;
 namespace model = trisect::model;
 namespace verif = trisect::verif;
+namespace cfg = trisect::cfg;
 using fp::bits;
 
 namespace {
 
+constexpr unsigned kTags = cfg::kIuTags;
+const verif::StageParams kStages;
+// Cycles from acceptance to out_valid_o with an empty output FIFO.
+const unsigned kLatency =
+    cfg::iu_pipeline_latency(IU_FOLD, kStages.add, kStages.mul, kStages.rec, kStages.cmp) + 1;
+
+// Where a request comes from: the random triangles, the random culls, the scene streams.
+enum Origin { kTri, kCull, kStream, kOrigins };
+const char* const kOriginName[kOrigins] = {"tri", "cull", "stream"};
+
 // One request in the harness's own flat form: 18 words (triangle) or 22 words (cull).
 struct Req {
   bool cull = false;
+  Origin origin = kTri;
   std::vector<bits> w;
   unsigned tag = 0;
   std::uint64_t accept_cycle = 0;
@@ -145,6 +156,7 @@ struct Gen : verif::Rand {
   Req cull() {
     Req r;
     r.cull = true;
+    r.origin = kCull;
     r.w.assign(22, 0);
     const unsigned kind = u64() % 10;
     for (int k = 0; k < 4; ++k) {
@@ -171,21 +183,23 @@ struct Gen : verif::Rand {
 // ---- the bench ----------------------------------------------------------------------------
 class Bench {
  public:
-  Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0) {
+  Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0), xrand_(xrand) {
     verif::randomize_unreset_state(xrand);
-    top_ = new Viu;
+    top_ = new Vtrisect_iu;
     top_->in_valid_i = 0;
     top_->out_ready_i = 0;
     verif::reset(top_, 3);
-    tag_q_.resize(1u << IU_TAG_BITS);
+    tag_q_.resize(kTags);
   }
   ~Bench() { delete top_; }
 
   std::uint64_t cycle_ = 0, accepted = 0, compared = 0, mismatches = 0, tri_n = 0, cull_n = 0,
-                hits = 0, outside_n = 0;
+                hits = 0, outside_n = 0, protocol_errors = 0;
+  std::uint64_t op_vectors[kOrigins] = {}, op_mismatches[kOrigins] = {};
   long first_latency = -1;
   std::vector<std::uint64_t> accept_cycles;
   bool record_accepts = false;
+  verif::FirstMismatch first;
 
   // One cycle: `req` offered (nullptr: in_valid low), out_ready as given. Returns true if the
   // request was accepted in this cycle.
@@ -215,10 +229,7 @@ class Bench {
     for (int i = 0; i < 200; ++i) cycle(nullptr, true);
     std::size_t lost = 0;
     for (auto& q : tag_q_) lost += q.size();
-    if (lost) {
-      std::printf("FAIL: %zu results lost\n", lost);
-      mismatches += lost;
-    }
+    if (lost) protocol_error(std::to_string(lost) + " results lost", lost);
   }
 
   bool idle() const { return order_.empty(); }
@@ -251,24 +262,22 @@ class Bench {
     if (!top_->out_valid_o) {
       // no X (random-initialized state) may reach the outputs: idle outputs are zero
       if (top_->out_hit_o || top_->out_t_o || top_->out_u_o || top_->out_v_o || top_->out_id_o ||
-          top_->out_outside_o || top_->out_tag_o || top_->out_cull_o) {
-        if (++mismatches <= 10) std::printf("FAIL: non-zero outputs while out_valid_o is low (cycle %llu)\n",
-                                            static_cast<unsigned long long>(cycle_));
-      }
+          top_->out_outside_o || top_->out_tag_o || top_->out_cull_o)
+        protocol_error("non-zero outputs while out_valid_o is low (cycle " +
+                       std::to_string(cycle_) + ")");
       return;
     }
     if (!out_ready) return;
     const unsigned tag = top_->out_tag_o;
     if (tag_q_[tag].empty()) {
-      ++mismatches;
-      std::printf("FAIL: result with tag %u that has no request in flight (duplicate?)\n", tag);
+      protocol_error("result with tag " + std::to_string(tag) +
+                     " that has no request in flight (duplicate?)");
       return;
     }
     const Req r = tag_q_[tag].front();
     tag_q_[tag].pop_front();
     if (order_.empty() || order_.front() != tag) {
-      ++mismatches;
-      std::printf("FAIL: result out of acceptance order (tag %u)\n", tag);
+      protocol_error("result out of acceptance order (tag " + std::to_string(tag) + ")");
     } else {
       order_.pop_front();
     }
@@ -280,18 +289,32 @@ class Bench {
     const bool ok = top_->out_cull_o == r.cull && top_->out_hit_o == e.hit &&
                     top_->out_outside_o == e.outside && top_->out_t_o == e.t &&
                     top_->out_u_o == e.u && top_->out_v_o == e.v && top_->out_id_o == e.id;
-    if (!ok && ++mismatches <= 10) {
-      std::printf("MISMATCH %s tag %u: rtl hit=%d outside=%d t=%08x u=%08x v=%08x id=%08x cull=%d\n"
-                  "                model hit=%d outside=%d t=%08x u=%08x v=%08x id=%08x\n"
-                  "  replay: %s --replay %s %s\n",
-                  r.cull ? "cull" : "tri", tag, top_->out_hit_o, top_->out_outside_o, top_->out_t_o,
+    ++op_vectors[r.origin];
+    if (ok) return;
+    ++op_mismatches[r.origin];
+    char detail[320];
+    std::snprintf(detail, sizeof detail,
+                  "%s tag %u: rtl hit=%d outside=%d t=%08x u=%08x v=%08x id=%08x cull=%d; "
+                  "model hit=%d outside=%d t=%08x u=%08x v=%08x id=%08x",
+                  kOriginName[r.origin], tag, top_->out_hit_o, top_->out_outside_o, top_->out_t_o,
                   top_->out_u_o, top_->out_v_o, top_->out_id_o, top_->out_cull_o, e.hit, e.outside,
-                  e.t, e.u, e.v, e.id, argv0_, r.cull ? "cull" : "tri", verif::words_hex(r.w).c_str());
-    }
+                  e.t, e.u, e.v, e.id);
+    const std::string replay = std::string(argv0_) + " --xrand " + std::to_string(xrand_) +
+                               " --replay " + (r.cull ? "cull " : "tri ") + verif::words_hex(r.w);
+    first.note(kOriginName[r.origin], detail, replay);
+    if (++mismatches <= 10) std::printf("MISMATCH %s\n  replay: %s\n", detail, replay.c_str());
+  }
+
+  void protocol_error(const std::string& msg, std::uint64_t n = 1) {
+    protocol_errors += n;
+    mismatches += n;
+    first.note("protocol", msg, "");
+    if (protocol_errors <= 10) std::printf("FAIL: %s\n", msg.c_str());
   }
 
   const char* argv0_;
-  Viu* top_;
+  std::uint64_t xrand_;
+  Vtrisect_iu* top_;
   std::vector<std::deque<Req>> tag_q_;
   std::deque<unsigned> order_;
 };
@@ -305,7 +328,7 @@ struct Driver {
   unsigned next_tag = 0;
   bool ready() { return !(stall && rng.next() % 100 < stall); }
   void send(Req r) {
-    r.tag = next_tag++ & ((1u << IU_TAG_BITS) - 1);
+    r.tag = next_tag++ % kTags;
     while (gap && rng.next() % 100 < gap) bench.cycle(nullptr, ready());
     while (!bench.cycle(&r, ready())) {}
   }
@@ -317,6 +340,7 @@ bool load_stream(const std::string& path, std::vector<Req>& out) {
   std::vector<bits> w(18);
   while (in.read(reinterpret_cast<char*>(w.data()), 18 * 4)) {
     Req r;
+    r.origin = kStream;
     r.w = w;
     out.push_back(r);
   }
@@ -325,11 +349,51 @@ bool load_stream(const std::string& path, std::vector<Req>& out) {
 
 }  // namespace
 
+// Throughput and latency of the perf run; -1 where it did not run.
+// Its comparisons count with the main run's in the result file.
+struct Perf {
+  std::uint64_t requests = 0, compared = 0, mismatches = 0, protocol_errors = 0, cycles = 0;
+  std::uint64_t op_vectors[kOrigins] = {}, op_mismatches[kOrigins] = {};
+  double cycles_per_request = -1;
+  long latency = -1;
+  bool steady = true;
+  verif::FirstMismatch first;
+};
+
+bool write_result(const std::string& path, int argc, char** argv, const Bench& bench,
+                  const Perf& perf, std::uint64_t seed, std::uint64_t xrand,
+                  const verif::JsonObject& options, bool pass) {
+  verif::JsonObject out, params, ops, units, iu;
+  params.u64("Fold", IU_FOLD).u64("Cull", IU_CULL).u64("TagBits", cfg::kIuTagBits)
+      .u64("AddStages", kStages.add).u64("MulStages", kStages.mul).u64("RecStages", kStages.rec)
+      .u64("CmpStages", kStages.cmp);
+  for (int o = 0; o < kOrigins; ++o)
+    ops.obj(kOriginName[o],
+            verif::JsonObject().u64("vectors", bench.op_vectors[o] + perf.op_vectors[o])
+                .u64("mismatches", bench.op_mismatches[o] + perf.op_mismatches[o]));
+  iu.obj("latency", verif::measured(perf.latency, kLatency))
+      .obj("cycles_per_request", verif::measured(perf.cycles_per_request, IU_FOLD))
+      .boolean("steady", perf.steady).u64("perf_requests", perf.requests)
+      .u64("perf_mismatches", perf.mismatches);
+  units.obj("iu", iu);
+  out.str("schema", verif::kSchema).str("harness", "iu_cosim").str("top", "trisect_iu")
+      .raw("argv", verif::argv_json(argc, argv)).u64("seed", seed).u64("xrand", xrand)
+      .obj("parameters", params).obj("options", options).obj("ops", ops)
+      .u64("protocol_errors", bench.protocol_errors + perf.protocol_errors).obj("units", units)
+      .u64("vectors", bench.compared + perf.compared)
+      .u64("mismatches", bench.mismatches + perf.mismatches);
+  (perf.first.set ? perf.first : bench.first).to_json(out);
+  out.u64("cycles", bench.cycle_ + perf.cycles).u64("hits", bench.hits).u64("outside", bench.outside_n)
+      .boolean("pass", pass);
+  return verif::write_json(path, out);
+}
+
 int main(int argc, char** argv) {
   Verilated::commandArgs(argc, argv);
   std::uint64_t seed = 1, random_n = 0, perf_n = 0, xrand = 12345;
   unsigned gap = 25, stall = 30, cull_frac = 10;
   std::vector<std::string> streams;
+  std::string json_path, replay_kind, replay_words;
   for (verif::ArgWalk a(argc, argv); a.more(); a.step()) {
     if (a.is("--seed")) seed = a.u64();
     else if (a.is("--random")) random_n = a.u64();
@@ -339,31 +403,44 @@ int main(int argc, char** argv) {
     else if (a.is("--cull-frac")) cull_frac = a.u32();
     else if (a.is("--xrand")) xrand = a.u64();
     else if (a.is("--stream")) streams.push_back(a.value());
+    else if (a.is("--json")) json_path = a.value();
     else if (a.is("--replay")) {
-      const std::string kind = a.value();
-      Req r;
-      r.cull = kind == "cull";
-      r.w = verif::parse_words(a.value());
-      if (r.w.size() != (r.cull ? 22u : 18u)) {
-        std::fprintf(stderr, "--replay %s needs %d hex words\n", kind.c_str(), r.cull ? 22 : 18);
-        return 2;
-      }
-      if (r.cull && !IU_CULL) { std::fprintf(stderr, "this build has Cull = 0\n"); return 2; }
-      Bench bench(argv[0], xrand);
-      Driver drv{bench, fp::SplitMix64{seed}, 0, 0};
-      drv.send(r);
-      bench.drain();
-      std::printf("replay: compared %llu mismatches %llu\n",
-                  static_cast<unsigned long long>(bench.compared),
-                  static_cast<unsigned long long>(bench.mismatches));
-      return bench.mismatches ? 1 : 0;
+      replay_kind = a.value();
+      replay_words = a.value();
     } else if (!a.verilator_arg()) a.unknown();
+  }
+  verif::JsonObject options;
+  Perf perf;
+  if (!replay_kind.empty()) {
+    Req r;
+    r.cull = replay_kind == "cull";
+    r.origin = r.cull ? kCull : kTri;
+    r.w = verif::parse_words(replay_words.c_str());
+    if (r.w.size() != (r.cull ? 22u : 18u)) {
+      std::fprintf(stderr, "--replay %s needs %d hex words\n", replay_kind.c_str(), r.cull ? 22 : 18);
+      return 2;
+    }
+    if (r.cull && !IU_CULL) {
+      std::fprintf(stderr, "this build has Cull = 0\n");
+      return 2;
+    }
+    Bench bench(argv[0], xrand);
+    Driver drv{bench, fp::SplitMix64{seed}, 0, 0};
+    drv.send(r);
+    bench.drain();
+    std::printf("replay: compared %llu mismatches %llu\n",
+                static_cast<unsigned long long>(bench.compared),
+                static_cast<unsigned long long>(bench.mismatches));
+    const bool pass = bench.mismatches == 0 && bench.compared == 1;
+    options.str("replay", replay_kind);
+    if (!json_path.empty() && !write_result(json_path, argc, argv, bench, perf, seed, xrand, options, pass))
+      return 2;
+    return pass ? 0 : 1;
   }
   if (!IU_CULL) cull_frac = 0;
   std::printf("iu_cosim Fold=%d Cull=%d: seed %llu gap %u%% stall %u%% cull %u%% xrand %llu\n",
               IU_FOLD, IU_CULL, static_cast<unsigned long long>(seed), gap, stall, cull_frac,
               static_cast<unsigned long long>(xrand));
-  int rc = 0;
 
   // Throughput and latency: no gaps, no backpressure, back-to-back requests.
   if (perf_n) {
@@ -374,15 +451,25 @@ int main(int argc, char** argv) {
     for (std::uint64_t n = 0; n < perf_n; ++n) drv.send(IU_CULL && n % 7 == 3 ? gen.cull() : gen.triangle());
     bench.drain();
     const auto& ac = bench.accept_cycles;
-    bool steady = true;
-    for (std::size_t i = 1; i < ac.size(); ++i) steady &= (ac[i] - ac[i - 1]) == IU_FOLD;
-    const double per = ac.size() > 1 ? double(ac.back() - ac.front()) / double(ac.size() - 1) : 0;
+    for (std::size_t i = 1; i < ac.size(); ++i) perf.steady &= (ac[i] - ac[i - 1]) == IU_FOLD;
+    perf.requests = ac.size();
+    if (ac.size() > 1) perf.cycles_per_request = double(ac.back() - ac.front()) / double(ac.size() - 1);
+    perf.latency = bench.first_latency;
+    perf.compared = bench.compared;
+    perf.cycles = bench.cycle_;
+    perf.mismatches = bench.mismatches;
+    perf.protocol_errors = bench.protocol_errors;
+    for (int o = 0; o < kOrigins; ++o) {
+      perf.op_vectors[o] = bench.op_vectors[o];
+      perf.op_mismatches[o] = bench.op_mismatches[o];
+    }
+    perf.first = bench.first;
     std::printf("throughput: %llu requests, %.4f cycles per accepted request (Fold %d): %s\n",
-                static_cast<unsigned long long>(ac.size()), per, IU_FOLD,
-                steady ? "exactly one every Fold cycles" : "NOT steady");
-    std::printf("latency: %ld cycles from acceptance to out_valid_o\n", bench.first_latency);
-    std::printf("perf mismatches %llu\n", static_cast<unsigned long long>(bench.mismatches));
-    if (!steady || bench.mismatches) rc = 1;
+                static_cast<unsigned long long>(perf.requests), perf.cycles_per_request, IU_FOLD,
+                perf.steady ? "exactly one every Fold cycles" : "NOT steady");
+    std::printf("latency: %ld cycles from acceptance to out_valid_o (expected %u)\n", perf.latency,
+                kLatency);
+    std::printf("perf mismatches %llu\n", static_cast<unsigned long long>(perf.mismatches));
   }
 
   Bench bench(argv[0], xrand);
@@ -390,6 +477,7 @@ int main(int argc, char** argv) {
   Driver drv{bench, fp::SplitMix64{seed}, gap, stall};
   for (std::uint64_t n = 0; n < random_n; ++n)
     drv.send(cull_frac && gen.u64() % 100 < cull_frac ? gen.cull() : gen.triangle());
+  std::string streams_json = "[";
   for (const auto& path : streams) {
     std::vector<Req> reqs;
     if (!load_stream(path, reqs)) {
@@ -398,6 +486,8 @@ int main(int argc, char** argv) {
     }
     for (auto& r : reqs) drv.send(r);
     std::printf("stream %s: %zu ray/triangle pairs\n", path.c_str(), reqs.size());
+    streams_json += (streams_json.size() > 1 ? ", " : "") +
+                    verif::JsonObject().str("path", path).u64("pairs", reqs.size()).dump();
   }
   bench.drain();
   std::printf("tests %llu (triangle %llu, cull %llu; hits %llu, outside %llu) compared %llu mismatches %llu cycles %llu\n",
@@ -405,7 +495,14 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(bench.cull_n), static_cast<unsigned long long>(bench.hits),
               static_cast<unsigned long long>(bench.outside_n), static_cast<unsigned long long>(bench.compared),
               static_cast<unsigned long long>(bench.mismatches), static_cast<unsigned long long>(bench.cycle_));
-  if (bench.mismatches || bench.compared != bench.accepted) rc = 1;
-  std::printf("%s\n", rc ? "FAIL" : "PASS");
-  return rc;
+  const bool perf_ok = !perf_n || (perf.steady && perf.mismatches == 0 &&
+                                   perf.latency == static_cast<long>(kLatency));
+  const bool pass = perf_ok && bench.mismatches == 0 && bench.compared == bench.accepted &&
+                    bench.compared + perf.requests > 0;
+  std::printf("%s\n", pass ? "PASS" : "FAIL");
+  options.u64("random", random_n).u64("perf", perf_n).u64("gap_pct", gap).u64("stall_pct", stall)
+      .u64("cull_pct", cull_frac).raw("streams", streams_json + "]");
+  if (!json_path.empty() && !write_result(json_path, argc, argv, bench, perf, seed, xrand, options, pass))
+    return 2;
+  return pass ? 0 : 1;
 }

@@ -1,12 +1,16 @@
-// Co-simulation of rtl/tu_step.sv (one traversal node step, both children) against
+// Co-simulation of rtl/trisect_tu_step.sv (one traversal node step, both children) against
 // bvh::setup_ray / bvh::slab_test / the near-child rule of bvh::node_step on the integer
 // reference arithmetic (cpp/bvh/traverse.hpp). Every output bit of every step is compared:
 // visit (2 bits), tnear of each child that is not skipped, near1; valid_o must follow valid_i
 // by exactly traversal.latency cycles (config/trisect.toml), with random input gaps.
 //
-//   tu_cosim [--seed S] [--random N] [--gap PCT] [--xrand SEED]
+//   tu_cosim [--seed S] [--random N] [--gap PCT] [--xrand SEED] [--json PATH]
 //   tu_cosim --replay W0,...,W22   (ray o, d, tmin, tmax; tbest; box 0 lo, hi; box 1 lo, hi;
 //                                   skip mask - hex words)
+//
+// The first quarter of the random steps goes back to back (one per cycle, which measures the
+// throughput), the rest with random gaps. --json PATH writes the result in the schema of
+// docs/rtl.md ("trisect.cosim/1"); stdout is for people only.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,7 +19,7 @@
 #include <vector>
 
 #include "../cosim_util.hpp"
-#include "Vtu_step.h"
+#include "Vtrisect_tu_step.h"
 #include "bvh/traverse.hpp"
 #include "model/fp32.hpp"
 #include "model/fp32_verify.hpp"
@@ -33,6 +37,7 @@ using Arith = fp::RefArith;
 namespace {
 
 constexpr int kWords = 23;  // o[3] d[3] tmin tmax tbest box0[6] box1[6] skip
+constexpr unsigned kTags = cfg::kIuTags;
 
 struct Step {
   std::vector<bits> w;
@@ -121,16 +126,20 @@ struct Gen : verif::Rand {
 
 class Bench {
  public:
-  Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0) {
+  Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0), xrand_(xrand) {
     verif::randomize_unreset_state(xrand);
-    top_ = new Vtu_step;
+    top_ = new Vtrisect_tu_step;
     top_->valid_i = 0;
     verif::reset(top_, 3);
   }
   ~Bench() { delete top_; }
 
-  std::uint64_t cycle_ = 0, sent = 0, compared = 0, mismatches = 0, visits = 0, near1 = 0;
+  std::uint64_t cycle_ = 0, sent = 0, compared = 0, mismatches = 0, visits = 0, near1 = 0,
+                protocol_errors = 0;
   long latency = -1;
+  verif::FirstMismatch first;
+  // Output cycles of the steps sent back to back (the first `back_to_back` ones).
+  std::uint64_t back_to_back = 0, b2b_first = 0, b2b_last = 0, b2b_n = 0;
 
   void cycle(const Step* s) {
     top_->valid_i = s != nullptr;
@@ -151,10 +160,13 @@ class Bench {
 
   void drain() {
     for (int i = 0; i < 64; ++i) cycle(nullptr);
-    if (!queue_.empty()) {
-      std::printf("FAIL: %zu steps never left the pipeline\n", queue_.size());
-      mismatches += queue_.size();
-    }
+    if (!queue_.empty()) protocol_error(std::to_string(queue_.size()) + " steps never left the pipeline",
+                                        queue_.size());
+  }
+
+  // Measured cycles per step of the back-to-back part; -1 with fewer than two.
+  double cycles_per_step() const {
+    return b2b_n > 1 ? double(b2b_last - b2b_first) / double(b2b_n - 1) : -1.0;
   }
 
  private:
@@ -175,21 +187,24 @@ class Bench {
     for (int c = 0; c < 2; ++c)
       for (int k = 0; k < 6; ++k) top_->box_i[6 * c + k] = s.w[9 + 6 * c + k];
     top_->skip_i = s.w[22] & 3u;
-    top_->tag_i = static_cast<unsigned>(sent & ((1u << cfg::kIuTagBits) - 1));
+    top_->tag_i = static_cast<unsigned>(sent % kTags);
   }
 
   void check_output() {
     if (!top_->valid_o) return;
     if (queue_.empty()) {
-      if (++mismatches <= 10) std::printf("FAIL: valid_o with no step in flight (cycle %llu)\n",
-                                          static_cast<unsigned long long>(cycle_));
+      protocol_error("valid_o with no step in flight (cycle " + std::to_string(cycle_) + ")");
       return;
     }
     const Step s = queue_.front();
     queue_.pop_front();
     const long lat = static_cast<long>(cycle_ - s.cycle);
     if (latency < 0) latency = lat;
-    const unsigned tag = static_cast<unsigned>(compared & ((1u << cfg::kIuTagBits) - 1));
+    const unsigned tag = static_cast<unsigned>(compared % kTags);
+    if (compared < back_to_back) {
+      if (b2b_n++ == 0) b2b_first = cycle_;
+      b2b_last = cycle_;
+    }
     ++compared;
     const Expect e = expected(s);
     visits += __builtin_popcount(e.visit);
@@ -200,68 +215,111 @@ class Bench {
     const bits tn[2] = {static_cast<bits>(top_->tnear_o), static_cast<bits>(top_->tnear_o >> 32)};
     for (int c = 0; c < 2; ++c)
       if (!(skip >> c & 1u)) ok = ok && tn[c] == e.tnear[c];
-    if (!ok && ++mismatches <= 10) {
-      std::printf("MISMATCH step %llu (latency %ld, expected %u): rtl visit=%u tnear=%08x,%08x near1=%d tag=%u\n"
-                  "                model visit=%u tnear=%08x,%08x near1=%d tag=%u (skip %u)\n"
-                  "  replay: %s --replay %s\n",
+    if (ok) return;
+    char detail[320];
+    std::snprintf(detail, sizeof detail,
+                  "step %llu (latency %ld, expected %u): rtl visit=%u tnear=%08x,%08x near1=%d tag=%u; "
+                  "model visit=%u tnear=%08x,%08x near1=%d tag=%u (skip %u)",
                   static_cast<unsigned long long>(compared - 1), lat, cfg::kTraversalLatency,
-                  unsigned(top_->visit_o), tn[0], tn[1], top_->near1_o,
-                  unsigned(top_->tag_o), e.visit, e.tnear[0], e.tnear[1], e.near1, tag, skip, argv0_,
-                  verif::words_hex(s.w).c_str());
-    }
+                  unsigned(top_->visit_o), tn[0], tn[1], top_->near1_o, unsigned(top_->tag_o),
+                  e.visit, e.tnear[0], e.tnear[1], e.near1, tag, skip);
+    const std::string replay = std::string(argv0_) + " --xrand " + std::to_string(xrand_) +
+                               " --replay " + verif::words_hex(s.w);
+    first.note("step", detail, replay);
+    if (++mismatches <= 10) std::printf("MISMATCH %s\n  replay: %s\n", detail, replay.c_str());
+  }
+
+  void protocol_error(const std::string& msg, std::uint64_t n = 1) {
+    protocol_errors += n;
+    mismatches += n;
+    first.note("protocol", msg, "");
+    if (protocol_errors <= 10) std::printf("FAIL: %s\n", msg.c_str());
   }
 
   const char* argv0_;
-  Vtu_step* top_;
+  std::uint64_t xrand_;
+  Vtrisect_tu_step* top_;
   std::deque<Step> queue_;
 };
 
 }  // namespace
 
+bool write_result(const std::string& path, int argc, char** argv, const Bench& bench,
+                  std::uint64_t seed, std::uint64_t xrand, const verif::JsonObject& options,
+                  bool pass) {
+  const verif::StageParams st;
+  verif::JsonObject out, params, ops, units, tu;
+  params.u64("AddStages", st.add).u64("MulStages", st.mul).u64("TagBits", cfg::kIuTagBits);
+  ops.obj("step", verif::JsonObject().u64("vectors", bench.compared)
+                      .u64("mismatches", bench.mismatches - bench.protocol_errors));
+  tu.obj("latency", verif::measured(bench.latency, cfg::kTraversalLatency))
+      .obj("cycles_per_request", verif::measured(bench.cycles_per_step(), 1));
+  units.obj("tu_step", tu);
+  out.str("schema", verif::kSchema).str("harness", "tu_cosim").str("top", "trisect_tu_step")
+      .raw("argv", verif::argv_json(argc, argv)).u64("seed", seed).u64("xrand", xrand)
+      .obj("parameters", params).obj("options", options).obj("ops", ops)
+      .u64("protocol_errors", bench.protocol_errors).obj("units", units)
+      .u64("vectors", bench.compared).u64("mismatches", bench.mismatches);
+  bench.first.to_json(out);
+  out.u64("cycles", bench.cycle_).u64("children_visited", bench.visits)
+      .u64("near_child_1_first", bench.near1).boolean("pass", pass);
+  return verif::write_json(path, out);
+}
+
 int main(int argc, char** argv) {
   Verilated::commandArgs(argc, argv);
   std::uint64_t seed = 1, random_n = 0, xrand = 12345;
   unsigned gap = 25;
+  std::string json_path, replay_words;
   for (verif::ArgWalk a(argc, argv); a.more(); a.step()) {
     if (a.is("--seed")) seed = a.u64();
     else if (a.is("--random")) random_n = a.u64();
     else if (a.is("--gap")) gap = a.u32();
     else if (a.is("--xrand")) xrand = a.u64();
-    else if (a.is("--replay")) {
-      Step s;
-      s.w = verif::parse_words(a.value());
-      if (s.w.size() != kWords) {
-        std::fprintf(stderr, "--replay needs %d hex words\n", kWords);
-        return 2;
-      }
-      Bench bench(argv[0], xrand);
-      bench.cycle(&s);
-      bench.drain();
-      std::printf("replay: compared %llu mismatches %llu\n", static_cast<unsigned long long>(bench.compared),
-                  static_cast<unsigned long long>(bench.mismatches));
-      return bench.mismatches ? 1 : 0;
-    } else if (!a.verilator_arg()) a.unknown();
+    else if (a.is("--json")) json_path = a.value();
+    else if (a.is("--replay")) replay_words = a.value();
+    else if (!a.verilator_arg()) a.unknown();
   }
-  std::printf("tu_cosim: seed %llu gap %u%% xrand %llu; traversal.latency %u\n",
-              static_cast<unsigned long long>(seed), gap, static_cast<unsigned long long>(xrand),
-              cfg::kTraversalLatency);
+  verif::JsonObject options;
   Bench bench(argv[0], xrand);
-  Gen gen{{fp::SplitMix64{seed ^ 0x7a5eedull}}};
-  fp::SplitMix64 gaps{seed};
-  // Back to back first (one step per cycle), then with random gaps.
-  for (std::uint64_t n = 0; n < random_n; ++n) {
-    const Step s = gen.step();
-    while (n >= random_n / 4 && gap && gaps.next() % 100 < gap) bench.cycle(nullptr);
+  if (!replay_words.empty()) {
+    Step s;
+    s.w = verif::parse_words(replay_words.c_str());
+    if (s.w.size() != kWords) {
+      std::fprintf(stderr, "--replay needs %d hex words\n", kWords);
+      return 2;
+    }
+    options.boolean("replay", true);
     bench.cycle(&s);
+    bench.drain();
+    std::printf("replay: compared %llu mismatches %llu\n", static_cast<unsigned long long>(bench.compared),
+                static_cast<unsigned long long>(bench.mismatches));
+  } else {
+    std::printf("tu_cosim: seed %llu gap %u%% xrand %llu; traversal.latency %u\n",
+                static_cast<unsigned long long>(seed), gap, static_cast<unsigned long long>(xrand),
+                cfg::kTraversalLatency);
+    options.u64("random", random_n).u64("gap_pct", gap);
+    Gen gen{{fp::SplitMix64{seed ^ 0x7a5eedull}}};
+    fp::SplitMix64 gaps{seed};
+    bench.back_to_back = random_n / 4;
+    for (std::uint64_t n = 0; n < random_n; ++n) {
+      const Step s = gen.step();
+      while (n >= bench.back_to_back && gap && gaps.next() % 100 < gap) bench.cycle(nullptr);
+      bench.cycle(&s);
+    }
+    bench.drain();
+    std::printf("latency: %ld cycles from valid_i to valid_o (traversal.latency %u)\n", bench.latency,
+                cfg::kTraversalLatency);
+    std::printf("throughput: %.4f cycles per step back to back\n", bench.cycles_per_step());
+    std::printf("steps %llu (children visited %llu, near child 1 first %llu) compared %llu mismatches %llu cycles %llu\n",
+                static_cast<unsigned long long>(bench.sent), static_cast<unsigned long long>(bench.visits),
+                static_cast<unsigned long long>(bench.near1), static_cast<unsigned long long>(bench.compared),
+                static_cast<unsigned long long>(bench.mismatches), static_cast<unsigned long long>(bench.cycle_));
   }
-  bench.drain();
-  std::printf("latency: %ld cycles from valid_i to valid_o (traversal.latency %u)\n", bench.latency,
-              cfg::kTraversalLatency);
-  std::printf("steps %llu (children visited %llu, near child 1 first %llu) compared %llu mismatches %llu cycles %llu\n",
-              static_cast<unsigned long long>(bench.sent), static_cast<unsigned long long>(bench.visits),
-              static_cast<unsigned long long>(bench.near1), static_cast<unsigned long long>(bench.compared),
-              static_cast<unsigned long long>(bench.mismatches), static_cast<unsigned long long>(bench.cycle_));
-  const int rc = (bench.mismatches || bench.compared != bench.sent) ? 1 : 0;
-  std::printf("%s\n", rc ? "FAIL" : "PASS");
-  return rc;
+  const double cps = bench.cycles_per_step();
+  const bool pass = bench.mismatches == 0 && bench.compared == bench.sent && bench.compared > 0 &&
+                    (cps < 0 || cps == 1.0);
+  std::printf("%s\n", pass ? "PASS" : "FAIL");
+  if (!json_path.empty() && !write_result(json_path, argc, argv, bench, seed, xrand, options, pass)) return 2;
+  return pass ? 0 : 1;
 }

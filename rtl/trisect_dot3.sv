@@ -1,0 +1,65 @@
+// Dot product (a0 b0 + a1 b1) + a2 b2: 3 multipliers, 2 adders, the model's adder tree
+// (cpp/model/intersect.hpp VecOps::dot). Latency MulStages + 2 * AddStages; the third
+// product waits in a delay line while the first sum forms.
+module trisect_dot3 #(
+  parameter int unsigned MulStages = trisect_pkg::IuMulStages,
+  parameter int unsigned AddStages = trisect_pkg::IuAddStages,
+  parameter int unsigned TagBits   = 1
+) (
+  input  logic                      clk_i,
+  input  logic                      rst_ni,
+  input  logic                      valid_i,
+  input  trisect_fp_pkg::fp_t [2:0] a_i,
+  input  trisect_fp_pkg::fp_t [2:0] b_i,
+  input  logic [TagBits-1:0]        tag_i,
+  output logic                      valid_o,
+  output trisect_fp_pkg::fp_t       y_o,
+  output logic [TagBits-1:0]        tag_o
+);
+
+  import trisect_fp_pkg::*;  // fp_t
+
+  fp_t [2:0] prod;
+  logic [2:0]       prod_valid;
+  logic [TagBits-1:0] prod_tag, sum_tag;
+  fp_t sum01, prod2_q;
+  logic        sum_valid, prod2_valid;
+
+  for (genvar i = 0; i < 3; i++) begin : gen_mul
+    logic [TagBits-1:0] tag_q;
+    trisect_fp_mul #(.Stages(MulStages), .TagBits(TagBits)) u_mul (
+      .clk_i, .rst_ni, .valid_i,
+      .a_i(a_i[i]), .b_i(b_i[i]), .tag_i,
+      .valid_o(prod_valid[i]), .y_o(prod[i]), .tag_o(tag_q)
+    );
+    if (i == 0) begin : gen_tag
+      assign prod_tag = tag_q;
+    end else begin : gen_no_tag
+      logic unused_tag;
+      assign unused_tag = ^tag_q;
+    end
+  end
+
+  trisect_fp_add #(.Stages(AddStages), .TagBits(TagBits)) u_add01 (
+    .clk_i, .rst_ni, .valid_i(prod_valid[0]), .sub_i(1'b0),
+    .a_i(prod[0]), .b_i(prod[1]), .tag_i(prod_tag),
+    .valid_o(sum_valid), .y_o(sum01), .tag_o(sum_tag)
+  );
+
+  trisect_pipe #(.Width($bits(fp_t)), .Depth(AddStages)) u_prod2_dly (
+    .clk_i, .rst_ni, .valid_i(prod_valid[2]), .data_i(prod[2]),
+    .valid_o(prod2_valid), .data_o(prod2_q)
+  );
+
+  logic add2_valid;
+  trisect_fp_add #(.Stages(AddStages), .TagBits(TagBits)) u_add2 (
+    .clk_i, .rst_ni, .valid_i(sum_valid), .sub_i(1'b0),
+    .a_i(sum01), .b_i(prod2_q), .tag_i(sum_tag),
+    .valid_o(add2_valid), .y_o(y_o), .tag_o(tag_o)
+  );
+
+  logic unused_valid;
+  assign unused_valid = ^{prod_valid[1], prod2_valid};
+  assign valid_o = add2_valid;
+
+endmodule

@@ -1,0 +1,130 @@
+"""The pinhole camera: validation, framing a bounding box, and the exact primary rays.
+
+Python (`Camera.rays`) and C++ (cpp/render/camera.hpp) compute the rays with the same
+operations in the same order, so both give the same bits (docs/scenes.md "Camera and rays").
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from trisect.errors import UserError
+from trisect.limits import LimitError, check_frame
+
+__all__ = ["Camera", "CameraError", "MAX_IMAGE_SIDE", "check_image_size"]
+
+MAX_IMAGE_SIDE = 16384
+# Camera.rays: float64 temporaries of the directions (about 7 arrays of 8 B per pixel and
+# component at the peak) and the two float32 (n, 3) results.
+RAY_BYTES_PER_PIXEL = 200
+
+
+def check_image_size(width, height) -> tuple[int, int]:
+    """(width, height) as ints in 1..MAX_IMAGE_SIDE; LimitError otherwise."""
+    try:
+        w, h = int(width), int(height)
+    except (TypeError, ValueError, OverflowError):
+        raise LimitError(f"image size must be whole numbers, got {width!r}x{height!r}") from None
+    if w != width or h != height or not (1 <= w <= MAX_IMAGE_SIDE and 1 <= h <= MAX_IMAGE_SIDE):
+        raise LimitError(f"image size {width}x{height} out of range (1..{MAX_IMAGE_SIDE} per side)")
+    return w, h
+
+
+class CameraError(UserError, ValueError):
+    """A camera that cannot be used (non-finite, coinciding eye and target, bad field of view)."""
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Pinhole camera: eye position, look-at target, up vector, vertical field of view (degrees)."""
+
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    vfov: float = 60.0
+
+    def __post_init__(self) -> None:
+        for name in ("eye", "target", "up"):
+            v = getattr(self, name)
+            try:
+                t = tuple(float(x) for x in v)
+            except (TypeError, ValueError):
+                raise CameraError(f"camera {name} must be three numbers, got {v!r}") from None
+            if len(t) != 3 or not all(math.isfinite(x) for x in t):
+                raise CameraError(f"camera {name} must be three finite numbers, got {v!r}")
+            object.__setattr__(self, name, t)
+        try:
+            vf = float(self.vfov)
+        except (TypeError, ValueError):
+            raise CameraError(f"camera vfov must be a number of degrees, got {self.vfov!r}") from None
+        if not (0.0 < vf < 180.0):
+            raise CameraError(f"camera vfov must be in (0, 180) degrees, got {self.vfov!r}")
+        object.__setattr__(self, "vfov", vf)
+        f = np.subtract(self.target, self.eye)
+        if not np.linalg.norm(f) > 0:
+            raise CameraError("camera eye and target coincide")
+        if not np.linalg.norm(np.cross(f, self.up)) > 1e-9 * np.linalg.norm(f) * np.linalg.norm(self.up):
+            raise CameraError("camera up vector is parallel to the viewing direction (or zero)")
+
+    @classmethod
+    def framing(cls, lo: Sequence[float], hi: Sequence[float], vfov: float = 45.0,
+                aspect: float = 4 / 3) -> "Camera":
+        """A camera looking at the box [lo, hi] from the +z / +y side so the whole box fits."""
+        lo = np.asarray(lo, dtype=np.float64)
+        hi = np.asarray(hi, dtype=np.float64)
+        centre = (lo + hi) / 2
+        radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
+        half = math.radians(vfov) / 2
+        # distance at which the bounding sphere fits the narrower (vertical) field of view
+        dist = radius / math.sin(min(half, math.atan(math.tan(half) * aspect)))
+        direction = np.array([0.35, 0.45, 1.0])
+        direction /= np.linalg.norm(direction)
+        eye = centre + direction * dist
+        return cls(tuple(eye), tuple(centre), (0.0, 1.0, 0.0), vfov)
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Orthonormal (right, up, forward) in float64, computed exactly as cpp/render/camera.hpp
+        does (same operations in the same order, so the rays below are bit-identical)."""
+        def length(a):
+            return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+        def cross(a, b):
+            return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+        f = [self.target[i] - self.eye[i] for i in range(3)]
+        s = 1.0 / length(f)
+        f = [c * s for c in f]
+        r = cross(f, self.up)
+        s = 1.0 / length(r)
+        r = [c * s for c in r]
+        return np.array(r), np.array(cross(r, f)), np.array(f)
+
+    def rays(self, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+        """Primary rays through pixel centres, row-major from the top-left pixel: float32
+        origins and unit directions (width*height, 3), bit-identical to the rays that
+        `Scene.render` traces (so embreex and other tracers can be given the same rays)."""
+        width, height = check_image_size(width, height)
+        check_frame(width, height, RAY_BYTES_PER_PIXEL, "set of camera rays")
+        right, up, fwd = self.basis()
+        th = math.tan(self.vfov * (math.pi / 360.0))
+        aspect = float(width) / float(height)
+        x = np.arange(width, dtype=np.float64)
+        y = np.arange(height, dtype=np.float64)
+        sx = ((2.0 * (x + 0.5) / width - 1.0) * th) * aspect
+        sy = (1.0 - 2.0 * (y + 0.5) / height) * th
+        sx, sy = np.broadcast_arrays(sx[None, :], sy[:, None])
+        d = [(fwd[i] + sx * right[i]) + sy * up[i] for i in range(3)]
+        inv = 1.0 / np.sqrt((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2])
+        d32 = np.stack([(c * inv).astype(np.float32) for c in d], -1).reshape(-1, 3)
+        # flush float32 subnormals to zero of their sign (the hardware reads them as zero)
+        tiny = np.abs(d32) < np.finfo(np.float32).tiny
+        d32[tiny] = np.copysign(np.float32(0), d32[tiny])
+        o = np.asarray(self.eye, dtype=np.float64).astype(np.float32)
+        o[np.abs(o) < np.finfo(np.float32).tiny] *= np.float32(0)
+        return np.broadcast_to(o, d32.shape).copy(), d32
+
+    def as_dict(self) -> dict:
+        return {"eye": list(self.eye), "target": list(self.target), "up": list(self.up), "vfov": self.vfov}

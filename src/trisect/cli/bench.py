@@ -1,0 +1,143 @@
+"""`trisect bench NAME`: benchmarks and long verifications (trisect.bench). They measure and
+print ratios against a reference measured in the same run; they are not part of the test
+suite. Exit 1 when a check or target fails."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from trisect._config import CONFIG
+from trisect.bench import embree, fp, paper
+from trisect.cli.args import image_size, thread_count
+from trisect.cli.sim import BUDGET_HELP, add_simulation_options, budget_of, check_output_dirs, config_of
+from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
+from trisect.outputs import atomic_group, write_json
+
+MAX_THREADS = 1024  # the C++ checks start one std::thread each: far more cannot start at all
+
+
+def _pairs(text: str) -> int:
+    try:
+        n = int(float(text))  # 1e8 is a natural way to write the pair count
+    except (ValueError, OverflowError):
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 0 <= n <= fp.MAX_PAIRS:
+        raise argparse.ArgumentTypeError(f"must be in 0..{fp.MAX_PAIRS:.0e}")
+    return n
+
+
+def _threads(text: str) -> int:
+    n = thread_count(text)
+    if n > MAX_THREADS:
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_THREADS} (0 = all cores)")
+    return n
+
+
+def _seed(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 0 <= n <= fp.MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be in 0..{fp.MAX_SEED}")
+    return n
+
+
+def run_fp(args) -> int:
+    check_output_dirs(args.json)
+    report = fp.run(args.pairs, args.seed, args.threads, print)
+    print("PASS" if report["passed"] else "FAIL")
+    if args.json:
+        write_json(args.json, report)
+    return EXIT_OK if report["passed"] else EXIT_FAILURE
+
+
+def run_embree(args) -> int:
+    check_output_dirs(args.json)
+    try:
+        report = embree.run(args.scenes, args.width, args.height, args.repeat, args.threads, args.build_limit,
+                            args.render_limit, print)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    if args.json:
+        write_json(args.json, report)
+    print("embree bench:", "PASS" if report["passed"] else "FAIL", file=sys.stdout if report["passed"] else sys.stderr)
+    return EXIT_OK if report["passed"] else EXIT_FAILURE
+
+
+def run_paper(args) -> int:
+    cfg = config_of(args)
+    names = [s.strip() for s in args.scenes.split(",") if s.strip()]
+    try:
+        rep = paper.run(names, cfg, args.width, args.height, clock_mhz=args.clock_mhz, budget=budget_of(args),
+                        embree=not args.no_embree, repeat=args.repeat, log=print)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    except RuntimeError as exc:
+        print(f"trisect: failure: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    results, targets = rep["results"], rep["targets"]
+    if not results:
+        print("no scene data found (../shared/data/meshes)", file=sys.stderr)
+        return EXIT_FAILURE
+    name = args.config or "default"
+    md = paper.markdown(results, name, targets, args.width, args.height)
+    if rep["missing"]:
+        md += f"\nSkipped (data not found): {', '.join(rep['missing'])}\n"
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_group() as group:
+        group.path(out / "report.md").write_text(md)
+        group.path(out / "report.json").write_text(json.dumps(
+            {"config_name": name, "config": cfg, "paper": rep["paper"], "results": results, "targets": targets},
+            indent=1, sort_keys=True) + "\n")
+        files = paper.plots(results, out, group)
+    for t in targets:
+        met = "not checked" if t["met"] is None else ("ok" if t["met"] else "MISSED")
+        print(f"  target {t['target']}: {t['measured']} (goal {t['goal']}) {met} - {t['note']}")
+    print(f"wrote {out / 'report.md'}, {out / 'report.json'}, " + ", ".join(str(f) for f in files))
+    return EXIT_OK if all(t["met"] is True for t in targets) else EXIT_FAILURE
+
+
+def register(sub) -> None:
+    p = sub.add_parser("bench", help="run a benchmark or long verification",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    bench = p.add_subparsers(dest="bench", metavar="NAME", required=True)
+
+    f = bench.add_parser("fp", help="host FP path vs integer reference (>= 1e8 pairs), REC error",
+                         description=fp.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    f.add_argument("--pairs", type=_pairs, default=fp.DEFAULT_PAIRS,
+                   help="random pairs per operation (default %(default).0e)")
+    f.add_argument("--seed", type=_seed, default=fp.DEFAULT_SEED, help="random seed (printed; replay with it)")
+    f.add_argument("--threads", type=_threads, default=0, help="threads (0 = all cores)")
+    f.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    f.set_defaults(func=run_fp)
+
+    e = bench.add_parser("embree", help="agreement with Embree on the six scenes; build and render time ratios",
+                         description=embree.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    e.add_argument("scenes", nargs="*", default=list(embree.BENCH_SCENES), help="manifest scenes (default: all six)")
+    e.add_argument("--repeat", type=int, default=embree.MIN_REPEAT,
+                   help=f"runs per timing; the median is reported (>= {embree.MIN_REPEAT})")
+    e.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
+    e.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
+    e.add_argument("--threads", type=_threads, default=0, help="threads for both (0 = all cores)")
+    e.add_argument("--json", metavar="FILE", help="write all results as JSON")
+    e.add_argument("--build-limit", type=float, default=embree.BUILD_LIMIT_S,
+                   help="conference BVH build target, seconds (default %(default)s)")
+    e.add_argument("--render-limit", type=float, default=embree.RENDER_LIMIT,
+                   help="conference render / embreex target ratio (default %(default)s)")
+    e.set_defaults(func=run_embree)
+
+    q = bench.add_parser("paper", help="simulator on the six scenes: the paper's Tables 1 and 3 side by side, targets",
+                         description=paper.__doc__, epilog=BUDGET_HELP,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    q.add_argument("--out", default="out/paper", help="report directory (default %(default)s)")
+    q.add_argument("--scenes", default=",".join(paper.SCENES), help="comma-separated subset (default: all six)")
+    q.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
+    q.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
+    q.add_argument("--no-embree", action="store_true", help="skip the embreex timing of the same rays")
+    q.add_argument("--repeat", type=int, default=3, help="runs of conference for the timing median (default 3)")
+    add_simulation_options(q)
+    q.set_defaults(func=run_paper)

@@ -1,0 +1,160 @@
+"""`trisect sim`: one frame of primary rays through the cycle-level simulator of the ray
+tracing unit (C++, trisect._core.simulate), with cycles per frame, fps, Mrays/s, tests/s,
+node steps/s, unit utilizations, cache hit rates, external MB/s, the traversal : intersection
+: culling ratio (the paper's Fig. 8) and the unit's area. The per-ray results are
+bit-identical to `trisect render`.
+
+Configuration: config/trisect.toml overlaid by a named configuration (--config NAME, or a
+.toml path) and by --set SECTION.KEY=VALUE. Clock and block areas: the synthesis results of
+exactly the simulated IU and TU (their Fold, Cull, pipeline depths, tag width); without one
+the run is refused with the `trisect synth` command that produces it, unless --clock-mhz
+gives the clock (then no area is reported). See docs/simulator.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from trisect import shade
+from trisect._config import CONFIG
+from trisect.cli.args import image_size, positive_float
+from trisect.config import describe_configs, load_config, parse_set
+from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
+from trisect.outputs import atomic_group
+from trisect.render import resolve
+from trisect.sim.budget import (
+    DEFAULT_MAX_CYCLES,
+    DEFAULT_MAX_MEMORY_GB,
+    Budget,
+    workload,
+)
+from trisect.sim.evaluate import prepare, run_prepared
+from trisect.sim.hardware import hardware
+from trisect.sim.report import format_report
+from trisect.sim.run import frame_of
+
+BUDGET_HELP = (f"budget: every run is estimated before it starts (simulated cycles, memory) and\n"
+               f"refused when the estimate exceeds {DEFAULT_MAX_CYCLES:.0e} cycles or {DEFAULT_MAX_MEMORY_GB:g} GB; "
+               f"--max-cycles and\n--max-memory-gb raise the limits (docs/simulator.md \"Budget\").")
+
+EPILOG = BUDGET_HELP + """
+
+examples:
+  trisect sim                              built-in default scene, default configuration
+  trisect sim conference --stats conf.json -o conf.png
+  trisect sim office --config paper
+  trisect sim bunny --set sim.threads=16 --set cache.node.size_bytes=8192
+  trisect sim --set iu.add_stages=1 --clock-mhz 120   no synthesis result: no area
+  trisect sim --list-configs
+
+exit codes: 0 ok, 1 failure, 2 bad input (unknown scene or configuration, bad value, no
+synthesis result, over budget), 130 interrupted."""
+
+
+def add_simulation_options(p: argparse.ArgumentParser) -> None:
+    """The options every simulating command shares (sim, sweep, bench paper)."""
+    p.add_argument("--config", metavar="NAME", help="named simulator configuration (or a .toml path); "
+                   "see trisect sim --list-configs")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", default=[],
+                   help="override one configuration value (repeatable), e.g. --set sim.threads=16")
+    p.add_argument("--clock-mhz", type=positive_float, metavar="F",
+                   help="unit clock; default: the synthesized fmax of the simulated IU and TU (required "
+                        "when there is no synthesis result; areas are then not reported)")
+    p.add_argument("--max-cycles", type=positive_float, default=DEFAULT_MAX_CYCLES, metavar="N",
+                   help="refuse a run estimated above N simulated cycles (default %(default).0e)")
+    p.add_argument("--max-memory-gb", type=positive_float, default=DEFAULT_MAX_MEMORY_GB, metavar="GB",
+                   help="refuse a run estimated above GB of memory (default %(default)g)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def budget_of(args) -> Budget:
+    return Budget(max_cycles=args.max_cycles, max_memory_gb=args.max_memory_gb)
+
+
+def config_of(args) -> dict:
+    """The configuration the options describe; bad values are a UserError."""
+    try:
+        return load_config(args.config, parse_set(args.set))
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+
+
+def progress_bar(label: str, disable: bool):
+    """(bar, callback) for the core's progress reports; the bar must be closed."""
+    from tqdm import tqdm  # slow to import
+
+    bar = tqdm(total=1, unit="ray", unit_scale=True, desc=f"sim {label}", leave=False, delay=0.5,
+               disable=True if disable else None, file=sys.stderr)
+
+    def cb(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+
+    return bar, cb
+
+
+def check_output_dirs(*paths: str | None) -> None:
+    for p in paths:
+        if p and not Path(p).parent.is_dir():
+            raise UserError(f"{p}: output directory {Path(p).parent} does not exist")
+
+
+def run(args) -> int:
+    if args.list_configs:
+        for name, description in describe_configs().items():
+            print(f"{name:16s} {description}")
+        return EXIT_OK
+    cfg = config_of(args)
+    check_output_dirs(args.output, args.stats)
+    W, H = args.width, args.height
+    try:
+        hardware(cfg, args.clock_mhz)  # refuse a missing synthesis result before loading anything
+        mesh, camera, label = resolve(args.scene, args.camera)
+        prepared = prepare(cfg, workload(mesh, camera, W, H), W, H, clock_mhz=args.clock_mhz,
+                           budget=budget_of(args))
+        bar, cb = progress_bar(label, args.no_progress)
+        try:
+            ev = run_prepared(prepared, mesh, camera, W, H, cb)
+        finally:
+            bar.close()
+    except ValueError as exc:  # bad scene, camera or configuration value (the core's too)
+        raise UserError(str(exc)) from None
+    except RuntimeError as exc:
+        print(f"trisect: failure: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    m, r = ev.metrics, ev.result
+    print(format_report(f"{label} {W}x{H}", ev))
+    print(f"  simulated in {r['sim_seconds']:.2f} s wall ({m['cycles'] / max(r['sim_seconds'], 1e-9) / 1e6:.1f} "
+          f"M cycles/s; BVH build {r['build_seconds']:.2f} s)")
+    with atomic_group() as group:  # every output or none
+        if args.output:
+            shade.save_png(shade.shade(frame_of(r, camera, W, H), mesh), group.path(args.output))
+        if args.stats:
+            out = {"scene": label, "width": W, "height": H, "camera": camera.as_dict(),
+                   "config_name": args.config or "default", "config": ev.cfg,
+                   "clock_source": ev.hardware.clock_source, "metrics": m, "area": ev.area,
+                   "area_missing": ev.hardware.missing, "estimate": ev.estimate.as_dict(),
+                   "counters": r["stats"], "bvh_nodes": r["bvh_nodes"], "bvh_depth": r["bvh_depth"],
+                   "iu_latency": r["iu_latency"], "cull_latency": r["cull_latency"],
+                   "wall_seconds": r["wall_seconds"]}
+            group.path(args.stats).write_text(json.dumps(out, indent=2, sort_keys=True) + "\n")
+    return EXIT_OK
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sim", help="cycle-level simulation of one frame (cycles, fps, bandwidth, utilization)",
+                       description=__doc__, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scene", nargs="?", default="default",
+                   help="manifest scene name or mesh file; default: the built-in generated scene")
+    p.add_argument("--camera", metavar="NAME", help="camera from the manifest")
+    p.add_argument("--width", type=image_size, default=CONFIG["render"]["width"],
+                   help="image width (default %(default)s)")
+    p.add_argument("--height", type=image_size, default=CONFIG["render"]["height"],
+                   help="image height (default %(default)s)")
+    p.add_argument("-o", "--output", metavar="PNG", help="write the shaded image of the simulated results")
+    p.add_argument("--stats", metavar="JSON", help="write every counter, the metrics, config and area as JSON")
+    p.add_argument("--list-configs", action="store_true", help="list the named configurations, then exit")
+    add_simulation_options(p)
+    p.set_defaults(func=run)

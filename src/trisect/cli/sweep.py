@@ -1,0 +1,69 @@
+"""`trisect sweep`: design-space sweeps of the cycle-level simulator; each point is one
+simulated frame. Writes OUT/sweep.json, OUT/sweep.md and one plot per sweep, all at the end
+(an interrupted or refused sweep writes nothing)."""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from trisect import manifest
+from trisect._config import CONFIG
+from trisect.cli.args import image_size
+from trisect.cli.sim import BUDGET_HELP, add_simulation_options, budget_of, config_of, progress_bar
+from trisect.config import parse_set
+from trisect.errors import EXIT_OK, UserError
+from trisect.outputs import atomic_group
+from trisect.render import resolve
+from trisect.sim.plots import sweep_plots
+from trisect.sim.sweep import SWEEPS, markdown, plan, run_sweeps
+
+DEFAULT_SCENE = "conference"
+
+
+def _bar(label: str, disable: bool):
+    bar, cb = progress_bar(label, disable)
+    return bar.close, cb
+
+
+def run(args) -> int:
+    base = config_of(args)
+    whats = [w.strip() for w in args.what.split(",") if w.strip()]
+    W, H = args.width, args.height
+    try:
+        scene = args.scene
+        if scene is None:
+            e = manifest.get_scene(DEFAULT_SCENE)
+            scene = DEFAULT_SCENE if e.path is not None and e.path.exists() else "default"
+        mesh, camera, label = resolve(scene, None)
+        points = plan(whats, args.config, parse_set(args.set), mesh, camera, print)
+        print(f"trisect sweep on {label} {W}x{H}, config {args.config or 'default'}, {len(points)} points")
+        tables = run_sweeps(points, W, H, clock_mhz=args.clock_mhz, budget=budget_of(args), log=print,
+                            progress=lambda label: _bar(label, args.no_progress))
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_group() as group:
+        group.path(out / "sweep.json").write_text(json.dumps(
+            {"scene": label, "width": W, "height": H, "config_name": args.config or "default", "config": base,
+             "clock_mhz_option": args.clock_mhz, "sweeps": tables}, indent=1, sort_keys=True) + "\n")
+        group.path(out / "sweep.md").write_text(markdown(tables, f"trisect sweep: {label} {W}x{H}"))
+        files = sweep_plots(tables, out, group)
+    print(f"wrote {out / 'sweep.md'}, {out / 'sweep.json'}" + "".join(f", {f}" for f in files))
+    return EXIT_OK
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="design-space sweeps of the simulator (threads, Fold, packets, caches, units)",
+                       description=__doc__ + "\n\nsweeps:\n" + "\n".join(f"  {k:13s} {d}" for k, d in SWEEPS.items()),
+                       epilog=BUDGET_HELP + "\nEvery point is checked before the first one runs.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scene", nargs="?", default=None,
+                   help=f"scene (default: {DEFAULT_SCENE} when its data is present, else the built-in scene)")
+    p.add_argument("--what", default=",".join(SWEEPS), help="comma-separated sweeps (default: all)")
+    p.add_argument("--out", default="out/sweep", help="output directory (default %(default)s)")
+    p.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
+    p.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
+    add_simulation_options(p)
+    p.set_defaults(func=run)

@@ -1,0 +1,185 @@
+"""The store of synthesized results, keyed by what determines them.
+
+The results ship with the package (src/trisect/data/results/, read through
+importlib.resources) and `trisect synth` writes them there in a checkout:
+
+    synth.json      every synthesized design per library: {lib: {name: entry}}
+    sweep.json      the FP-unit pipeline sweep (points, each with its digest and parameters)
+    iu_depth.json   the whole-IU pipeline-depth sweep (likewise)
+    gatesim.json    the gate-level equivalence runs
+    synth.md        the markdown report of all of them
+
+An entry is identified by its design (top module), its complete parameter dict (the RTL
+parameters plus the multiplier style "Mult"), the library and the period target, and it
+carries `rtl_digest`, the digest of the RTL sources it was synthesized from
+(trisect.hw.sources.rtl_digest). `lookup` matches all of them: with the RTL sources present
+(a checkout) an entry of other RTL does not match; an installed wheel without RTL trusts the
+shipped results, which tests/test_synth.py keeps equal to the current RTL.
+
+    entry = lookup("trisect_iu", {"Fold": 2, "Cull": 1, "AddStages": 2, ...})
+    entry["fmax_mhz"], entry["area_um2"], entry["per_module"], entry["source"]
+"""
+from __future__ import annotations
+
+import importlib.resources
+import json
+import subprocess
+from pathlib import Path
+
+from trisect.errors import UserError
+from trisect.hw import sources
+from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, IU_TOP, TU_TOP, default_params,
+                                      iu_config_name, normalize_params, target_for)
+from trisect.outputs import write_json
+
+SYNTH_SCHEMA = 2
+FILES = ("synth.json", "sweep.json", "iu_depth.json", "gatesim.json")
+
+
+class MissingResult(UserError):
+    """No stored result matches; the message names the command that produces it."""
+
+
+def results_dir() -> Path:
+    """The package's results directory (in a checkout: src/trisect/data/results)."""
+    return Path(str(importlib.resources.files("trisect").joinpath("data", "results")))
+
+
+def load(name: str, directory: Path | None = None) -> dict:
+    """One results file ({} when it does not exist yet)."""
+    path = (directory or results_dir()) / name
+    if not path.is_file():
+        return {}
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise UserError(f"{path} is not valid JSON ({exc}); delete it and rerun the command "
+                        "that wrote it") from None
+
+
+def library_keys(data: dict) -> list[str]:
+    """The library sections of synth.json, the design library first."""
+    libs = [k for k in data if isinstance(data[k], dict) and k not in ("meta",)]
+    return sorted(libs, key=lambda k: (k != "sky130hd", k != "sg13g2", k))
+
+
+def _params_text(params: dict) -> str:
+    return ", ".join(f"{k}={v}" for k, v in params.items())
+
+
+def command_for(design: str, params: dict, lib: str = "sky130hd",
+                period_ns: float = DEFAULT_PERIOD_NS) -> str:
+    """The `trisect synth` command that produces the entry of exactly these parameters."""
+    p = normalize_params(design, params)
+    mult = p.pop("Mult")
+    opts = f" --lib {lib}"
+    if mult != DEFAULT_MULT:
+        opts += f" --mult {mult}"
+    if period_ns != DEFAULT_PERIOD_NS:
+        opts += f" --period-ns {period_ns:g}"
+    defaults = default_params(design)
+    if design == IU_TOP and all(p[k] == defaults[k] for k in p if k not in ("Fold", "Cull")):
+        try:
+            return f"trisect synth --configs {iu_config_name(p['Fold'], p['Cull'])}{opts}"
+        except UserError:
+            pass  # not a named configuration: the module command below
+    if design == TU_TOP and p == defaults:
+        return f"trisect synth --configs tu{opts}"
+    return (f"trisect synth module --module {design} "
+            + " ".join(f"-P {k}={v}" for k, v in p.items()) + opts)
+
+
+def rtl_available() -> bool:
+    """Whether the RTL sources are here (a checkout), not an installed wheel."""
+    try:
+        sources.repo_root()
+    except UserError:
+        return False
+    return True
+
+
+def current_digest(target: str) -> str | None:
+    """The digest of a target's sources now, or None without a checkout (installed wheel)."""
+    return sources.rtl_digest(target) if rtl_available() else None
+
+
+def lookup(design: str, params: dict, lib: str = "sky130hd", *,
+           period_ns: float = DEFAULT_PERIOD_NS, directory: Path | None = None) -> dict:
+    """The synthesis entry of `design` with exactly `params` (completed with the configured
+    defaults and Mult=booth) on `lib` at the period target, synthesized from the current
+    RTL; MissingResult otherwise."""
+    want = normalize_params(design, params)
+    cmd = command_for(design, want, lib, period_ns)
+    data = load("synth.json", directory)
+    if data and data.get("schema") != SYNTH_SCHEMA:
+        raise MissingResult(f"synth.json has schema {data.get('schema')!r}, not {SYNTH_SCHEMA}: "
+                            f"rerun `{cmd}`")
+    found = [(name, e) for name, e in data.get(lib, {}).items()
+             if e.get("design") == design and e.get("params") == want
+             and e.get("period_target_ns") == period_ns]
+    what = f"{design} ({_params_text(want)}) on {lib} at a {period_ns:g} ns target"
+    if not found:
+        raise MissingResult(f"no synthesis result for {what}; produce it with `{cmd}`")
+    name, entry = found[0]
+    now = current_digest(entry.get("target") or target_for(design))
+    if now is not None and entry.get("rtl_digest") != now:
+        raise MissingResult(f"the synthesis result for {what} is of other RTL (digest "
+                            f"{str(entry.get('rtl_digest'))[:12]}, sources now {now[:12]}); "
+                            f"rerun `{cmd}`")
+    return {**entry, "source": f"synth.json {lib}.{name}"}
+
+
+def stale(directory: Path | None = None) -> list[str]:
+    """Every stored result whose digest differs from the current RTL (or that has no digest
+    to compare), each with the command that refreshes it; empty without a checkout."""
+    if not rtl_available():
+        return []
+    out = []
+    synth = load("synth.json", directory)
+    if synth and synth.get("schema") != SYNTH_SCHEMA:
+        out.append(f"synth.json: schema {synth.get('schema')!r}, not {SYNTH_SCHEMA}: run `trisect synth`")
+    else:
+        for lib in library_keys(synth):
+            for name, e in synth[lib].items():
+                if e.get("rtl_digest") != current_digest(e["target"]):
+                    out.append(f"synth.json {lib}.{name}: run `"
+                               f"{command_for(e['design'], e['params'], lib, e['period_target_ns'])}`")
+    for fname, cmd in (("sweep.json", "trisect synth sweep"), ("iu_depth.json", "trisect synth depth")):
+        data = load(fname, directory)
+        cmd = data.get("meta", {}).get("command", cmd)
+        for p in data.get("points", []):
+            if "target" not in p or p.get("rtl_digest") != current_digest(p["target"]):
+                out.append(f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`")
+    for r in load("gatesim.json", directory).get("runs", []):
+        cmd = r.get("command", f"trisect synth gatesim --design {r['design']}")
+        if "target" not in r or "harness_target" not in r \
+                or r.get("rtl_digest") != current_digest(r["target"]) \
+                or r.get("harness_digest") != current_digest(r["harness_target"]):
+            out.append(f"gatesim.json {r['design']}: run `{cmd}`")
+    return out
+
+
+def git_state(repo: Path) -> str:
+    """HEAD's short hash, marked when the hardware sources have uncommitted changes."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=repo, capture_output=True,
+                              text=True, timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "rtl", "verif", "generated"],
+                               cwd=repo, capture_output=True, text=True, timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return head + (" (rtl/verif modified)" if dirty else "") if head else "unknown"
+
+
+def merge_synth(path: Path, new: dict, meta: dict) -> dict:
+    """Add {lib: {name: entry}} to synth.json at `path` (written atomically)."""
+    data = load(path.name, path.parent)
+    if data.get("schema") != SYNTH_SCHEMA:
+        data = {}  # entries of another schema cannot be matched: start over
+    data["schema"] = SYNTH_SCHEMA
+    for lib, entries in new.items():
+        data.setdefault(lib, {}).update(entries)
+    data.setdefault("meta", {}).update(meta)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_json(path, data)
+    return data

@@ -1,0 +1,146 @@
+"""What gets synthesized: a top module with every RTL parameter fixed, the core-file target
+whose sources it reads, and the synthesis options that change its netlist.
+
+A design's parameters are complete (every parameter of the top that the project varies,
+defaults filled from the generated configuration), so a stored result says exactly what was
+synthesized; `result_params` adds the multiplier style, which is a synthesis option, not an
+RTL parameter. The readable name (results key, build directory) is derived from them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from trisect._config import CONFIG, IU_CONFIGS
+from trisect.errors import UserError
+
+# Top modules and core-file targets (rtl/trisect.core): the names of the cross-area contract.
+IU_TOP, TU_TOP = "trisect_iu", "trisect_tu_step"
+FP_COSIM_TOP = "trisect_fp_cosim_top"  # the four FP units side by side (verif/fp)
+IU_TARGET, TU_TARGET = "synth_iu", "synth_tu"
+SIM_TARGETS = {"fp": "sim_fp", IU_TOP: "sim_iu", TU_TOP: "sim_tu"}
+SWEEP_UNITS = {"mul": "trisect_fp_mul", "add": "trisect_fp_add", "rec": "trisect_fp_rec"}
+FP_UNITS = ("trisect_fp_mul", "trisect_fp_add", "trisect_fp_rec", "trisect_fp_cmp")
+MULT_STYLES = ("booth", "array")   # radix-4 Booth (`synth -booth`) or Yosys' array multiplier
+DEFAULT_MULT = "booth"
+DEFAULT_PERIOD_NS = 5.0            # ABC's delay target and the STA clock
+
+
+@dataclass
+class Design:
+    name: str                   # results key and build directory, e.g. iu_fold2_cull1
+    top: str
+    target: str                 # core-file target: the SystemVerilog it reads, its digest
+    params: dict                # RTL parameters, each passed with -G
+    mult: str = DEFAULT_MULT
+    cycles_per_test: int | None = None
+    extra: dict = field(default_factory=dict)
+
+    def result_params(self) -> dict:
+        """The parameters a result is keyed by: the RTL's plus the multiplier style."""
+        return {**self.params, "Mult": self.mult}
+
+
+def default_params(top: str) -> dict:
+    """The parameters of `top` the project varies, at their configured values (what the RTL
+    takes when no -G is given: trisect_pkg is generated from the same configuration)."""
+    iu = CONFIG["iu"]
+    stages = {"AddStages": iu["add_stages"], "MulStages": iu["mul_stages"],
+              "RecStages": iu["rec_stages"], "CmpStages": iu["cmp_stages"]}
+    if top == IU_TOP:
+        return {"Fold": iu["fold"], "Cull": int(iu["cull"]), "TagBits": iu["tag_bits"], **stages}
+    if top == FP_COSIM_TOP:
+        return stages
+    if top == TU_TOP:
+        return {"AddStages": stages["AddStages"], "MulStages": stages["MulStages"],
+                "TagBits": iu["tag_bits"]}
+    unit_stages = {"trisect_fp_mul": "MulStages", "trisect_fp_add": "AddStages",
+                   "trisect_fp_rec": "RecStages", "trisect_fp_cmp": "CmpStages"}
+    if top in unit_stages:
+        return {"Stages": stages[unit_stages[top]]}
+    return {}
+
+
+def normalize_params(top: str, params: dict) -> dict:
+    """`params` completed with the configured defaults and the default multiplier style;
+    a parameter the top does not have is an error (for the tops whose parameters we know)."""
+    defaults = default_params(top)
+    rtl = {k: v for k, v in params.items() if k != "Mult"}
+    unknown = sorted(set(rtl) - set(defaults))
+    if defaults and unknown:
+        raise UserError(f"{top} has no parameter {', '.join(unknown)} "
+                        f"(parameters: {', '.join(defaults)})")
+    mult = params.get("Mult", DEFAULT_MULT)
+    if mult not in MULT_STYLES:
+        raise UserError(f"multiplier style {mult!r}: choose from {', '.join(MULT_STYLES)}")
+    return {**defaults, **{k: int(v) if isinstance(v, bool) else v for k, v in rtl.items()},
+            "Mult": mult}
+
+
+def iu_config_name(fold: int, cull: int) -> str:
+    for name, fc in IU_CONFIGS.items():
+        if fc["Fold"] == fold and int(fc["Cull"]) == int(cull):
+            return name
+    raise UserError(f"no IU configuration with Fold={fold}, Cull={cull} "
+                    f"(configurations: {', '.join(IU_CONFIGS)})")
+
+
+def configured_iu_name() -> str:
+    """The IU configuration of config/trisect.toml (the paper's design)."""
+    p = default_params(IU_TOP)
+    return iu_config_name(p["Fold"], p["Cull"])
+
+
+def design_name(top: str, params: dict, mult: str = DEFAULT_MULT,
+                period_ns: float = DEFAULT_PERIOD_NS) -> str:
+    """Readable and unique per (top, parameters, options): the IU configuration's name (or
+    tu_step) plus every parameter that differs from the configured value; other modules
+    with every parameter given."""
+    defaults = default_params(top)
+    if top == IU_TOP:
+        base = iu_config_name(params["Fold"], params["Cull"])
+        shown = {k: v for k, v in params.items()
+                 if k not in ("Fold", "Cull") and v != defaults.get(k)}
+    elif top == TU_TOP:
+        base = "tu_step"
+        shown = {k: v for k, v in params.items() if v != defaults.get(k)}
+    else:
+        base = top.removeprefix("trisect_")
+        shown = {k: v for k, v in params.items() if k not in defaults or v != defaults[k]}
+    name = base + "".join(f"_{k}{v}" for k, v in sorted(shown.items()))
+    if mult != DEFAULT_MULT:
+        name += f"_{mult}"
+    if period_ns != DEFAULT_PERIOD_NS:
+        name += f"_p{period_ns:g}ns"
+    return name
+
+
+def make_design(top: str, params: dict, mult: str = DEFAULT_MULT,
+                period_ns: float = DEFAULT_PERIOD_NS, target: str | None = None) -> Design:
+    full = normalize_params(top, {**params, "Mult": mult})
+    full.pop("Mult")
+    if target is None:
+        target = TU_TARGET if top == TU_TOP else IU_TARGET
+    return Design(name=design_name(top, full, mult, period_ns), top=top, target=target,
+                  params=full, mult=mult,
+                  cycles_per_test=full["Fold"] if top == IU_TOP else None)
+
+
+def iu_design(config: str, mult: str = DEFAULT_MULT, period_ns: float = DEFAULT_PERIOD_NS,
+              **stages) -> Design:
+    """The IU configuration `config` (a name of IU_CONFIGS), at the configured pipeline
+    depths unless `stages` (AddStages=..., ...) says otherwise."""
+    if config not in IU_CONFIGS:
+        raise UserError(f"unknown IU configuration {config!r} (choose from {', '.join(IU_CONFIGS)})")
+    fc = IU_CONFIGS[config]
+    return make_design(IU_TOP, {"Fold": fc["Fold"], "Cull": int(fc["Cull"]), **stages},
+                       mult, period_ns)
+
+
+def tu_design(mult: str = DEFAULT_MULT, period_ns: float = DEFAULT_PERIOD_NS) -> Design:
+    """The traversal unit's node step, read by the simulator's area model."""
+    return make_design(TU_TOP, {}, mult, period_ns)
+
+
+def target_for(top: str) -> str:
+    """The synthesis target whose sources contain `top` (the TU's node step has its own)."""
+    return TU_TARGET if top == TU_TOP else IU_TARGET

@@ -1,0 +1,101 @@
+"""Gate-level equivalence: Verilator on the mapped SKY130 netlist, with Verilog models of its
+cells generated from the liberty, driven by the RTL co-simulation harness of the design's
+simulation target (rtl/trisect.core: sim_fp, sim_iu, sim_tu) against the C++ model.
+
+The harness is built and run by the co-simulation's own code (hw.verilator, hw.cosim) with
+the netlist in place of the RTL; it writes its result with `--json` in the co-simulation
+schema of docs/rtl.md, which becomes a gate-level record (docs/synthesis.md, "gatesim.json").
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from trisect._config import IU_CONFIGS
+from trisect.errors import UserError
+from trisect.hw import cosim, sources, verilator
+from trisect.hw.synth import liberty
+from trisect.hw.synth.area import netlist_cells
+from trisect.hw.synth.designs import (DEFAULT_MULT, IU_TOP, SIM_TARGETS, Design,
+                                      configured_iu_name, iu_design, make_design, tu_design)
+from trisect.hw.synth.flow import Flow, read_state
+from trisect.hw.synth.library import write_if_changed
+from trisect.hw.synth.process import ToolFailed, say
+
+GATESIM_LIB = "sky130hd"           # the design library: its netlist is the one simulated
+FP_COSIM_TOP_TARGET = SIM_TARGETS["fp"]
+
+
+@dataclass
+class GateSim:
+    design: Design          # what is synthesized and simulated
+    sim_target: str         # core-file target whose C++ (harness + model) is compiled with it
+    args: list              # harness arguments besides --random/--seed/--json
+    defines: dict           # -D macros the harness needs to match the netlist's parameters
+
+
+def gatesim_names() -> list[str]:
+    return ["fp", "tu", "iu", *IU_CONFIGS]
+
+
+def gatesim_design(name: str, mult: str = DEFAULT_MULT) -> GateSim:
+    """The gate-level bench `name`: fp (the four FP units), tu, iu (the configured IU) or an
+    IU configuration name. The IU and TU designs are those of the main run (same name, so the
+    netlist timed there is the one simulated)."""
+    if name == "fp":
+        top = sources.toplevel(FP_COSIM_TOP_TARGET)
+        return GateSim(make_design(top, {}, mult, target=FP_COSIM_TOP_TARGET), FP_COSIM_TOP_TARGET,
+                       ["--special"], {})
+    if name in ("tu", "tu_step"):
+        d = tu_design(mult)
+        return GateSim(d, SIM_TARGETS[d.top], [], {})
+    if name == "iu":
+        name = configured_iu_name()
+    if name not in IU_CONFIGS:
+        raise UserError(f"unknown gate-level design {name!r} (choose from {', '.join(gatesim_names())})")
+    d = iu_design(name, mult)
+    p = d.params
+    defines = {"IU_FOLD": p["Fold"], "IU_CULL": p["Cull"],
+               **{define: p[param] for param, define in zip(cosim.STAGE_PARAMS, cosim.STAGE_DEFINES)}}
+    return GateSim(d, SIM_TARGETS[IU_TOP], [], defines)
+
+
+def build_gatesim(flow: Flow, gs: GateSim) -> Path:
+    """Synthesize the design to SKY130 (or reuse the main run's netlist), generate models of
+    the cells it uses from the liberty, and build the simulation target's harness on netlist
+    + models instead of the RTL (hw.verilator, cached in build/rtl/gl_<design>)."""
+    d = gs.design
+    gen = flow.elaborate(d)
+    mapped = flow.map(d, GATESIM_LIB, gen)
+    L = flow.lib(GATESIM_LIB)
+    used = sorted(c for c in netlist_cells(mapped / "netlist.v") if c in L.lib.cells)
+    models = mapped / "cell_models.v"
+    write_if_changed(models, liberty.verilog_models(L.lib, used))
+    say(f"  [{d.name}] gate-level simulator: the {gs.sim_target} harness on the SKY130 netlist "
+        f"({len(used)} cell types)")
+    return verilator.build(f"gl_{d.name}", gs.sim_target, sv=[mapped / "netlist.v", models],
+                           defines=gs.defines, top=d.top, log=say)
+
+
+def run_gatesim(flow: Flow, gs: GateSim, vectors: int, seed: int) -> dict:
+    """Build and run the gate-level bench; the record stored in gatesim.json."""
+    exe = build_gatesim(flow, gs)
+    d = gs.design
+    label = f"gl_{d.name}_seed{seed}_n{vectors}"
+    run = cosim.run_harness(exe, [*gs.args, "--random", vectors, "--seed", seed], label,
+                            f"gate-level {d.name}", log=lambda line: None)
+    r = run.result
+    for k in ("vectors", "mismatches", "pass", "ops"):
+        if k not in r:
+            raise ToolFailed(f"{label}: no {k!r} in the harness result")
+    passed = run.exit_code == 0 and bool(r["pass"]) and r["mismatches"] == 0 and r["vectors"] > 0
+    return {"design": d.name, "top": d.top, "target": d.target, "params": d.result_params(),
+            "lib": GATESIM_LIB, "harness": r.get("harness", exe.name), "harness_target": gs.sim_target,
+            "harness_parameters": r.get("parameters", {}),
+            "rtl_digest": read_state(flow.build / "generic" / d.name / "rtl_digest"),
+            "harness_digest": sources.rtl_digest(gs.sim_target),
+            "seed": seed, "requested": vectors, "vectors": r["vectors"],
+            "mismatches": r["mismatches"], "protocol_errors": r.get("protocol_errors", 0),
+            "per_op": r["ops"], "first_mismatch": r.get("first_mismatch"),
+            "passed": passed, "exit_code": run.exit_code,
+            "log": str(verilator.build_root() / "runs" / f"{label}.log")}

@@ -1,0 +1,88 @@
+"""Verilator builds of the co-simulation harnesses, cached in build/rtl/<name>/.
+
+A build is reused while its inputs are unchanged: the verilator command line, the Verilator
+version and the contents of every file of the core-file target (headers included,
+`sources.rtl_digest`). Concurrent runs share the cache; a lock lets one builder per harness
+work at a time. Builds and harness runs go through `hw.synth.process`, which kills the tool's
+whole process group on Ctrl-C.
+"""
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import shutil
+import time
+from pathlib import Path
+
+from trisect.errors import UserError
+from trisect.hw import sources
+from trisect.hw.synth.process import ToolFailed, run_capture, run_logged
+
+BUILD_DIR = Path("build") / "rtl"
+# The harnesses compare bits with the C++ model: no contraction, no fast math.
+CXXFLAGS = "-std=c++20 -O2 -ffp-contract=off -fno-fast-math"
+
+
+def build_root() -> Path:
+    return sources.repo_root() / BUILD_DIR
+
+
+def verilator() -> str:
+    exe = shutil.which("verilator")
+    if exe is None:
+        raise UserError("verilator not found on PATH (Debian: apt-get install verilator)")
+    return exe
+
+
+def version() -> str:
+    return run_capture([verilator(), "--version"], timeout=30).strip()
+
+
+def param_args(params: dict[str, int]) -> list[str]:
+    """-G<name>=<value> for each RTL parameter."""
+    return [f"-G{k}={int(v)}" for k, v in params.items()]
+
+
+def build(name: str, target: str, *, params: dict[str, int] | None = None,
+          defines: dict[str, int] | None = None, sv: list[Path] | None = None,
+          cpp: list[Path] | None = None, top: str | None = None, log=print) -> Path:
+    """`verilator --cc --exe --build` of core-file `target` into build/rtl/<name>; returns the
+    executable. `params` become -G parameters, `defines` -D macros of the C++; `sv` (e.g. a
+    gate-level netlist) or `cpp` (another driver) replace the target's SystemVerilog or C++
+    sources, `top` its toplevel."""
+    root = sources.repo_root()
+    out = build_root() / name
+    exe = out / name
+    sv = list(sv) if sv is not None else sources.sources(target, "systemVerilogSource")
+    cpp = list(cpp) if cpp is not None else sources.sources(target, "cppSource")
+    top = top or sources.toplevel(target)
+    include_dirs = sorted({p.parent for p in sources.sources(target, include_files=True)
+                           if p.suffix == ".hpp"} | {root / "cpp"})
+    cflags = " ".join([CXXFLAGS, *(f"-I{d}" for d in include_dirs),
+                       *(f"-D{k}={v}" for k, v in (defines or {}).items())])
+    # --x-assign/--x-initial unique: registers without reset start random (seeded by the
+    # harness), so an undefined value that reaches an output is a mismatch.
+    cmd = [verilator(), "--cc", "--exe", "--build", "-O1", "--x-assign", "unique",
+           "--x-initial", "unique", "--assert", "-Wno-fatal", "-j", "2",
+           *param_args(params or {}), "--Mdir", str(out), "--top-module", top, "-o", name,
+           *map(str, sv), *map(str, cpp), "-CFLAGS", cflags, "-LDFLAGS", "-pthread"]
+    h = hashlib.sha256("\0".join([version(), *cmd]).encode())
+    h.update(sources.rtl_digest(target).encode())
+    for f in [*sv, *cpp]:  # replacements are not part of the target's digest
+        h.update(f.read_bytes())
+    stamp = out / "inputs.sha256"
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out.parent / f".{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if exe.exists() and stamp.exists() and stamp.read_text() == h.hexdigest():
+            return exe
+        stamp.unlink(missing_ok=True)
+        log(f"  building {name} (verilator, cached in {out.relative_to(root)})")
+        t0 = time.perf_counter()
+        try:
+            run_logged(["nice", "-n", "10", *cmd], out / "build.log", f"verilator {name}", cwd=root)
+        except ToolFailed as exc:
+            raise ToolFailed(f"verilator build of {name} failed: {exc}") from None
+        stamp.write_text(h.hexdigest())
+        log(f"  built {name} in {time.perf_counter() - t0:.0f} s")
+    return exe

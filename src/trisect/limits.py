@@ -1,0 +1,62 @@
+"""Resource budgets the library checks before it reads or allocates (docs/scenes.md "Limits").
+
+* Mesh files: at most `max_mesh_bytes()` bytes are read from one file after decompression
+  (default DEFAULT_MAX_MESH_MB, override $TRISECT_MAX_MESH_MB), so a small gzip file cannot
+  expand without bound.
+* Frames: a render whose buffers would exceed `max_frame_bytes()` (default
+  DEFAULT_MAX_FRAME_MB, override $TRISECT_MAX_FRAME_MB) is refused before anything is allocated.
+"""
+from __future__ import annotations
+
+import os
+
+from trisect.errors import UserError
+
+__all__ = ["LimitError", "DEFAULT_MAX_MESH_MB", "MAX_MESH_ENV", "DEFAULT_MAX_FRAME_MB", "MAX_FRAME_ENV",
+           "max_mesh_bytes", "max_frame_bytes", "check_frame"]
+
+# The largest shipped mesh (conference) is 12.4 MB of OBJ text; 1 GiB holds about 25 million
+# triangles of OBJ.
+DEFAULT_MAX_MESH_MB = 1024
+MAX_MESH_ENV = "TRISECT_MAX_MESH_MB"
+# 4 GiB: a 8192 x 8192 frame with its shading and PNG fits, 16384 x 16384 does not.
+DEFAULT_MAX_FRAME_MB = 4096
+MAX_FRAME_ENV = "TRISECT_MAX_FRAME_MB"
+
+
+class LimitError(UserError, ValueError):
+    """An input that would exceed a documented resource budget; the message says how to raise it."""
+
+
+def _megabytes(env: str, default: int) -> int:
+    text = os.environ.get(env)
+    if text is None or not text.strip():
+        return default << 20
+    try:
+        mb = int(text)
+    except ValueError:
+        raise LimitError(f"{env}={text!r}: expected a whole number of megabytes") from None
+    if mb < 1:
+        raise LimitError(f"{env}={text!r}: must be at least 1 (megabytes)")
+    return mb << 20
+
+
+def max_mesh_bytes() -> int:
+    """Cap on the (decompressed) bytes read from one mesh file."""
+    return _megabytes(MAX_MESH_ENV, DEFAULT_MAX_MESH_MB)
+
+
+def max_frame_bytes() -> int:
+    """Cap on the memory of one rendered frame (buffers, shading and image)."""
+    return _megabytes(MAX_FRAME_ENV, DEFAULT_MAX_FRAME_MB)
+
+
+def check_frame(width: int, height: int, bytes_per_pixel: int, what: str = "frame") -> None:
+    """LimitError when width x height pixels of bytes_per_pixel exceed max_frame_bytes()."""
+    need = int(width) * int(height) * int(bytes_per_pixel)
+    budget = max_frame_bytes()
+    if need > budget:
+        raise LimitError(
+            f"{width}x{height} {what} needs about {need / 2**20:,.0f} MB ({bytes_per_pixel} B per pixel), "
+            f"more than the {budget >> 20} MB budget; render a smaller image or raise the budget with "
+            f"{MAX_FRAME_ENV}=<megabytes>")

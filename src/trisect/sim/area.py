@@ -1,0 +1,54 @@
+"""Area of the ray tracing units at 130 nm, mm^2 (docs/simulator.md "Area model").
+
+One unit = (IU + traversal_units x TU) standard-cell area / placement utilization + SRAM.
+The IU and TU areas are the synthesized ones of the simulated configuration (trisect.sim.
+hardware). SRAM: the caches including tags (single-ported) at sim.sram_um2_per_bit; the thread
+stacks and the per-thread ray and hit state (read by the TU while the IU writes hits: two
+ports) at sim.sram_2p_um2_per_bit. Every unit has its own logic and SRAM.
+"""
+from __future__ import annotations
+
+SRAM_SOURCE = ("OpenRAM SKY130 macros (VLSIDA/sky130_sram_macros): caches at sky130_sram_2kbyte_1rw_32x512_8, "
+               "LEF SIZE 483.86 x 326.1 um = 157,787 um^2 / 16,384 bits; stacks and ray state at "
+               "sky130_sram_2kbyte_1rw1r_32x512_8, LEF SIZE 683.1 x 416.54 um = 284,538 um^2 / 16,384 bits")
+# One on-chip stack entry: child reference + ray mask (one bit per ray) + tnear per ray.
+REF_BITS, TNEAR_BITS = 32, 32
+# Per ray in flight: O, D, 1/D, tmin, tmax (11 words) + hit record t, u, v, prim (4 words) + hit bit.
+RAY_STATE_BITS = 15 * 32 + 1
+
+
+def sram_bits(cfg: dict) -> tuple[int, int]:
+    """(stack bits, ray-state bits) of one unit."""
+    s = cfg["sim"]
+    rays = s["packet_width"] ** 2
+    stack = s["threads"] * s["stack_entries"] * (REF_BITS + rays + TNEAR_BITS * rays)
+    return stack, s["threads"] * rays * RAY_STATE_BITS
+
+
+def area_model(cfg: dict, cache_bits: tuple[int, int, int], iu: dict, tu: dict) -> dict:
+    """The area of `cfg`'s units; `cache_bits` as the core reports them (node, index, vertex,
+    data + tags), `iu`, `tu` the synthesis entries (area_um2, source)."""
+    s = cfg["sim"]
+    util, per_bit, per_bit_2p = s["placement_utilization"], s["sram_um2_per_bit"], s["sram_2p_um2_per_bit"]
+    stack_bits, ray_bits = sram_bits(cfg)
+    tus = s["traversal_units"]
+    iu_um2, tu_um2 = float(iu["area_um2"]), float(tu["area_um2"])
+    out = {
+        "placement_utilization": util,
+        "sram_um2_per_bit": per_bit,
+        "sram_2p_um2_per_bit": per_bit_2p,
+        "sram_source": SRAM_SOURCE,
+        "cache_bits": list(cache_bits),
+        "stack_bits": stack_bits,
+        "ray_state_bits": ray_bits,
+        "sram_mm2": (sum(cache_bits) * per_bit + (stack_bits + ray_bits) * per_bit_2p) / 1e6,
+        "iu_logic_mm2": iu_um2 / 1e6,
+        "tu_logic_mm2": tus * tu_um2 / 1e6,
+        "logic_mm2": (iu_um2 + tus * tu_um2) / 1e6 / util,
+        "area_source": (f"IU {iu['source']} + {tus} x TU node step {tu['source']} (its stack and ray state "
+                        "are the SRAM; its sequencing logic is not counted)"),
+        "units": s["units"],
+    }
+    out["unit_mm2"] = out["logic_mm2"] + out["sram_mm2"]
+    out["total_mm2"] = out["unit_mm2"] * s["units"]
+    return out
