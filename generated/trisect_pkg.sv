@@ -24,7 +24,7 @@ package trisect_pkg;
     return (1 << tag_bits);
   endfunction
 
-  // ---- values (config/trisect.toml) ----
+  // ---- values the RTL reads (config/trisect.toml, used_by = ["rtl", ...]) ----
   localparam int unsigned FpExpBits = 8;
   localparam int unsigned FpManBits = 23;
   localparam int unsigned FpCanonicalNan = 2143289344;
@@ -41,53 +41,7 @@ package trisect_pkg;
   localparam int unsigned IuCmpStages = 0;
   localparam int unsigned IuTagBits = 6;
   localparam int unsigned IuTags = tag_count(IuTagBits);
-  localparam int unsigned BvhMaxLeafSize = 6;
-  localparam int unsigned BvhSahBins = 16;
-  localparam real BvhCostTraversal = 1.0;
-  localparam real BvhCostIntersect = 1.0;
-  localparam int unsigned BvhMaxDepth = 64;
-  localparam int unsigned BvhNodeBytes = 64;
-  localparam int unsigned BvhIndexBytes = 12;
-  localparam int unsigned BvhVertexBytes = 12;
-  localparam int unsigned TraversalStackDepth = 64;
   localparam int unsigned TraversalLatency = tu_latency(IuAddStages, IuMulStages);
-  localparam int unsigned RenderWidth = 512;
-  localparam int unsigned RenderHeight = 384;
-  localparam int unsigned RenderTile = 8;
-  localparam int unsigned SimThreads = 8;
-  localparam int unsigned SimPacketWidth = 2;
-  localparam int unsigned SimCullMinRays = 2;
-  localparam int unsigned SimUnits = 1;
-  localparam int unsigned SimTraversalUnits = 1;
-  localparam bit SimLeafOverlap = 1'b0;
-  localparam int unsigned SimStackEntries = 4;
-  localparam real SimClockMhz = 100.0;
-  localparam real SimPlacementUtilization = 0.7;
-  localparam real SimSramUm2PerBit = 9.63;
-  localparam real SimSram2pUm2PerBit = 17.37;
-  localparam int unsigned CacheNodeSizeBytes = 4096;
-  localparam int unsigned CacheNodeLineBytes = 64;
-  localparam int unsigned CacheNodeWays = 8;
-  localparam int unsigned CacheNodeBanks = 1;
-  localparam string CacheNodeReplacement = "lru";
-  localparam int unsigned CacheNodeHitLatency = 1;
-  localparam int unsigned CacheNodeMshrs = 8;
-  localparam int unsigned CacheIndexSizeBytes = 1024;
-  localparam int unsigned CacheIndexLineBytes = 32;
-  localparam int unsigned CacheIndexWays = 4;
-  localparam int unsigned CacheIndexBanks = 1;
-  localparam string CacheIndexReplacement = "lru";
-  localparam int unsigned CacheIndexHitLatency = 1;
-  localparam int unsigned CacheIndexMshrs = 8;
-  localparam int unsigned CacheVertexSizeBytes = 1024;
-  localparam int unsigned CacheVertexLineBytes = 32;
-  localparam int unsigned CacheVertexWays = 4;
-  localparam int unsigned CacheVertexBanks = 2;
-  localparam string CacheVertexReplacement = "lru";
-  localparam int unsigned CacheVertexHitLatency = 1;
-  localparam int unsigned CacheVertexMshrs = 8;
-  localparam real DramLatencyNs = 60.0;
-  localparam real DramBandwidthGbps = 6.4;
 
   // Reciprocal table: value = entry / 2^28.
   function automatic logic [27:0] rec_c0(input logic [6:0] idx);

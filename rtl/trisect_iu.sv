@@ -35,33 +35,35 @@ module trisect_iu #(
   parameter int unsigned OutDepth  = 0,
   localparam int unsigned IdBits   = 32  // a triangle index, passed through
 ) (
-  input  logic                             clk_i,
-  input  logic                             rst_ni,  // request
-  input  logic                             in_valid_i,
-  output logic                             in_ready_o,
-  input  logic [TagBits-1:0]               in_tag_i,
-  input  logic                             in_cull_i,  // 1: culling request (ignored if !Cull)
-  input  trisect_fp_pkg::fp_t [2:0]        ray_o_i,
-  input  trisect_fp_pkg::fp_t [2:0]        ray_d_i,
-  input  trisect_fp_pkg::fp_t              ray_tmin_i,
-  input  trisect_fp_pkg::fp_t              ray_tmax_i,
-  input  trisect_fp_pkg::fp_t [2:0]        tri_v0_i,
-  input  trisect_fp_pkg::fp_t [2:0]        tri_v1_i,
-  input  trisect_fp_pkg::fp_t [2:0]        tri_v2_i,
-  input  logic [IdBits-1:0]                tri_id_i,
-  input  trisect_fp_pkg::fp_t [3:0][3:0]   cull_plane_i,  // plane k: [k][2:0] = n, [k][3] = d
-  input  trisect_fp_pkg::fp_t [2:0]        cull_lo_i,
-  input  trisect_fp_pkg::fp_t [2:0]        cull_hi_i,  // result
-  output logic                             out_valid_o,
-  input  logic                             out_ready_i,
-  output logic [TagBits-1:0]               out_tag_o,
-  output logic                             out_cull_o,  // echo of the request's mode
-  output logic                             out_hit_o,  // triangle: hit (0 for culling requests)
-  output trisect_fp_pkg::fp_t              out_t_o,  // triangle: t, u, v, id (0 for culling)
-  output trisect_fp_pkg::fp_t              out_u_o,
-  output trisect_fp_pkg::fp_t              out_v_o,
-  output logic [IdBits-1:0]                out_id_o,
-  output logic                             out_outside_o  // culling: box outside a plane (0 for triangles)
+  input  logic                           clk_i,
+  input  logic                           rst_ni,
+  // request
+  input  logic                           in_valid_i,
+  output logic                           in_ready_o,
+  input  logic [TagBits-1:0]             in_tag_i,
+  input  logic                           in_cull_i,     // 1: culling request (ignored if !Cull)
+  input  trisect_fp_pkg::fp_t [2:0]      ray_o_i,
+  input  trisect_fp_pkg::fp_t [2:0]      ray_d_i,
+  input  trisect_fp_pkg::fp_t            ray_tmin_i,
+  input  trisect_fp_pkg::fp_t            ray_tmax_i,
+  input  trisect_fp_pkg::fp_t [2:0]      tri_v0_i,
+  input  trisect_fp_pkg::fp_t [2:0]      tri_v1_i,
+  input  trisect_fp_pkg::fp_t [2:0]      tri_v2_i,
+  input  logic [IdBits-1:0]              tri_id_i,
+  input  trisect_fp_pkg::fp_t [3:0][3:0] cull_plane_i,  // plane k: [k][2:0] = n, [k][3] = d
+  input  trisect_fp_pkg::fp_t [2:0]      cull_lo_i,
+  input  trisect_fp_pkg::fp_t [2:0]      cull_hi_i,
+  // result
+  output logic                           out_valid_o,
+  input  logic                           out_ready_i,
+  output logic [TagBits-1:0]             out_tag_o,
+  output logic                           out_cull_o,    // echo of the request's mode
+  output logic                           out_hit_o,     // triangle: hit (0 for culling requests)
+  output trisect_fp_pkg::fp_t            out_t_o,       // triangle: t, u, v, id (0 for culling)
+  output trisect_fp_pkg::fp_t            out_u_o,
+  output trisect_fp_pkg::fp_t            out_v_o,
+  output logic [IdBits-1:0]              out_id_o,
+  output logic                           out_outside_o  // culling: box outside a plane (0 for triangles)
 );
 
   import trisect_pkg::*;     // iu_pipeline_latency

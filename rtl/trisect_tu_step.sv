@@ -28,8 +28,8 @@ module trisect_tu_step #(
   input  logic [2:0]                      ray_free_i,
   input  trisect_fp_pkg::fp_t             ray_tmin_i,
   input  trisect_fp_pkg::fp_t             tbest_i,
-  input  trisect_fp_pkg::fp_t [1:0][5:0]  box_i,  // child c: lo x, y, z, hi x, y, z
-  input  logic [1:0]                      skip_i,  // child c is not visited (empty or culled)
+  input  trisect_fp_pkg::fp_t [1:0][5:0]  box_i,    // child c: lo x, y, z, hi x, y, z
+  input  logic [1:0]                      skip_i,   // child c is not visited (empty or culled)
   output logic                            valid_o,
   output logic [TagBits-1:0]              tag_o,
   output logic [1:0]                      visit_o,

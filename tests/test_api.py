@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -210,6 +212,18 @@ def test_render_bad_input():
 def test_package_exports():
     assert trisect.Scene is Scene and issubclass(trisect.SceneError, ValueError)
     assert issubclass(trisect.SceneError, UserError) and issubclass(trisect.CameraError, UserError)
+
+
+def test_library_does_not_import_the_cli():
+    """The library layer (scene, mesh I/O, camera, shading, manifest, render, outputs) loads
+    without the command line, the simulator front end, the hardware flows or the benchmarks."""
+    code = ("import sys, trisect, trisect.render, trisect.shade, trisect.manifest, trisect.outputs, "
+            "trisect.limits, trisect.default_scene; "
+            "print(sorted(m for m in sys.modules if m.split('.')[:2] in "
+            "[['trisect', 'cli'], ['trisect', 'sim'], ['trisect', 'hw'], ['trisect', 'bench']]))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]", r.stdout
 
 
 def test_scene_copies_the_callers_arrays():

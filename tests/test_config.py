@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -105,6 +106,12 @@ def _dump(d: dict, prefix: str = "") -> str:
     return "\n".join(out) + "\n"
 
 
+def test_sv_package_holds_the_keys_the_rtl_reads():
+    sv = (ROOT / "generated" / "trisect_pkg.sv").read_text()
+    declared = re.findall(r"^  localparam \w+(?: unsigned)? (\w+) =", sv, re.M)
+    assert declared == [k.camel for k in gen_config.load(TOML) if "rtl" in k.used_by]
+
+
 def test_dump_round_trips():
     assert gen_config.render_all(_dump(tomllib.loads(TOML))) == gen_config.render_all()
 
@@ -126,6 +133,8 @@ def test_dump_round_trips():
     ("traversal.latency", {"derived": "latency_of(iu.add_stages)"}, "derived must be one of"),
     ("traversal.latency", {"default": 9}, "a derived key has no default"),
     ("rec.c0_frac_bits", {"default": 1}, "overflow their 1-bit field"),
+    ("cache.index.ways", {"max": 512}, r"\[cache\.\*\]: sub-tables must have the same keys"),
+    ("cache.vertex.mshrs", {"unit": "lines"}, "only default and doc may differ"),
 ])
 def test_generator_rejects_malformed_descriptors(path, fields, message):
     with pytest.raises(gen_config.ConfigFileError, match=message):

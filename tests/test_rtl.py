@@ -34,12 +34,13 @@ QUIET = {"log": lambda *a: None}
 
 
 # ---- the core file ---------------------------------------------------------------------------
-@pytest.mark.skipif(not Path(FUSESOC).exists(), reason="fusesoc not installed (pip install fusesoc)")
+@pytest.mark.skipif(not Path(FUSESOC).exists(),
+                    reason="fusesoc not installed (pip install fusesoc)")
 def test_fusesoc_accepts_the_core_file():
     p = subprocess.run([FUSESOC, "--cores-root", str(ROOT / "rtl"), "core-info", VLNV],
-                       capture_output=True, text=True, timeout=120)
+                       capture_output=True, text=True, timeout=120, check=False)
     assert p.returncode == 0, p.stdout + p.stderr
-    listed = re.findall(r"^(\w+)\s+:", p.stdout.split("Targets:")[1], re.M)
+    listed = re.findall(r"^(\w+)\s+:", p.stdout.split("Targets:")[1], re.MULTILINE)
     assert set(TARGETS) <= set(listed), p.stdout
 
 
@@ -62,12 +63,13 @@ def test_sources_package_first_and_every_module_listed():
     for target in TARGETS:
         sv = sources.sources(target, "systemVerilogSource")
         assert sv[0] == ROOT / "generated" / "trisect_pkg.sv", target
-        assert all(p.is_absolute() and p.is_file() for p in sources.sources(target, include_files=True))
+        files = sources.sources(target, include_files=True)
+        assert all(p.is_absolute() and p.is_file() for p in files)
     # every RTL file is in a target; every module is prefixed trisect_ and named as its file
     listed = {p for t in TARGETS for p in sources.sources(t)}
     for path in sorted((ROOT / "rtl").glob("*.sv")):
         assert path in listed, f"{path.name} is in no target of rtl/trisect.core"
-        names = re.findall(r"^(?:module|package)\s+(\w+)", path.read_text(), re.M)
+        names = re.findall(r"^(?:module|package)\s+(\w+)", path.read_text(), re.MULTILINE)
         assert names == [path.stem], (path.name, names)
         assert path.stem.startswith("trisect_")
     assert sources.toplevel("synth_iu") == "trisect_iu"
@@ -219,8 +221,8 @@ def test_a_broken_unit_is_caught_and_replayed(tmp_path):
     broken = verilator.build_root() / "broken" / add.name
     broken.parent.mkdir(parents=True, exist_ok=True)
     broken.write_text(text.replace(good, "round_up = 1'b0;"))
-    exe = verilator.build("fp_cosim_broken_add", "sim_fp", sv=[broken if p == add else p for p in sv],
-                          **QUIET)
+    exe = verilator.build("fp_cosim_broken_add", "sim_fp",
+                          sv=[broken if p == add else p for p in sv], **QUIET)
     run = cosim.run_harness(exe, ["--seed", SEED, "--random", 20_000], "test_fp_broken",
                             "broken adder", **QUIET)
     res = run.result
@@ -232,7 +234,7 @@ def test_a_broken_unit_is_caught_and_replayed(tmp_path):
     assert cosim.problems([run])
     replay_json = tmp_path / "replay.json"
     p = subprocess.run([*first["replay"].split(), "--json", str(replay_json)],
-                       capture_output=True, text=True, timeout=120)
+                       capture_output=True, text=True, timeout=120, check=False)
     replay = json.loads(replay_json.read_text())
     assert p.returncode == 1 and not replay["pass"]
     assert replay["ops"][first["op"]] == {"vectors": 1, "mismatches": 1}
@@ -260,16 +262,28 @@ def test_cli_rejects_bad_seed(bad, capsys):
     assert exc.value.code == 2
 
 
-def _children(pid: int) -> list[int]:
-    out = []
+def _descendants(pid: int) -> list[int]:
+    parent = {}
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
             try:
-                if int((d / "stat").read_text().rsplit(")", 1)[1].split()[1]) == pid:
-                    out.append(int(d.name))
+                parent[int(d.name)] = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
             except (OSError, IndexError, ValueError):
                 pass
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        kids = [k for k, pp in parent.items() if pp == p]
+        out += kids
+        todo += kids
     return out
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return (Path("/proc") / str(pid) / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return ""
 
 
 def _alive(pid: int) -> bool:
@@ -280,23 +294,35 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+CTRL_C_RUNS = {
+    # a harness run (the full counts take minutes; its build is cached first)
+    "cosim": (["rtl", "cosim", "--full", "--no-streams", "--no-tu", "--config", "iu_fold2_cull1"],
+              "fp_cosim"),
+    # Verilator elaborating the IU configurations one after the other
+    "resources": (["rtl", "resources"], "--xml-only"),
+}
+
+
 @needs_verilator
-def test_ctrl_c_stops_cosim_within_a_second():
-    """Ctrl-C (SIGINT to the foreground process group) while a harness runs: trisect exits
-    with 130 within a second and the harness, in its own process group, is gone."""
-    cosim.build_fp(**QUIET)  # cached: the run below starts its harness at once
-    p = subprocess.Popen([sys.executable, "-m", "trisect", "rtl", "cosim", "--full", "--no-streams",
-                          "--no-tu", "--config", "iu_fold2_cull1"], stdout=subprocess.PIPE,
+@pytest.mark.parametrize("what", CTRL_C_RUNS)
+def test_ctrl_c_stops_within_a_second(what):
+    """Ctrl-C (SIGINT to the foreground process group) while a tool runs: trisect exits with
+    130 within a second and the tool, in a process group of its own, is gone."""
+    args, marker = CTRL_C_RUNS[what]
+    if what == "cosim":
+        cosim.build_fp(**QUIET)  # cached: the run below starts its harness at once
+    p = subprocess.Popen([sys.executable, "-m", "trisect", *args], stdout=subprocess.PIPE,
                          stderr=subprocess.STDOUT, text=True, start_new_session=True, cwd=ROOT)
     try:
         deadline = time.time() + 120
         kids: list[int] = []
         while time.time() < deadline and not kids:
-            time.sleep(0.2)
-            kids = [k for k in _children(p.pid) if "fp_cosim" in Path(f"/proc/{k}/cmdline").read_text()]
+            time.sleep(0.05)
             assert p.poll() is None, p.stdout.read()
-        assert kids, "the FP harness never started"
-        time.sleep(0.5)  # well inside the harness (a full run takes minutes)
+            kids = [k for k in _descendants(p.pid) if marker in _cmdline(k)]
+        assert kids, f"no {marker} process started"
+        time.sleep(0.3)  # inside the tool's run
+        tools = _descendants(p.pid)
         t0 = time.perf_counter()
         os.killpg(p.pid, signal.SIGINT)
         rc = p.wait(timeout=10)
@@ -305,9 +331,9 @@ def test_ctrl_c_stops_cosim_within_a_second():
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGKILL)
     out = p.stdout.read()
-    print(f"stopped in {elapsed:.2f} s")
+    print(f"{what}: stopped in {elapsed:.2f} s")
     assert rc == 130, out[-2000:]
     assert elapsed < 1.0, f"took {elapsed:.2f} s"
     assert "interrupted" in out
     time.sleep(0.2)
-    assert not [k for k in kids if _alive(k)], "the harness survived Ctrl-C"
+    assert not [k for k in tools if _alive(k)], f"a child process survived Ctrl-C: {tools}"

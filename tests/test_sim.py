@@ -361,6 +361,20 @@ def test_cli_sweep(tmp_path, capsys):
     assert not (tmp_path / "x").exists()
 
 
+def test_cli_sweep_checks_every_point_before_the_first_runs(fake_results, tmp_path, capsys):
+    # Fold 1 has no (fake) synthesis result: refused before the Fold 2 point would run.
+    out = tmp_path / "sw"
+    assert main(["sweep", "default", "--what", "fold", "--width", "32", "--height", "24", "--out", str(out)]) == EXIT_USAGE
+    cap = capsys.readouterr()
+    assert "Fold=1" in cap.err and "trisect synth" in cap.err and "cycles" not in cap.out
+    # over the cycle budget: refused, nothing run, nothing written
+    assert main(["sweep", "default", "--what", "stack", "--width", "32", "--height", "24", "--max-cycles", "1000",
+                 "--out", str(out)]) == EXIT_USAGE
+    cap = capsys.readouterr()
+    assert "--max-cycles" in cap.err and "cycles " not in cap.out
+    assert not out.exists()
+
+
 def test_terrain_mesh_is_one_surface_at_every_tessellation():
     a, b = terrain_mesh(4), terrain_mesh(8)
     assert len(a.faces) == 32 and len(b.faces) == 128

@@ -118,7 +118,7 @@ def test_iu_timed_stream_same_cycles_as_rtl(fold, tmp_path):
         reqs.append((t, rng.random() < 0.2))
     out_json = tmp_path / "cycles.json"
     p = subprocess.run([str(exe), str(out_json)], input="".join(f"{c} {int(k)}\n" for c, k in reqs),
-                       capture_output=True, text=True, timeout=600)
+                       capture_output=True, text=True, timeout=600, check=False)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     cycles = json.loads(out_json.read_text())
     acc, out = cycles["accept"], cycles["out"]
@@ -126,4 +126,5 @@ def test_iu_timed_stream_same_cycles_as_rtl(fold, tmp_path):
     model = _core.sim_iu_schedule(core_dict(cfg), reqs)
     assert len(acc) == len(out) == len(model) == len(reqs)
     bad = [(i, a, o, m) for i, (a, o, m) in enumerate(zip(acc, out, model)) if (a, o) != tuple(m)]
-    assert not bad, f"first differences (request, rtl accept, rtl out, sim (accept, out)): {bad[:5]}"
+    assert not bad, ("first differences (request, rtl accept, rtl out, sim (accept, out)): "
+                     f"{bad[:5]}")

@@ -14,12 +14,15 @@ import signal
 import string
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import pytest
 
 from trisect import cli
+from trisect._config import CONFIG, IU_CONFIGS
+from trisect.cli.synth import parse_configs
 from trisect.hw import results, sources
 from trisect.hw.synth import analysis, area, designs, liberty as lm, process, report, tools
 from trisect.hw.synth.flow import Flow
@@ -359,29 +362,27 @@ def test_stop_all_kills_running_tools_within_a_second(tmp_path):
         process.run_logged(["sh", "-c", "sleep 60 & sleep 60"], tmp_path / f"{i}.log", f"sleep{i}")
 
     pids = []
-    stopper = None
+
+    def stop_soon():
+        deadline = time.time() + 10
+        while len(process._RUNNING) < 2 and time.time() < deadline:
+            time.sleep(0.01)
+        pids.extend(process._RUNNING)
+        process.stop_all()
+
+    stopper = threading.Thread(target=stop_soon)
+    t0 = time.time()
+    stopper.start()
     try:
-        import threading
-
-        def stop_soon():
-            deadline = time.time() + 10
-            while len(process._RUNNING) < 2 and time.time() < deadline:
-                time.sleep(0.01)
-            pids.extend(process._RUNNING)
-            process.stop_all()
-
-        stopper = threading.Thread(target=stop_soon)
-        t0 = time.time()
-        stopper.start()
         with pytest.raises(process.Interrupted):
-            process.run_jobs(job, [1, 2, 3], jobs=2)
+            process.run_jobs(job, [1, 2, 3], jobs=2)  # the third job must never start
         elapsed = time.time() - t0
     finally:
-        if stopper:
-            stopper.join()
+        stopper.join()
         process.reset_stop()
     print(f"stop_all -> run_jobs raised after {elapsed:.3f} s (start of both tools included)")
     assert len(pids) == 2 and elapsed < 1.5, elapsed
+    assert not (tmp_path / "3.log").exists()  # no tool starts after the stop
     for pid in pids:  # the whole process group is gone, the background sleep included
         assert not _running_in_group(pid)
 
@@ -439,3 +440,24 @@ def test_ctrl_c_stops_synth_within_a_second(tmp_path):
     for pid in kids:
         assert not _running_in_group(pid)
     assert not (tmp_path / "out" / "synth.json").exists()
+
+
+def test_design_names_and_parameters_come_from_the_configuration():
+    iu = CONFIG["iu"]
+    name = designs.configured_iu_name()
+    assert IU_CONFIGS[name] == {"Fold": iu["fold"], "Cull": int(iu["cull"])}
+    d = designs.iu_design(name)
+    assert d.top == sources.toplevel("synth_iu") and d.target == "synth_iu"
+    assert d.name == name and d.cycles_per_test == iu["fold"]
+    assert d.params == {"Fold": iu["fold"], "Cull": int(iu["cull"]), "TagBits": iu["tag_bits"],
+                        "AddStages": iu["add_stages"], "MulStages": iu["mul_stages"],
+                        "RecStages": iu["rec_stages"], "CmpStages": iu["cmp_stages"]}
+    deeper = designs.iu_design(name, "array", 7.0, AddStages=iu["add_stages"] + 1)
+    assert deeper.name == f"{name}_AddStages{iu['add_stages'] + 1}_array_p7ns"
+    assert deeper.result_params()["Mult"] == "array"
+    tu = designs.tu_design()
+    assert tu.top == sources.toplevel("synth_tu") and tu.name == "tu_step"
+    assert tu.params == {"AddStages": iu["add_stages"], "MulStages": iu["mul_stages"],
+                         "TagBits": iu["tag_bits"]}
+    assert parse_configs("fold1") == [n for n in IU_CONFIGS if IU_CONFIGS[n]["Fold"] == 1]
+    assert parse_configs("all") == [*IU_CONFIGS, "tu"]

@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """Generate the C++ header, the SystemVerilog package and the Python view of
 config/trisect.toml (the single source of truth): values, key descriptors, the simulator's
-per-run key table, the derived quantities and the reciprocal table.
+per-run key table, the derived quantities and the reciprocal table. The SV package holds the
+keys the RTL reads (used_by lists "rtl"); sibling sub-tables with the same keys ([cache.node],
+[cache.index], ...) are emitted through one C++ struct and one Python descriptor per key.
 
     python tools/gen_config.py           # write generated files
     python tools/gen_config.py --check   # exit 1 if any generated file is stale
 
 The descriptor format is described in docs/configuration.md. This generator checks only that
-the file is well formed and that each default lies in its own declared range; the validator of
+the file is well formed, that each default lies in its own declared range and that sibling
+sub-tables declare the same keys alike but for default and doc; the validator of
 configuration values is the C++ one (cpp/sim/config.cpp), which reads the generated table.
 """
 from __future__ import annotations
@@ -316,107 +319,153 @@ def check_supported(v: dict) -> None:
 
 # ---- outputs ---------------------------------------------------------------------------------
 
+def _camel(parts) -> str:
+    return "".join(p.capitalize() for p in "_".join(parts).split("_"))
+
+
+@dataclass
+class SharedTables:
+    """Sibling sub-tables declaring the same keys ([cache.node], [cache.index], ...): one C++
+    struct and one descriptor per key serve them all; each table has its own defaults and docs."""
+    parent: tuple[str, ...]       # ("cache",)
+    tables: dict[str, list[Key]]  # "node" -> its keys, in file order
+
+    @property
+    def fields(self) -> list[Key]:
+        return next(iter(self.tables.values()))
+
+    @property
+    def struct(self) -> str:  # C++ struct name
+        return _camel(self.parent) + "Params"
+
+    @property
+    def py_name(self) -> str:  # prefix of the Python tables
+        return "_" + "_".join(self.parent).upper()
+
+    def label(self) -> str:
+        return ", ".join(f"[{'.'.join(self.parent + (t,))}]" for t in self.tables)
+
+
+def _alike(k: Key) -> tuple:
+    """What the keys of shared sub-tables have in common: everything but default and doc."""
+    return (k.name, k.type, k.min, k.max, k.choices, k.pow2, k.unit, k.used_by, k.runtime, k.derived)
+
+
+def shared_tables(keys: list[Key]) -> dict[tuple[str, ...], SharedTables]:
+    groups: dict[tuple[str, ...], SharedTables] = {}
+    for k in keys:
+        if len(k.table) == 2:
+            g = groups.setdefault(k.table[:1], SharedTables(k.table[:1], {}))
+            g.tables.setdefault(k.table[1], []).append(k)
+    for g in groups.values():
+        if len({tuple(map(_alike, ks)) for ks in g.tables.values()}) != 1:
+            raise ConfigFileError(f"[{g.parent[0]}.*]: sub-tables must have the same keys with the same "
+                                  "descriptors (only default and doc may differ)")
+    return groups
+
+
+def _has_enum(k: Key) -> bool:
+    """A choice key the C++ stores as an enum: the simulator's per-run keys and struct fields."""
+    return k.type == "choice" and (k.runtime or len(k.table) == 2)
+
+
+def _cpp_type(k: Key) -> str:
+    if _has_enum(k):
+        return _camel([k.name])
+    return {"bool": "bool", "int": "std::uint32_t", "choice": "const char*", "real": "double"}[k.type]
+
+
 def _cpp_literal(k: Key, v) -> str:
     if k.type == "bool":
         return "true" if v else "false"
     if k.type == "int":
         return f"{v}u"
     if k.type == "choice":
-        return f'"{v}"'
+        return f"{_camel([k.name])}::k{_camel([v])}" if _has_enum(k) else _cstr(v)
     return repr(float(v))
 
 
-def _cpp_derived_call(k: Key, prefix: str, camel_of: dict[str, str]) -> str:
+def _cstr(s: str) -> str:
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _derived_call(k: Key, prefix: str, camel_of: dict[str, str]) -> str:
     fn, args = k.derived
     return f"{fn}(" + ", ".join(prefix + camel_of[a] for a in args) + ")"
 
 
-def _runtime_groups(keys: list[Key]) -> dict[tuple[str, ...], list[Key]]:
-    groups: dict[tuple[str, ...], list[Key]] = {}
-    for k in keys:
-        if k.runtime:
-            groups.setdefault(k.table, []).append(k)
-    return groups
-
-
-def _struct_name(parts) -> str:
-    return "".join(p.capitalize() for p in "_".join(parts).split("_"))
-
-
 def gen_hpp(keys: list[Key], tables) -> str:
     camel_of = {k.path: k.camel for k in keys}
-    out = [f"// {HEADER}", "#pragma once", "", "#include <cstdint>", "#include <span>", "",
-           "namespace trisect::cfg {", "", "// ---- values (config/trisect.toml) ----"]
+    groups = shared_tables(keys)
+    out = [f"// {HEADER}", "#pragma once", "", "#include <array>", "#include <cstdint>", "#include <span>",
+           "#include <type_traits>", "", "namespace trisect::cfg {", ""]
+    out += _hpp_types(keys, groups)
+    out.append("// ---- values (config/trisect.toml) ----")
     for k in keys:
-        if not k.derived:
-            ctype = {"bool": "bool", "int": "std::uint32_t", "choice": "const char*", "real": "double"}[k.type]
-            out.append(f"inline constexpr {ctype} k{k.camel} = {_cpp_literal(k, k.default)};  // {k.doc}")
+        if not k.derived and len(k.table) == 1:
+            out.append(f"inline constexpr {_cpp_type(k)} k{k.camel} = {_cpp_literal(k, k.default)};  // {k.doc}")
+    for g in groups.values():
+        for t, ks in g.tables.items():
+            inits = ", ".join(f".{k.name} = {_cpp_literal(k, k.default)}" for k in ks)
+            out.append(f"inline constexpr {g.struct} k{_camel(g.parent + (t,))} = {{{inits}}};")
     out += ["", "// ---- derived quantities (tools/gen_config.py DERIVED) ----"]
     for name, d in DERIVED.items():
         out += [_derived_cpp(name, d), ""]
     for k in keys:
         if k.derived:
-            out.append(f"inline constexpr std::uint32_t k{k.camel} = {_cpp_derived_call(k, 'k', camel_of)};  // {k.doc}")
+            out.append(f"inline constexpr std::uint32_t k{k.camel} = {_derived_call(k, 'k', camel_of)};  // {k.doc}")
     n = 1 << next(k.default for k in keys if k.path == "rec.index_bits")
-    for name, tab in zip(("kRecC0", "kRecC1", "kRecC2"), tables):
-        out += ["", f"inline constexpr std::uint32_t {name}[{n}] = {{"]
-        for i in range(0, n, 8):
-            out.append("    " + ", ".join(f"0x{x:08x}u" for x in tab[i:i + 8]) + ",")
-        out.append("};")
-    out += ["", *_hpp_runtime(keys), "}  // namespace trisect::cfg", ""]
+    out += ["", "// Reciprocal table: c0, c1, c2 of each segment, fractions of rec.c0/c1/c2_frac_bits bits.",
+            "struct RecCoeffs {", "  std::uint32_t c0, c1, c2;", "};",
+            f"inline constexpr RecCoeffs kRecTable[{n}] = {{"]
+    out += [f"    {{0x{c0:08x}u, 0x{c1:08x}u, 0x{c2:08x}u}}," for c0, c1, c2 in zip(*tables)]
+    out += ["};", "", *_hpp_runtime(keys, groups), "}  // namespace trisect::cfg", ""]
     return "\n".join(out)
 
 
-def _hpp_runtime(keys: list[Key]) -> list[str]:
-    """RunParams (one member per runtime key, defaults from the values above) and kRunKeys, the
-    table the simulator parses and validates with (cpp/sim/config.cpp)."""
-    out = ["// ---- per-run simulator parameters: every `runtime = true` key ----", ""]
+def _hpp_types(keys: list[Key], groups: dict[tuple[str, ...], SharedTables]) -> list[str]:
+    """The enums of choice keys and the structs of shared sub-tables, which the values use."""
+    out = ["// ---- types: choice lists, structs of sibling sub-tables ----"]
     enums: dict[str, tuple] = {}
     for k in keys:
-        if k.runtime and k.type == "choice":
-            e = _struct_name([k.name])
-            if enums.setdefault(e, k.choices) != k.choices:
-                raise ConfigFileError(f"{k.path}: keys named {k.name} must share one choice list")
+        if _has_enum(k) and enums.setdefault(_camel([k.name]), k.choices) != k.choices:
+            raise ConfigFileError(f"{k.path}: keys named {k.name} must share one choice list")
     for e, choices in enums.items():
-        out.append(f"enum class {e} : std::uint32_t {{ " + ", ".join("k" + _struct_name([c]) for c in choices) + " };")
-        out.append(f"inline constexpr const char* k{e}Names[] = {{" + ", ".join(f'"{c}"' for c in choices) + "};")
-    groups = _runtime_groups(keys)
+        out.append(f"enum class {e} : std::uint32_t {{ " + ", ".join("k" + _camel([c]) for c in choices) + " };")
+        out.append(f"inline constexpr const char* k{e}Names[] = {{" + ", ".join(map(_cstr, choices)) + "};")
+    for g in groups.values():
+        out += ["", f"// {g.label()}", f"struct {g.struct} {{"]
+        out += [f"  {_cpp_type(k)} {k.name};" for k in g.fields] + ["};"]
+    return out + [""]
 
-    def member(k: Key, default: bool) -> str:
-        ctype = {"bool": "bool", "int": "std::uint32_t", "real": "double"}.get(k.type) or _struct_name([k.name])
-        if not default:
-            return f"{ctype} {k.name};"
-        v = f"k{k.camel}" if k.type != "choice" else f"{ctype}::k{_struct_name([k.default])}"
-        return f"{ctype} {k.name} = {v};"
 
-    # Sibling sub-tables with the same keys ([cache.node], [cache.index], ...) share one struct.
-    shared: dict[tuple[str, ...], list[tuple[str, ...]]] = {}
-    for t in groups:
-        if len(t) == 2:
-            shared.setdefault(t[:1], []).append(t)
-    shared_struct: dict[tuple[str, ...], str] = {}
-    for parent, subs in shared.items():
-        shapes = {tuple((k.name, k.type) for k in groups[s]) for s in subs}
-        if len(shapes) != 1:
-            raise ConfigFileError(f"[{parent[0]}.*]: sub-tables must have the same keys")
-        name = _struct_name(parent) + "Params"
-        for s in subs:
-            shared_struct[s] = name
-        out += ["", f"struct {name} {{"] + [f"  {member(k, False)}" for k in groups[subs[0]]] + ["};"]
-    out += ["", "struct RunParams {"]
-    for top in dict.fromkeys(t[0] for t in groups):
-        out.append(f"  struct {_struct_name([top])} {{")
-        for t, ks in groups.items():
-            if t == (top,):
-                out += [f"    {member(k, True)}" for k in ks]
-            elif t[0] == top:
-                inits = ", ".join(f".{k.name} = " + (f"k{k.camel}" if k.type != "choice"
-                                                    else f"{_struct_name([k.name])}::k{_struct_name([k.default])}")
-                                  for k in ks)
-                out.append(f"    {shared_struct[t]} {t[1]} = {{{inits}}};")
+def _run_key(k: Key, name: str, doc: str, path: str, values: str) -> str:
+    """One RunKey initializer; name and doc are C++ expressions, path the member pointers from
+    RunParams to the field."""
+    typ = {"int": "kInt", "real": "kReal", "bool": "kBool", "choice": "kChoice"}[k.type]
+    imin, imax = (k.min, k.max) if k.type == "int" and not k.choices else (0, 0)
+    rmin, rmax = (float(k.min), float(k.max)) if k.type == "real" else (0.0, 0.0)
+    values = values if k.type == "int" and k.choices else "{}"
+    names = f"k{_camel([k.name])}Names" if k.type == "choice" else "{}"
+    return (f"{{{name}, KeyType::{typ}, {imin}, {imax}, {rmin!r}, {rmax!r}, {'true' if k.pow2 else 'false'}, "
+            f"{values}, {names}, {_cstr(k.unit)}, {doc}, set_at<{path}>, get_at<{path}>}}")
+
+
+def _hpp_runtime(keys: list[Key], groups: dict[tuple[str, ...], SharedTables]) -> list[str]:
+    """RunParams (one member per runtime key, defaults from the values above) and kRunKeys, the
+    table the simulator parses and validates with (cpp/sim/config.cpp)."""
+    runtime = [k for k in keys if k.runtime]
+    out = ["// ---- per-run simulator parameters: every `runtime = true` key ----", "", "struct RunParams {"]
+    for top in dict.fromkeys(k.table[0] for k in runtime):
+        out.append(f"  struct {_camel([top])} {{")
+        for k in runtime:
+            if k.table == (top,):
+                out.append(f"    {_cpp_type(k)} {k.name} = k{k.camel};")
+        for t in dict.fromkeys(k.table for k in runtime if len(k.table) == 2 and k.table[0] == top):
+            out.append(f"    {groups[t[:1]].struct} {t[1]} = k{_camel(t)};")
         out.append(f"  }} {top};")
-    out += ["};", ""]
-    out += ["enum class KeyType : std::uint8_t { kInt, kReal, kBool, kChoice };",
+    out += ["};", "",
+            "enum class KeyType : std::uint8_t { kInt, kReal, kBool, kChoice };",
             "struct KeyValue {",
             "  std::int64_t i = 0;  // kInt, kBool (0/1), kChoice (index into names)",
             "  double r = 0.0;      // kReal",
@@ -433,48 +482,96 @@ def _hpp_runtime(keys: list[Key]) -> list[str]:
             "  const char* doc;",
             "  void (*set)(RunParams&, KeyValue);",
             "  KeyValue (*get)(const RunParams&);",
-            "};", ""]
-    for k in keys:
-        if k.runtime and k.type == "int" and k.choices:
-            out.append(f"inline constexpr std::int64_t k{k.camel}Values[] = {{" + ", ".join(map(str, k.choices)) + "};")
-    out += ["", "inline constexpr RunKey kRunKeys[] = {"]
-    for k in keys:
-        if not k.runtime:
+            "};",
+            "",
+            "// A stored field <-> KeyValue by the field's type (values are range-checked before set).",
+            "template <class T>",
+            "constexpr void store_field(T& field, KeyValue v) {",
+            "  if constexpr (std::is_same_v<T, double>) field = v.r;",
+            "  else if constexpr (std::is_same_v<T, bool>) field = v.i != 0;",
+            "  else field = T(v.i);",
+            "}",
+            "template <class T>",
+            "constexpr KeyValue load_field(const T& field) {",
+            "  if constexpr (std::is_same_v<T, double>) return {0, field};",
+            "  else return {std::int64_t(field), 0.0};",
+            "}",
+            "// Setter and getter of the RunParams field at a path of member pointers.",
+            "template <auto... path>",
+            "void set_at(RunParams& p, KeyValue v) { store_field((p .* ... .* path), v); }",
+            "template <auto... path>",
+            "KeyValue get_at(const RunParams& p) { return load_field((p .* ... .* path)); }",
+            "",
+            "// kRunKeys in file order from its pieces: single keys and the keys of each shared sub-table.",
+            "template <std::size_t... n>",
+            "constexpr std::array<RunKey, (n + ...)> join(const std::array<RunKey, n>&... parts) {",
+            "  std::array<RunKey, (n + ...)> out{};",
+            "  std::size_t i = 0;",
+            "  const auto put = [&](const auto& part) { for (const RunKey& k : part) out[i++] = k; };",
+            "  (put(parts), ...);",
+            "  return out;",
+            "}",
+            ""]
+    values_of: dict[str, str] = {}
+    for k in runtime:
+        g = groups.get(k.table[:1]) if len(k.table) == 2 else None
+        name = f"k{g.struct}{_camel([k.name])}Values" if g else f"k{k.camel}Values"
+        values_of[k.path] = name
+        if k.type == "int" and k.choices and (not g or k.table[1] == next(iter(g.tables))):
+            out.append(f"inline constexpr std::int64_t {name}[] = {{" + ", ".join(map(str, k.choices)) + "};")
+    for g in groups.values():
+        fields = [k for k in g.fields if k.runtime]
+        if not fields:
             continue
-        field = "p." + ".".join(k.table + (k.name,))
-        typ = {"int": "kInt", "real": "kReal", "bool": "kBool", "choice": "kChoice"}[k.type]
-        imin, imax = (k.min, k.max) if k.type == "int" and not k.choices else (0, 0)
-        rmin, rmax = (float(k.min), float(k.max)) if k.type == "real" else (0.0, 0.0)
-        values = f"k{k.camel}Values" if k.type == "int" and k.choices else "{}"
-        names = f"k{_struct_name([k.name])}Names" if k.type == "choice" else "{}"
-        if k.type == "int":
-            setter, getter = f"{field} = std::uint32_t(v.i);", f"return {{std::int64_t({field}), 0.0}};"
-        elif k.type == "bool":
-            setter, getter = f"{field} = v.i != 0;", f"return {{{field} ? 1 : 0, 0.0}};"
-        elif k.type == "real":
-            setter, getter = f"{field} = v.r;", f"return {{0, {field}}};"
-        else:
-            e = _struct_name([k.name])
-            setter, getter = f"{field} = {e}(v.i);", f"return {{std::int64_t({field}), 0.0}};"
-        unit = k.unit.replace('"', '\\"')
-        doc = k.doc.replace('"', '\\"')
-        out += [f'    {{"{k.path}", KeyType::{typ}, {imin}, {imax}, {rmin!r}, {rmax!r}, '
-                f'{"true" if k.pow2 else "false"}, {values}, {names}, "{unit}", "{doc}",',
-                f"     [](RunParams& p, KeyValue v) {{ {setter} }},",
-                f"     [](const RunParams& p) -> KeyValue {{ {getter} }}}},"]
-    out += ["};", ""]
+        parent, n = g.parent[0], len(fields)
+        out += ["", f"// The keys of one of {g.label()}, alike but for name and doc (given in field order).",
+                f"template <{g.struct} RunParams::{_camel([parent])}::*table>",
+                f"constexpr std::array<RunKey, {n}> {parent}_keys(const char* const (&names)[{n}], "
+                f"const char* const (&docs)[{n}]) {{",
+                "  return {{"]
+        out += [f"      {_run_key(k, f'names[{i}]', f'docs[{i}]', f'&RunParams::{parent}, table, &{g.struct}::{k.name}', values_of[k.path])},"
+                for i, k in enumerate(fields)]
+        out += ["  }};", "}"]
+        for what, attr in (("Names", "path"), ("Docs", "doc")):
+            out.append(f"inline constexpr const char* k{_camel([parent])}Key{what}[{len(g.tables)}][{n}] = {{")
+            out += ["    {" + ", ".join(_cstr(getattr(k, attr)) for k in ks if k.runtime) + "},"
+                    for ks in g.tables.values()]
+            out.append("};")
+    pieces: list[str] = []
+    single: list[str] = []
+    for k in runtime:
+        if len(k.table) == 1:
+            path = f"&RunParams::{k.table[0]}, &RunParams::{_camel(k.table)}::{k.name}"
+            single.append(f"        {_run_key(k, _cstr(k.path), _cstr(k.doc), path, values_of[k.path])},")
+            continue
+        if single:
+            pieces.append("\n".join(["    std::to_array<RunKey>({", *single, "    })"]))
+            single = []
+        g = groups[k.table[:1]]
+        i = list(g.tables).index(k.table[1])
+        piece = (f"    {k.table[0]}_keys<&RunParams::{_camel(k.table[:1])}::{k.table[1]}>"
+                 f"(k{_camel(k.table[:1])}KeyNames[{i}], k{_camel(k.table[:1])}KeyDocs[{i}])")
+        if not pieces or pieces[-1] != piece:
+            pieces.append(piece)
+    if single:
+        pieces.append("\n".join(["    std::to_array<RunKey>({", *single, "    })"]))
+    out += ["", "inline constexpr auto kRunKeys = join(", ",\n".join(pieces) + ");", ""]
     return out
 
 
 def gen_sv(keys: list[Key], tables) -> str:
+    """trisect_pkg: the keys the RTL reads (used_by lists "rtl"), the derived-quantity functions
+    and the reciprocal table."""
     camel_of = {k.path: k.camel for k in keys}
     out = [f"// {HEADER}", "package trisect_pkg;", "", "  // ---- derived quantities (tools/gen_config.py DERIVED) ----"]
     for name, d in DERIVED.items():
         out += [_derived_sv(name, d), ""]
-    out.append("  // ---- values (config/trisect.toml) ----")
+    out.append("  // ---- values the RTL reads (config/trisect.toml, used_by = [\"rtl\", ...]) ----")
     for k in keys:
+        if "rtl" not in k.used_by:
+            continue
         if k.derived:
-            out.append(f"  localparam int unsigned {k.camel} = {_cpp_derived_call(k, '', camel_of)};")
+            out.append(f"  localparam int unsigned {k.camel} = {_derived_call(k, '', camel_of)};")
         elif k.type == "bool":
             out.append(f"  localparam bit {k.camel} = 1'b{int(k.default)};")
         elif k.type == "int":
@@ -482,7 +579,6 @@ def gen_sv(keys: list[Key], tables) -> str:
         elif k.type == "choice":
             out.append(f'  localparam string {k.camel} = "{k.default}";')
         else:
-            # Reals are software-only (SAH costs, area model); visible but not synthesised.
             out.append(f"  localparam real {k.camel} = {k.default!r};")
     v = {k.path: k.default for k in keys}
     w_index = v["rec.index_bits"]
@@ -498,34 +594,60 @@ def gen_sv(keys: list[Key], tables) -> str:
     return "\n".join(out)
 
 
+def _py_descriptor(k: Key) -> dict:
+    return {"type": k.type, "default": k.default, "min": k.min, "max": k.max, "choices": k.choices,
+            "pow2": k.pow2, "unit": k.unit, "used_by": k.used_by, "runtime": k.runtime, "doc": k.doc,
+            "derived": k.derived}
+
+
 def gen_py(keys: list[Key], tables) -> str:
+    groups = shared_tables(keys)
     lines = [f'"""{HEADER}.', "",
              "CONFIG: every value by table and key (derived values included); DESCRIPTORS: each key's",
              "type, range, unit, parts that read it and doc; the derived-quantity functions; IU_CONFIGS;",
-             'the reciprocal table."""', "", "CONFIG = {"]
+             'the reciprocal table."""', ""]
+    for g in groups.values():
+        lines += [f"# {g.label()} declare the same keys: each key's descriptor once (all but",
+                  "# default and doc), then each table's defaults and docs.", f"{g.py_name}_KEYS = {{"]
+        for k in g.fields:
+            d = _py_descriptor(k)
+            del d["default"], d["doc"]
+            lines.append(f"    {k.name!r}: {d!r},")
+        lines += ["}", f"{g.py_name}_TABLES = {{"]
+        for t, ks in g.tables.items():
+            defaults, docs = {k.name: k.default for k in ks}, {k.name: k.doc for k in ks}
+            lines.append(f"    {t!r}: ({defaults!r}, {docs!r}),")
+        lines += ["}", ""]
+    lines += ["CONFIG = {"]
     nested: dict = {}
     for k in keys:
         d = nested
-        for t in k.table:
+        for t in k.table[:1] if len(k.table) == 2 else k.table:
             d = d.setdefault(t, {})
-        d[k.name] = k.default
+        if len(k.table) == 1:
+            d[k.name] = k.default
 
-    def emit(d: dict, indent: int) -> None:
+    def emit(d: dict, table: tuple[str, ...], indent: int) -> None:
         for name, v in d.items():
             if isinstance(v, dict):
                 lines.append(" " * indent + f"{name!r}: {{")
-                emit(v, indent + 4)
+                emit(v, table + (name,), indent + 4)
                 lines.append(" " * indent + "},")
             else:
                 lines.append(" " * indent + f"{name!r}: {v!r},")
+        if table in groups:
+            lines.append(" " * indent + f"**{{t: dict(defaults) for t, (defaults, _) in {groups[table].py_name}_TABLES.items()}},")
 
-    emit(nested, 4)
+    emit(nested, (), 4)
     lines += ["}", "", "DESCRIPTORS = {"]
     for k in keys:
-        desc = {"type": k.type, "default": k.default, "min": k.min, "max": k.max, "choices": k.choices,
-                "pow2": k.pow2, "unit": k.unit, "used_by": k.used_by, "runtime": k.runtime, "doc": k.doc,
-                "derived": k.derived}
-        lines.append(f"    {k.path!r}: {desc!r},")
+        if len(k.table) == 1:
+            lines.append(f"    {k.path!r}: {_py_descriptor(k)!r},")
+        elif k is groups[k.table[:1]].fields[0]:
+            g = groups[k.table[:1]]
+            lines.append(f"    **{{f\"{'.'.join(g.parent)}.{{t}}.{{name}}\": {{**d, \"default\": defaults[name], "
+                         f"\"doc\": docs[name]}}\n"
+                         f"       for t, (defaults, docs) in {g.py_name}_TABLES.items() for name, d in {g.py_name}_KEYS.items()}},")
     lines += ["}", ""]
     for name, d in DERIVED.items():
         lines += ["", _derived_python(name, d), ""]

@@ -95,27 +95,20 @@ bits mul(bits a, bits b) {
 }
 
 bits rec(bits a) {
-  a = daz(a);
+  if (const auto exact = rec_exact(a)) return *exact;
   const bits s = a & kSignMask;
-  if (is_nan(a)) return kCanonicalNaN;
-  if (is_zero(a)) return s | kPosInf;
-  if (is_inf(a)) return s;
   const int e = static_cast<int>(exp_of(a));
   const std::uint32_t f = a & kFracMask;
-  if (f == 0) {  // power of two: exact
-    const int re = 254 - e;
-    return re <= 0 ? s : s | (static_cast<bits>(re) << 23);
-  }
   constexpr int K = cfg::kRecIndexBits, R = 23 - K;
   constexpr int W0 = cfg::kRecC0FracBits, W1 = cfg::kRecC1FracBits, W2 = cfg::kRecC2FracBits;
   constexpr int S = cfg::kRecSqDropBits;
   const std::uint32_t i = f >> R;
   const std::int64_t dx = static_cast<std::int64_t>(f & ((1u << R) - 1)) - (1 << (R - 1));
   // >> on a negative int64 is an arithmetic shift (floor) in C++20.
-  const std::int64_t t1 = (static_cast<std::int64_t>(cfg::kRecC1[i]) * dx) >> (W1 + 23 - W0);
+  const std::int64_t t1 = (static_cast<std::int64_t>(cfg::kRecTable[i].c1) * dx) >> (W1 + 23 - W0);
   const std::int64_t sq = (dx * dx) >> S;
-  const std::int64_t t2 = (static_cast<std::int64_t>(cfg::kRecC2[i]) * sq) >> (W2 + 46 - S - W0);
-  const std::int64_t y = static_cast<std::int64_t>(cfg::kRecC0[i]) - t1 + t2;
+  const std::int64_t t2 = (static_cast<std::int64_t>(cfg::kRecTable[i].c2) * sq) >> (W2 + 46 - S - W0);
+  const std::int64_t y = static_cast<std::int64_t>(cfg::kRecTable[i].c0) - t1 + t2;
   std::int64_t q = (y + (std::int64_t{1} << (W0 - 25))) >> (W0 - 24);
   int re = 253 - e;
   if (q == (std::int64_t{1} << 24)) {

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <optional>
 
 #include "trisect_config.hpp"
 
@@ -36,6 +37,19 @@ bits sub(bits a, bits b);
 bits mul(bits a, bits b);
 // Reciprocal from the lookup table plus Taylor term; within 1 ulp of the rounded 1/x.
 bits rec(bits a);
+// The reciprocal's exact cases after the input flush, the same for rec() and its correctly
+// rounded oracle: NaN -> canonical NaN, +-0 -> +-inf, +-inf -> +-0, a power of two -> its
+// reciprocal (+-0 when that underflows). Empty for any other input, which is then normal.
+constexpr std::optional<bits> rec_exact(bits a) {
+  a = daz(a);
+  const bits s = a & kSignMask;
+  if (is_nan(a)) return kCanonicalNaN;
+  if (is_zero(a)) return s | kPosInf;
+  if (is_inf(a)) return s;
+  if ((a & 0x7fffffu) != 0) return std::nullopt;
+  const int re = 254 - static_cast<int>((a >> 23) & 0xffu);
+  return re <= 0 ? s : s | (static_cast<bits>(re) << 23);
+}
 
 // Comparisons after the input flush; any NaN compares false; -0 == +0.
 bool lt(bits a, bits b);

@@ -173,17 +173,10 @@ EquivReport check_host_equivalence(std::uint64_t random_pairs, std::uint64_t see
 }
 
 bits rec_correctly_rounded(bits a) {
-  a = daz(a);
+  if (const auto exact = rec_exact(a)) return *exact;
   const bits s = a & kSignMask;
-  if (is_nan(a)) return kCanonicalNaN;
-  if (is_zero(a)) return s | kPosInf;
-  if (is_inf(a)) return s;
   const int e = static_cast<int>((a >> 23) & 0xff);
   const std::uint64_t m = (a & 0x7fffffu) | 0x800000u;  // 1/x = 2^(127-e) * 2^23/m
-  if (m == 0x800000u) {
-    const int re = 254 - e;
-    return re <= 0 ? s : s | static_cast<bits>(re) << 23;
-  }
   // 2^47/m in [2^23, 2^24): the 24-bit significand of 2/m, rounded to nearest even.
   const std::uint64_t num = std::uint64_t{1} << 47;
   std::uint64_t q = num / m;

@@ -75,6 +75,18 @@ struct Thread {
   std::uint64_t pending_mask = 0, pending_ready = 0;
 };
 
+// The thread's next wait: `ops` work items (cache lines, TU steps, IU requests) from its
+// queue, then `next`.
+void await_ops(Thread& t, std::uint32_t ops, Phase next) {
+  t.ops = ops;
+  t.op_i = 0;
+  t.ready = 0;
+  t.phase = next;
+}
+
+// An empty leaf: the padding child of a node (bvh.hpp), never stepped into or culled.
+constexpr bool empty_child(std::uint32_t ref) { return bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0; }
+
 struct Wake {
   std::uint64_t t;
   std::uint32_t unit, tid;
@@ -260,19 +272,15 @@ void Simulator::start_thread(Unit& u, std::uint32_t uid, std::uint32_t tid, std:
 void Simulator::begin_visit(Unit& u, std::uint32_t, std::uint32_t tid, std::uint64_t) {
   Thread& t = u.threads[tid];
   t.lines.clear();
-  t.op_i = 0;
-  t.ready = 0;
   if (!bvh::is_leaf(t.ref)) {
     const std::uint64_t a = std::uint64_t(t.ref) * kNodeBytes;
     add_lines(t, a, a + kNodeBytes, u.node.line_bytes());
-    t.ops = std::uint32_t(t.lines.size());
-    t.phase = Phase::kNodeFetched;
+    await_ops(t, std::uint32_t(t.lines.size()), Phase::kNodeFetched);
     u.node_q.push(tid);
   } else {
     const std::uint64_t first = bvh::leaf_first(t.ref), n = bvh::leaf_count(t.ref);
     add_lines(t, first * kIndexBytes, (first + n) * kIndexBytes, u.index.line_bytes());
-    t.ops = std::uint32_t(t.lines.size());
-    t.phase = Phase::kIndexFetched;
+    await_ops(t, std::uint32_t(t.lines.size()), Phase::kIndexFetched);
     u.index_q.push(tid);
   }
 }
@@ -378,54 +386,41 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
         for (int c = 0; c < 2 && !any; ++c) {
           V tn;
           const std::uint32_t ref = node.child[c];
-          any = !(bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0) &&
+          any = !empty_child(ref) &&
                 bvh::slab_test<A>(state_[lead], node.box[c], tbest(lead), tn);
         }
         if (!any && active > cfg_.tu_latency()) {
           std::uint64_t first = 0, m = t.mask;
           for (std::uint32_t k = 0; k < cfg_.tu_latency(); ++k, m &= m - 1) first |= m & (~m + 1);
           t.done_mask = first;
-          t.ops = cfg_.tu_latency();
-          t.op_i = 0;
-          t.ready = 0;
-          t.phase = Phase::kLeaderStepped;
+          await_ops(t, cfg_.tu_latency(), Phase::kLeaderStepped);
           u.tu_q.push(tid);
           return;
         }
       }
-      t.ops = active;
-      t.op_i = 0;
-      t.ready = 0;
-      t.phase = Phase::kStepped;
+      await_ops(t, active, Phase::kStepped);
       u.tu_q.push(tid);
       return;
     }
     case Phase::kLeaderStepped: {
       // Culling requests on the IU, one per non-empty child box.
       const bvh::Node& node = bvh_.nodes[t.ref];
-      t.ops = 0;
+      const std::uint32_t live = bvh::live_children(node);
       for (int c = 0; c < 2; ++c) {
-        const std::uint32_t ref = node.child[c];
-        if (bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0) continue;
+        if (!(live >> c & 1)) continue;
         model::Box box;
         for (int i = 0; i < 3; ++i) {
           box.lo[i] = node.box[c][i];
           box.hi[i] = node.box[c][3 + i];
         }
         if (model::cull<A>(pk.frustum, box).outside) t.culled |= 1u << c;
-        ++t.ops;
       }
-      t.op_i = 0;
-      t.ready = 0;
-      t.phase = Phase::kCulled;
+      await_ops(t, std::popcount(live), Phase::kCulled);
       u.iu_q.push(tid);
       return;
     }
     case Phase::kCulled: {
-      const bvh::Node& node = bvh_.nodes[t.ref];
-      std::uint32_t live = 0;
-      for (int c = 0; c < 2; ++c)
-        if (!(bvh::is_leaf(node.child[c]) && bvh::leaf_count(node.child[c]) == 0)) live |= 1u << c;
+      const std::uint32_t live = bvh::live_children(bvh_.nodes[t.ref]);
       u.c.culled_children += std::popcount(t.culled);
       if ((live & ~t.culled) == 0) {  // every child outside the frustum: skip the other steps
         ++u.c.cull_skips;
@@ -436,10 +431,7 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
       }
       // Rays already stepped keep their results (the culled child is forced out: sound,
       // a box outside the frustum is missed by every ray of the packet).
-      t.ops = std::popcount(t.mask & ~t.done_mask);
-      t.op_i = 0;
-      t.ready = 0;
-      t.phase = Phase::kStepped;
+      await_ops(t, std::popcount(t.mask & ~t.done_mask), Phase::kStepped);
       if (t.ops == 0) {
         wake_at(uid, tid, now + 1);
         return;
@@ -472,7 +464,7 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
         bool hit[2];
         for (int c = 0; c < 2; ++c) {
           const std::uint32_t ref = node.child[c];
-          hit[c] = !(bvh::is_leaf(ref) && bvh::leaf_count(ref) == 0) && !(t.culled >> c & 1) &&
+          hit[c] = !empty_child(ref) && !(t.culled >> c & 1) &&
                    bvh::slab_test<A>(state_[id], node.box[c], tb, tn[c][r]);
           if (hit[c]) cm[c] |= 1ull << r;
         }
@@ -524,10 +516,7 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
           const std::uint64_t v = bvh_.tri_indices[3 * std::size_t(first + i) + k];
           add_lines(t, v * kVertexBytes, (v + 1) * kVertexBytes, u.vertex.line_bytes());
         }
-      t.ops = std::uint32_t(t.lines.size());
-      t.op_i = 0;
-      t.ready = 0;
-      t.phase = Phase::kVertexFetched;
+      await_ops(t, std::uint32_t(t.lines.size()), Phase::kVertexFetched);
       u.vertex_q.push(tid);
       return;
     }
@@ -536,10 +525,7 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
         wake_at(uid, tid, t.pending_ready);
         return;
       }
-      t.ops = std::popcount(t.mask) * bvh::leaf_count(t.ref);
-      t.op_i = 0;
-      t.ready = 0;
-      t.phase = Phase::kTested;
+      await_ops(t, std::popcount(t.mask) * bvh::leaf_count(t.ref), Phase::kTested);
       u.iu_q.push(tid);
       return;
     case Phase::kTested:

@@ -9,6 +9,8 @@ Python API (shaped like embreex / trimesh.ray)::
     frame = scene.render(trisect.Camera(eye, target, up, vfov))
 
 All arithmetic is the hardware's (docs/fp-semantics.md): results are bit-identical to the RTL.
+Bad input raises SceneError, CameraError or LimitError (all ValueError and
+trisect.errors.UserError) with a message naming the file, line or argument (docs/scenes.md).
 """
 from __future__ import annotations
 

@@ -4,6 +4,23 @@ CONFIG: every value by table and key (derived values included); DESCRIPTORS: eac
 type, range, unit, parts that read it and doc; the derived-quantity functions; IU_CONFIGS;
 the reciprocal table."""
 
+# [cache.node], [cache.index], [cache.vertex] declare the same keys: each key's descriptor once (all but
+# default and doc), then each table's defaults and docs.
+_CACHE_KEYS = {
+    'size_bytes': {'type': 'int', 'min': 16, 'max': 16777216, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'derived': None},
+    'line_bytes': {'type': 'int', 'min': 4, 'max': 4096, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'derived': None},
+    'ways': {'type': 'int', 'min': 1, 'max': 1024, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'derived': None},
+    'banks': {'type': 'int', 'min': 1, 'max': 64, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'derived': None},
+    'replacement': {'type': 'choice', 'min': None, 'max': None, 'choices': ('lru', 'fifo', 'random'), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'derived': None},
+    'hit_latency': {'type': 'int', 'min': 1, 'max': 64, 'choices': (), 'pow2': False, 'unit': 'cycles', 'used_by': ('sim',), 'runtime': True, 'derived': None},
+    'mshrs': {'type': 'int', 'min': 1, 'max': 256, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'derived': None},
+}
+_CACHE_TABLES = {
+    'node': ({'size_bytes': 4096, 'line_bytes': 64, 'ways': 8, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8}, {'size_bytes': 'node cache capacity', 'line_bytes': 'node cache line (64: one BVH node)', 'ways': 'node cache associativity', 'banks': 'node cache banks (line-interleaved)', 'replacement': 'node cache replacement policy', 'hit_latency': 'node cache hit latency', 'mshrs': 'node cache outstanding line misses'}),
+    'index': ({'size_bytes': 1024, 'line_bytes': 32, 'ways': 4, 'banks': 1, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8}, {'size_bytes': 'triangle-index cache capacity', 'line_bytes': 'triangle-index cache line', 'ways': 'triangle-index cache associativity', 'banks': 'triangle-index cache banks (line-interleaved)', 'replacement': 'triangle-index cache replacement policy', 'hit_latency': 'triangle-index cache hit latency', 'mshrs': 'triangle-index cache outstanding line misses'}),
+    'vertex': ({'size_bytes': 1024, 'line_bytes': 32, 'ways': 4, 'banks': 2, 'replacement': 'lru', 'hit_latency': 1, 'mshrs': 8}, {'size_bytes': 'vertex cache capacity', 'line_bytes': 'vertex cache line', 'ways': 'vertex cache associativity', 'banks': 'vertex cache banks (line-interleaved)', 'replacement': 'vertex cache replacement policy', 'hit_latency': 'vertex cache hit latency', 'mshrs': 'vertex cache outstanding line misses'}),
+}
+
 CONFIG = {
     'fp': {
         'exp_bits': 8,
@@ -60,33 +77,7 @@ CONFIG = {
         'sram_2p_um2_per_bit': 17.37,
     },
     'cache': {
-        'node': {
-            'size_bytes': 4096,
-            'line_bytes': 64,
-            'ways': 8,
-            'banks': 1,
-            'replacement': 'lru',
-            'hit_latency': 1,
-            'mshrs': 8,
-        },
-        'index': {
-            'size_bytes': 1024,
-            'line_bytes': 32,
-            'ways': 4,
-            'banks': 1,
-            'replacement': 'lru',
-            'hit_latency': 1,
-            'mshrs': 8,
-        },
-        'vertex': {
-            'size_bytes': 1024,
-            'line_bytes': 32,
-            'ways': 4,
-            'banks': 2,
-            'replacement': 'lru',
-            'hit_latency': 1,
-            'mshrs': 8,
-        },
+        **{t: dict(defaults) for t, (defaults, _) in _CACHE_TABLES.items()},
     },
     'dram': {
         'latency_ns': 60.0,
@@ -135,27 +126,8 @@ DESCRIPTORS = {
     'sim.placement_utilization': {'type': 'real', 'default': 0.7, 'min': 0.01, 'max': 1.0, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'area model: standard-cell area / placement utilization = block area', 'derived': None},
     'sim.sram_um2_per_bit': {'type': 'real', 'default': 9.63, 'min': 0.001, 'max': 1000.0, 'choices': (), 'pow2': False, 'unit': 'um^2/bit', 'used_by': ('sim',), 'runtime': True, 'doc': 'area model: single-port SRAM macro area per bit', 'derived': None},
     'sim.sram_2p_um2_per_bit': {'type': 'real', 'default': 17.37, 'min': 0.001, 'max': 1000.0, 'choices': (), 'pow2': False, 'unit': 'um^2/bit', 'used_by': ('sim',), 'runtime': True, 'doc': 'area model: two-port SRAM macro area per bit', 'derived': None},
-    'cache.node.size_bytes': {'type': 'int', 'default': 4096, 'min': 16, 'max': 16777216, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'doc': 'node cache capacity', 'derived': None},
-    'cache.node.line_bytes': {'type': 'int', 'default': 64, 'min': 4, 'max': 4096, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'doc': 'node cache line (64: one BVH node)', 'derived': None},
-    'cache.node.ways': {'type': 'int', 'default': 8, 'min': 1, 'max': 1024, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'node cache associativity', 'derived': None},
-    'cache.node.banks': {'type': 'int', 'default': 1, 'min': 1, 'max': 64, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'node cache banks (line-interleaved)', 'derived': None},
-    'cache.node.replacement': {'type': 'choice', 'default': 'lru', 'min': None, 'max': None, 'choices': ('lru', 'fifo', 'random'), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'node cache replacement policy', 'derived': None},
-    'cache.node.hit_latency': {'type': 'int', 'default': 1, 'min': 1, 'max': 64, 'choices': (), 'pow2': False, 'unit': 'cycles', 'used_by': ('sim',), 'runtime': True, 'doc': 'node cache hit latency', 'derived': None},
-    'cache.node.mshrs': {'type': 'int', 'default': 8, 'min': 1, 'max': 256, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'node cache outstanding line misses', 'derived': None},
-    'cache.index.size_bytes': {'type': 'int', 'default': 1024, 'min': 16, 'max': 16777216, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'doc': 'triangle-index cache capacity', 'derived': None},
-    'cache.index.line_bytes': {'type': 'int', 'default': 32, 'min': 4, 'max': 4096, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'doc': 'triangle-index cache line', 'derived': None},
-    'cache.index.ways': {'type': 'int', 'default': 4, 'min': 1, 'max': 1024, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'triangle-index cache associativity', 'derived': None},
-    'cache.index.banks': {'type': 'int', 'default': 1, 'min': 1, 'max': 64, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'triangle-index cache banks (line-interleaved)', 'derived': None},
-    'cache.index.replacement': {'type': 'choice', 'default': 'lru', 'min': None, 'max': None, 'choices': ('lru', 'fifo', 'random'), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'triangle-index cache replacement policy', 'derived': None},
-    'cache.index.hit_latency': {'type': 'int', 'default': 1, 'min': 1, 'max': 64, 'choices': (), 'pow2': False, 'unit': 'cycles', 'used_by': ('sim',), 'runtime': True, 'doc': 'triangle-index cache hit latency', 'derived': None},
-    'cache.index.mshrs': {'type': 'int', 'default': 8, 'min': 1, 'max': 256, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'triangle-index cache outstanding line misses', 'derived': None},
-    'cache.vertex.size_bytes': {'type': 'int', 'default': 1024, 'min': 16, 'max': 16777216, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'doc': 'vertex cache capacity', 'derived': None},
-    'cache.vertex.line_bytes': {'type': 'int', 'default': 32, 'min': 4, 'max': 4096, 'choices': (), 'pow2': True, 'unit': 'bytes', 'used_by': ('sim',), 'runtime': True, 'doc': 'vertex cache line', 'derived': None},
-    'cache.vertex.ways': {'type': 'int', 'default': 4, 'min': 1, 'max': 1024, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'vertex cache associativity', 'derived': None},
-    'cache.vertex.banks': {'type': 'int', 'default': 2, 'min': 1, 'max': 64, 'choices': (), 'pow2': True, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'vertex cache banks (line-interleaved)', 'derived': None},
-    'cache.vertex.replacement': {'type': 'choice', 'default': 'lru', 'min': None, 'max': None, 'choices': ('lru', 'fifo', 'random'), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'vertex cache replacement policy', 'derived': None},
-    'cache.vertex.hit_latency': {'type': 'int', 'default': 1, 'min': 1, 'max': 64, 'choices': (), 'pow2': False, 'unit': 'cycles', 'used_by': ('sim',), 'runtime': True, 'doc': 'vertex cache hit latency', 'derived': None},
-    'cache.vertex.mshrs': {'type': 'int', 'default': 8, 'min': 1, 'max': 256, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'vertex cache outstanding line misses', 'derived': None},
+    **{f"cache.{t}.{name}": {**d, "default": defaults[name], "doc": docs[name]}
+       for t, (defaults, docs) in _CACHE_TABLES.items() for name, d in _CACHE_KEYS.items()},
     'dram.latency_ns': {'type': 'real', 'default': 60.0, 'min': 0.0, 'max': 1000000.0, 'choices': (), 'pow2': False, 'unit': 'ns', 'used_by': ('sim',), 'runtime': True, 'doc': 'request to first byte', 'derived': None},
     'dram.bandwidth_gbps': {'type': 'real', 'default': 6.4, 'min': 0.001, 'max': 100000.0, 'choices': (), 'pow2': False, 'unit': 'GB/s', 'used_by': ('sim',), 'runtime': True, 'doc': 'bus cap, 1e9 bytes/s', 'derived': None},
 }

@@ -20,6 +20,7 @@ MAX_IMAGE_SIDE = 16384
 # Camera.rays: float64 temporaries of the directions (about 7 arrays of 8 B per pixel and
 # component at the peak) and the two float32 (n, 3) results.
 RAY_BYTES_PER_PIXEL = 200
+_FLOAT32_MAX = float(np.finfo(np.float32).max)   # the rays are float32: so must the eye be
 
 
 def check_image_size(width, height) -> tuple[int, int]:
@@ -55,6 +56,8 @@ class Camera:
                 raise CameraError(f"camera {name} must be three numbers, got {v!r}") from None
             if len(t) != 3 or not all(math.isfinite(x) for x in t):
                 raise CameraError(f"camera {name} must be three finite numbers, got {v!r}")
+            if not all(abs(x) <= _FLOAT32_MAX for x in t):
+                raise CameraError(f"camera {name} must be within the float32 range (|x| <= 3.4e38), got {v!r}")
             object.__setattr__(self, name, t)
         try:
             vf = float(self.vfov)
@@ -66,8 +69,15 @@ class Camera:
         f = np.subtract(self.target, self.eye)
         if not np.linalg.norm(f) > 0:
             raise CameraError("camera eye and target coincide")
+        parallel = CameraError("camera up vector is parallel to the viewing direction (or zero)")
         if not np.linalg.norm(np.cross(f, self.up)) > 1e-9 * np.linalg.norm(f) * np.linalg.norm(self.up):
-            raise CameraError("camera up vector is parallel to the viewing direction (or zero)")
+            raise parallel
+        try:                       # the basis the rays use must exist (no underflow to zero)
+            basis = self.basis()
+        except ZeroDivisionError:
+            raise parallel from None
+        if not all(np.isfinite(b).all() for b in basis):
+            raise parallel
 
     @classmethod
     def framing(cls, lo: Sequence[float], hi: Sequence[float], vfov: float = 45.0,

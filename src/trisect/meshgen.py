@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from trisect.scene import Camera, Mesh
+from trisect.camera import Camera
+from trisect.mesh import Mesh
 
 
 def terrain_mesh(n: int) -> Mesh:

@@ -9,6 +9,7 @@ itself) is read whole and viewed with numpy.
 """
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass
 from itertools import islice
 from pathlib import Path
@@ -102,6 +103,8 @@ def _header(path: Path, stream: BinaryIO) -> tuple[str | None, list[_Element], i
         raise SceneError(f"{path}: PLY header has no 'format' line")
     for e in elements:
         if e.name == "vertex":
+            if any(p.count_dtype is not None for p in e.props):
+                raise SceneError(f"{path}: element vertex has a list property: not supported")
             for axis in "xyz":
                 p = e.prop(axis)
                 if p is None or p.count_dtype is not None:
@@ -253,14 +256,20 @@ def _binary_single_list(path, e, order, body, p):
     q = e.props[0]
     ct, it = np.dtype(order + q.count_dtype), np.dtype(order + q.dtype)
     corners, counts = [], []
-    i, window = 0, 1024
+    records: dict[int, np.dtype] = {}
+    count_at = struct.Struct(order + ct.char).unpack_from
+    # The window grows while the list length stays the same, and restarts small after a change
+    # (files with mixed polygon sizes switch often).
+    i, window = 0, 16
     while i < e.count:
         if len(body) - p < ct.itemsize:
             raise _truncated(path, e, i, ct.itemsize, len(body) - p)
-        c = int(np.frombuffer(body, ct, 1, p)[0])
+        c = count_at(body, p)[0]
         if c < 0:
             raise SceneError(f"{path}: {e.name} {i}: negative list length {c}")
-        rec = np.dtype([("n", ct), ("i", it, (c,))]) if c else np.dtype([("n", ct)])
+        rec = records.get(c)
+        if rec is None:
+            rec = records[c] = np.dtype([("n", ct), ("i", it, (c,))]) if c else np.dtype([("n", ct)])
         nrec = min(e.count - i, window, (len(body) - p) // rec.itemsize)
         if nrec == 0:
             raise _truncated(path, e, i, rec.itemsize, len(body) - p)
@@ -272,7 +281,7 @@ def _binary_single_list(path, e, order, body, p):
         counts.append(np.full(k, c, dtype=np.int64))
         p += k * rec.itemsize
         i += k
-        window = min(window * 2, 1 << 20) if k == nrec else 1024
+        window = min(window * 2, 1 << 20) if k == nrec else 16
     if q.name not in _FACE_LISTS or e.name != "face":
         return None, p
     if not counts:

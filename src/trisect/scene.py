@@ -15,6 +15,7 @@ from typing import Callable, NamedTuple, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from trisect import _core
 from trisect._config import CONFIG
 from trisect.camera import Camera, check_image_size
 from trisect.limits import check_frame
@@ -68,16 +69,6 @@ class Frame:
 
 # ----------------------------------------------------------------------------------------
 # the Scene
-
-
-def _core():
-    try:
-        from trisect import _core  # the compiled extension (nanobind)
-    except ImportError as exc:  # a broken install, not bad input
-        raise RuntimeError(
-            "trisect._core (the C++ extension) is not built; run `pip install -e .` first"
-        ) from exc
-    return _core
 
 
 def _as_array(name: str, a, dtype, cols: int | None) -> np.ndarray:
@@ -178,7 +169,7 @@ class Scene:
         self.polygons_triangulated = 0
         self.last_stats: dict = {}   # counters of the latest intersect() call
         cfg = CONFIG["bvh"]
-        self._core = _core().CoreScene(
+        self._core = _core.CoreScene(
             self.vertices, self.faces,
             max_leaf_size=int(max_leaf_size if max_leaf_size is not None else cfg["max_leaf_size"]),
             sah_bins=int(sah_bins if sah_bins is not None else cfg["sah_bins"]),

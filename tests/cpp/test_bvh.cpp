@@ -24,25 +24,7 @@ namespace {
 Mesh random_soup(std::uint32_t seed, std::size_t n) {
   std::printf("random_soup seed=%u n=%zu\n", seed, n);
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> pos(-1.0f, 1.0f), off(-0.1f, 0.1f);
-  Mesh m;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float cx = pos(rng), cy = pos(rng), cz = pos(rng);
-    const auto a = m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
-    const auto b = m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
-    std::uint32_t c;
-    if (i % 17 == 0) {
-      c = a;  // zero area: repeated vertex
-    } else if (i % 19 == 0) {
-      const float* pa = reinterpret_cast<const float*>(&m.v[3 * a]);
-      const float* pb = reinterpret_cast<const float*>(&m.v[3 * b]);
-      c = m.add_vertex(2 * pb[0] - pa[0], 2 * pb[1] - pa[1], 2 * pb[2] - pa[2]);  // collinear
-    } else {
-      c = m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
-    }
-    m.add_tri(a, b, c);
-  }
-  return m;
+  return test_util::random_soup(rng, n, {.spread = 0.1f, .repeat_every = 17, .collinear_every = 19});
 }
 
 bool box_bits_equal(const bits* a, const bits* b) { return std::memcmp(a, b, 6 * sizeof(bits)) == 0; }

@@ -32,8 +32,10 @@ using fp::bits;
 
 namespace {
 
-// A terrain (height field) with random blocks on it: depth, occlusion, shared vertices.
+// A terrain (height field) with random blocks on it: depth, occlusion, shared vertices. The
+// seed is printed.
 Mesh scene_mesh(std::uint32_t seed, int n) {
+  std::printf("scene_mesh seed=%u\n", seed);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> h(0.0f, 0.3f), pos(-4.0f, 4.0f), sz(0.2f, 0.8f);
   Mesh m;
@@ -63,6 +65,15 @@ render::Camera scene_camera(std::uint32_t w, std::uint32_t h) {
   return render::Camera({0.0, 3.0, -9.0}, {0.0, 0.5, 0.0}, {0.0, 1.0, 0.0}, 50.0, w, h);
 }
 
+// The generated scene of `seed` (an n x n terrain) as a BVH, seen by a w x h camera.
+struct Scene {
+  bvh::Bvh b;
+  render::Camera cam;
+  Scene(std::uint32_t seed, int n, std::uint32_t w, std::uint32_t h) : b(build(scene_mesh(seed, n))), cam(scene_camera(w, h)) {}
+  static bvh::Bvh build(const Mesh& m) { return bvh::build(m.v, m.f); }
+  render::Frame reference() const { return render::render_frame(b, cam); }
+};
+
 void expect_same(const render::Frame& ref, const sim::SimResult& s, const bvh::Bvh& b, const std::string& what) {
   ASSERT_EQ(s.hits.size(), ref.hit.size());
   std::size_t bad = 0, hits = 0;
@@ -87,12 +98,8 @@ sim::SimConfig small_config() {
 }  // namespace
 
 TEST(SimEquivalence, GeneratedSceneManyConfigs) {
-  const std::uint32_t seed = 20261214;
-  std::printf("seed %u\n", seed);
-  const Mesh m = scene_mesh(seed, 40);
-  const bvh::Bvh b = bvh::build(m.v, m.f);
-  const render::Camera cam = scene_camera(67, 45);  // not a multiple of the tile: edge packets
-  const render::Frame ref = render::render_frame(b, cam);
+  const Scene sc(20261214, 40, 67, 45);  // not a multiple of the tile: edge packets
+  const render::Frame ref = sc.reference();
   struct Variant {
     const char* name;
     std::uint32_t threads, packet, fold, units;
@@ -112,45 +119,34 @@ TEST(SimEquivalence, GeneratedSceneManyConfigs) {
     c.iu.cull = v.cull;
     c.cache.node.size_bytes = 512;  // small caches: many misses, merges and evictions
     c.cache.vertex.replacement = sim::Replacement::kRandom;
-    const sim::SimResult s = sim::simulate(b, cam, c);
-    expect_same(ref, s, b, v.name);
+    const sim::SimResult s = sim::simulate(sc.b, sc.cam, c);
+    expect_same(ref, s, sc.b, v.name);
     EXPECT_GT(s.cycles, 0u);
   }
 }
 
 TEST(SimEquivalence, CullingHappensAndIsExact) {
-  const std::uint32_t seed = 7;
-  std::printf("seed %u\n", seed);
-  const Mesh m = scene_mesh(seed, 30);
-  const bvh::Bvh b = bvh::build(m.v, m.f);
-  const render::Camera cam = scene_camera(64, 48);
-  const render::Frame ref = render::render_frame(b, cam);
+  const Scene sc(7, 30, 64, 48);
   sim::SimConfig c = sim::SimConfig::defaults();
   c.sim.packet_width = 4;
   c.sim.cull_min_rays = 1;
-  const sim::SimResult s = sim::simulate(b, cam, c);
-  expect_same(ref, s, b, "packet 4, cull always");
+  const sim::SimResult s = sim::simulate(sc.b, sc.cam, c);
+  expect_same(sc.reference(), s, sc.b, "packet 4, cull always");
   EXPECT_NE(s.stats_json.find("\"iu.culls\": "), std::string::npos);
   EXPECT_EQ(s.stats_json.find("\"iu.culls\": 0,"), std::string::npos) << "culling never ran";
   EXPECT_EQ(s.stats_json.find("\"sched.culled_children\": 0,"), std::string::npos) << "culling never culled";
 }
 
 TEST(SimEquivalence, ShortStackSpillsAndRefills) {
-  const std::uint32_t seed = 11;
-  std::printf("seed %u\n", seed);
-  const Mesh m = scene_mesh(seed, 30);
-  const bvh::Bvh b = bvh::build(m.v, m.f);
-  const render::Camera cam = scene_camera(48, 40);
-  const render::Frame ref = render::render_frame(b, cam);
+  const Scene sc(11, 30, 48, 40);
+  const render::Frame ref = sc.reference();
   for (std::uint32_t entries : {1u, 2u}) {
     for (std::uint32_t packet : {1u, 2u}) {
       sim::SimConfig c = sim::SimConfig::defaults();
       c.sim.stack_entries = entries;
       c.sim.packet_width = packet;
-      const sim::SimResult s = sim::simulate(b, cam, c);
-      std::string what = "stack_entries ";
-      what += std::to_string(entries);
-      expect_same(ref, s, b, what);
+      const sim::SimResult s = sim::simulate(sc.b, sc.cam, c);
+      expect_same(ref, s, sc.b, "stack_entries " + std::to_string(entries));
       EXPECT_EQ(s.stats_json.find("\"sched.stack_spills\": 0,"), std::string::npos) << "no spill";
       EXPECT_EQ(s.stats_json.find("\"sched.stack_refills\": 0,"), std::string::npos) << "no refill";
     }
@@ -158,32 +154,24 @@ TEST(SimEquivalence, ShortStackSpillsAndRefills) {
 }
 
 TEST(SimEquivalence, LeafOverlapSameResults) {
-  const std::uint32_t seed = 13;
-  std::printf("seed %u\n", seed);
-  const Mesh m = scene_mesh(seed, 30);
-  const bvh::Bvh b = bvh::build(m.v, m.f);
-  const render::Camera cam = scene_camera(56, 40);
-  const render::Frame ref = render::render_frame(b, cam);
+  const Scene sc(13, 30, 56, 40);
+  const render::Frame ref = sc.reference();
   for (std::uint32_t packet : {1u, 2u, 4u}) {
     sim::SimConfig c = sim::SimConfig::defaults();
     c.sim.leaf_overlap = true;
     c.sim.packet_width = packet;
     c.sim.cull_min_rays = 9;
     c.sim.stack_entries = 2;
-    std::string what = "leaf overlap, packet ";
-    what += std::to_string(packet);
-    expect_same(ref, sim::simulate(b, cam, c), b, what);
+    expect_same(ref, sim::simulate(sc.b, sc.cam, c), sc.b, "leaf overlap, packet " + std::to_string(packet));
   }
 }
 
 TEST(SimEquivalence, Deterministic) {
-  const Mesh m = scene_mesh(3, 20);
-  const bvh::Bvh b = bvh::build(m.v, m.f);
-  const render::Camera cam = scene_camera(40, 32);
+  const Scene sc(3, 20, 40, 32);
   sim::SimConfig c = sim::SimConfig::defaults();
   c.sim.packet_width = 2;
   c.cache.vertex.replacement = sim::Replacement::kRandom;
-  const sim::SimResult a = sim::simulate(b, cam, c), d = sim::simulate(b, cam, c);
+  const sim::SimResult a = sim::simulate(sc.b, sc.cam, c), d = sim::simulate(sc.b, sc.cam, c);
   EXPECT_EQ(a.cycles, d.cycles);
   EXPECT_EQ(a.stats_json, d.stats_json);
 }
@@ -365,34 +353,35 @@ TEST(SimTiming, CacheHitMissCountsHandComputed) {
   }
 }
 
+// c.access(now, addr) has outcome `want` and, when `ready` is given, that ready cycle.
+static void expect_access(sim::Cache& c, std::uint64_t now, std::uint64_t addr, sim::Cache::Outcome want,
+                          std::uint64_t ready = 0) {
+  const sim::Cache::Access r = c.access(now, addr);
+  EXPECT_EQ(int(r.outcome), int(want)) << "cycle " << now << ", address " << addr;
+  if (ready != 0) {
+    EXPECT_EQ(r.ready, ready) << "cycle " << now << ", address " << addr;
+  }
+}
+
 TEST(SimTiming, CacheMergesBanksAndMshrs) {
-  sim::CacheConfig cc = lru_cache(1024, 32, 4, 2, 2, 2);
   sim::Dram d(10, 32000);
-  sim::Cache c(cc, d);
+  sim::Cache c(lru_cache(1024, 32, 4, 2, 2, 2), d);
   using O = sim::Cache::Outcome;
   // Cycle 0: line 0 (bank 0) misses, ready 11; line 2 (bank 0 again) conflicts; line 1
   // (bank 1) misses, queued behind on the bus: ready 12.
-  auto r0 = c.access(0, 0);
-  EXPECT_EQ(int(r0.outcome), int(O::kMiss));
-  EXPECT_EQ(r0.ready, 11u);
-  EXPECT_EQ(int(c.access(0, 64).outcome), int(O::kBankConflict));
-  auto r1 = c.access(0, 32);
-  EXPECT_EQ(int(r1.outcome), int(O::kMiss));
-  EXPECT_EQ(r1.ready, 12u);
+  expect_access(c, 0, 0, O::kMiss, 11);
+  expect_access(c, 0, 64, O::kBankConflict);
+  expect_access(c, 0, 32, O::kMiss, 12);
   // Cycle 1: line 0 again merges with its pending fill; line 3 (bank 1) finds both MSHRs busy.
-  auto r2 = c.access(1, 0);
-  EXPECT_EQ(int(r2.outcome), int(O::kMerged));
-  EXPECT_EQ(r2.ready, 11u);
-  EXPECT_EQ(int(c.access(1, 96).outcome), int(O::kMshrFull));
+  expect_access(c, 1, 0, O::kMerged, 11);
+  expect_access(c, 1, 96, O::kMshrFull);
   // Cycle 11: line 0 arrives and is written into bank 0, whose single port then has no room
   // for a read; bank 1 is free, and an MSHR is free again for line 3.
-  EXPECT_EQ(int(c.access(11, 0).outcome), int(O::kBankConflict));
-  EXPECT_EQ(int(c.access(11, 96).outcome), int(O::kMiss));
+  expect_access(c, 11, 0, O::kBankConflict);
+  expect_access(c, 11, 96, O::kMiss);
   // Cycle 12: line 0 hits with latency 2; line 1 arrives and takes bank 1.
-  auto r3 = c.access(12, 0);
-  EXPECT_EQ(int(r3.outcome), int(O::kHit));
-  EXPECT_EQ(r3.ready, 14u);
-  EXPECT_EQ(int(c.access(12, 32).outcome), int(O::kBankConflict));
+  expect_access(c, 12, 0, O::kHit, 14);
+  expect_access(c, 12, 32, O::kBankConflict);
   EXPECT_EQ(c.misses, 3u);
   EXPECT_EQ(c.merged, 1u);
   EXPECT_EQ(c.hits, 1u);
@@ -404,21 +393,14 @@ TEST(SimTiming, CacheMergesBanksAndMshrs) {
 TEST(SimTiming, CacheFillWritesShareTheBankPort) {
   // One bank: each arriving line takes the port in exactly its arrival cycle; a read of
   // another (resident) line conflicts then and only then.
-  sim::CacheConfig cc = lru_cache(1024, 32, 4, 1, 1, 4);
   sim::Dram d(10, 32000);
-  sim::Cache c(cc, d);
+  sim::Cache c(lru_cache(1024, 32, 4, 1, 1, 4), d);
   using O = sim::Cache::Outcome;
-  ASSERT_EQ(int(c.access(0, 64).outcome), int(O::kMiss));  // line 2, resident from cycle 11
-  auto a = c.access(20, 0);
-  auto b = c.access(21, 32);
-  ASSERT_EQ(int(a.outcome), int(O::kMiss));
-  ASSERT_EQ(int(b.outcome), int(O::kMiss));
-  EXPECT_EQ(a.ready, 31u);
-  EXPECT_EQ(b.ready, 32u);
-  for (std::uint64_t t = 22; t < 35; ++t) {
-    const bool fill = t == a.ready || t == b.ready;
-    EXPECT_EQ(int(c.access(t, 64).outcome), int(fill ? O::kBankConflict : O::kHit)) << "cycle " << t;
-  }
+  expect_access(c, 0, 64, O::kMiss);  // line 2, resident from cycle 11
+  // Lines 0 and 1 arrive in cycles 31 and 32.
+  expect_access(c, 20, 0, O::kMiss, 31);
+  expect_access(c, 21, 32, O::kMiss, 32);
+  for (std::uint64_t t = 22; t < 35; ++t) expect_access(c, t, 64, t == 31 || t == 32 ? O::kBankConflict : O::kHit);
   EXPECT_EQ(c.fill_conflicts, 2u);
 }
 
@@ -656,19 +638,17 @@ TEST(SimConfig, SimulateRejectsBadInput) {
 // The interrupt hook runs every kInterruptPeriodMs however few rays finish, and an exception
 // thrown from it ends the run (the binding raises KeyboardInterrupt this way).
 TEST(SimInterrupt, HookRunsOftenAndAborts) {
-  const std::uint32_t seed = 11;
-  std::printf("seed %u\n", seed);
-  const Mesh m = scene_mesh(seed, 40);
-  const bvh::Bvh b = bvh::build(m.v, m.f);
-  const render::Camera cam = scene_camera(320, 240);
+  // Enough rays on one thread that the run outlasts the four polls several times over (a smaller
+  // frame could finish first on a fast machine).
+  const Scene sc(11, 40, 640, 480);
   sim::SimConfig c;
-  c.sim.threads = 1;  // slow on purpose: a run of about a second or more
+  c.sim.threads = 1;
   c.sim.packet_width = 1;
   using Clock = std::chrono::steady_clock;
   struct Stop {};
   std::vector<Clock::time_point> calls;
   const auto t0 = Clock::now();
-  EXPECT_THROW(sim::simulate(b, cam, c, {},
+  EXPECT_THROW(sim::simulate(sc.b, sc.cam, c, {},
                              [&] {
                                calls.push_back(Clock::now());
                                if (calls.size() == 4) throw Stop{};

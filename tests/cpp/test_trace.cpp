@@ -24,18 +24,35 @@ using model::Ray;
 
 namespace {
 
+// Random triangles, some with a repeated vertex, some added twice (equal-t ties).
 Mesh random_soup(std::mt19937& rng, std::size_t n) {
-  std::uniform_real_distribution<float> pos(-1.0f, 1.0f), off(-0.15f, 0.15f);
-  Mesh m;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float cx = pos(rng), cy = pos(rng), cz = pos(rng);
-    const auto a = m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
-    const auto b = m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
-    const auto c = i % 23 == 0 ? a : m.add_vertex(cx + off(rng), cy + off(rng), cz + off(rng));
-    m.add_tri(a, b, c);
-    if (i % 31 == 0) m.add_tri(a, b, c);  // exact duplicate: equal-t ties
-  }
-  return m;
+  return test_util::random_soup(rng, n, {.spread = 0.15f, .repeat_every = 23, .duplicate_every = 31});
+}
+
+// An n x n terrain with a soup of `tris` triangles floating `height` above it, centred and
+// half as wide as the terrain, for occlusion. The seed is printed.
+Bvh terrain_with_soup(std::uint32_t seed, std::uint32_t n, std::size_t tris, float height) {
+  std::printf("terrain_with_soup seed=%u\n", seed);
+  std::mt19937 rng(seed);
+  Mesh m = test_util::grid(n, 2.0f);
+  const Mesh soup = random_soup(rng, tris);
+  const std::uint32_t base = std::uint32_t(m.v.size() / 3);
+  const float centre = float(n) / 2, scale = float(n) / 4;
+  for (std::size_t i = 0; i < soup.v.size(); i += 3)
+    m.add_vertex(centre + scale * fp::to_float(soup.v[i]), centre + scale * fp::to_float(soup.v[i + 1]),
+                 height + 2 * fp::to_float(soup.v[i + 2]));
+  for (std::uint32_t idx : soup.f) m.f.push_back(base + idx);
+  return bvh::build(m.v, m.f);
+}
+
+// The same closest hit in every pixel, found with the same triangle tests.
+void expect_same_hits(const render::Frame& a, const render::Frame& b) {
+  EXPECT_EQ(a.hit, b.hit);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_EQ(a.u, b.u);
+  EXPECT_EQ(a.v, b.v);
+  EXPECT_EQ(a.tri_id, b.tri_id);
+  EXPECT_EQ(a.stats.tri_tests, b.stats.tri_tests);
 }
 
 // Unit cube [0,1]^3, each face split into k x k squares (2 triangles each).
@@ -373,18 +390,7 @@ TEST(Camera, Validation) {
 }
 
 TEST(Render, ThreadsAndArithmeticDoNotChangeTheFrame) {
-  const std::uint32_t seed = 31;
-  std::printf("Render seed=%u\n", seed);
-  std::mt19937 rng(seed);
-  Mesh m = test_util::grid(40, 2.0f);
-  const Mesh soup = random_soup(rng, 800);
-  // Soup floating above the terrain, scaled up, for occlusion.
-  const std::uint32_t base = std::uint32_t(m.v.size() / 3);
-  for (std::size_t i = 0; i < soup.v.size(); i += 3)
-    m.add_vertex(20 + 10 * fp::to_float(soup.v[i]), 20 + 10 * fp::to_float(soup.v[i + 1]),
-                 4 + 2 * fp::to_float(soup.v[i + 2]));
-  for (std::uint32_t idx : soup.f) m.f.push_back(base + idx);
-  const Bvh b = bvh::build(m.v, m.f);
+  const Bvh b = terrain_with_soup(31, 40, 800, 4.0f);
   // 37 x 29: partial tiles on both edges.
   const render::Camera cam({-10, -10, 15}, {20, 20, 0}, {0, 0, 1}, 50, 37, 29);
   render::TraceOptions opt;
@@ -393,25 +399,15 @@ TEST(Render, ThreadsAndArithmeticDoNotChangeTheFrame) {
   for (unsigned th : {2u, 3u, 0u}) {
     opt.threads = th;
     const render::Frame f = render::render_frame(b, cam, opt);
-    EXPECT_EQ(f.hit, f1.hit);
-    EXPECT_EQ(f.t, f1.t);
-    EXPECT_EQ(f.u, f1.u);
-    EXPECT_EQ(f.v, f1.v);
-    EXPECT_EQ(f.tri_id, f1.tri_id);
+    expect_same_hits(f, f1);
     EXPECT_EQ(f.stats.node_steps, f1.stats.node_steps);
-    EXPECT_EQ(f.stats.tri_tests, f1.stats.tri_tests);
     EXPECT_EQ(f.stats.max_stack, f1.stats.max_stack);
   }
   opt.threads = 2;
   opt.reference = true;
   const render::Frame fr = render::render_frame(b, cam, opt);
-  EXPECT_EQ(fr.hit, f1.hit);
-  EXPECT_EQ(fr.t, f1.t);
-  EXPECT_EQ(fr.u, f1.u);
-  EXPECT_EQ(fr.v, f1.v);
-  EXPECT_EQ(fr.tri_id, f1.tri_id);
+  expect_same_hits(fr, f1);
   EXPECT_EQ(fr.stats.node_steps, f1.stats.node_steps);
-  EXPECT_EQ(fr.stats.tri_tests, f1.stats.tri_tests);
   EXPECT_EQ(f1.stats.rays, 37u * 29u);
   EXPECT_EQ(f1.stats.cull_tests, 0u);
   std::uint64_t hits = 0;
@@ -434,17 +430,7 @@ TEST(Render, ThreadsAndArithmeticDoNotChangeTheFrame) {
 }
 
 TEST(Render, PacketModeGivesTheSameFrame) {
-  const std::uint32_t seed = 61;
-  std::printf("Packet seed=%u\n", seed);
-  std::mt19937 rng(seed);
-  Mesh m = test_util::grid(48, 2.0f);
-  const Mesh soup = random_soup(rng, 1500);
-  const std::uint32_t base = std::uint32_t(m.v.size() / 3);
-  for (std::size_t i = 0; i < soup.v.size(); i += 3)
-    m.add_vertex(24 + 12 * fp::to_float(soup.v[i]), 24 + 12 * fp::to_float(soup.v[i + 1]),
-                 3 + 2 * fp::to_float(soup.v[i + 2]));
-  for (std::uint32_t idx : soup.f) m.f.push_back(base + idx);
-  const Bvh b = bvh::build(m.v, m.f);
+  const Bvh b = terrain_with_soup(61, 48, 1500, 3.0f);
   // 45 x 33: partial tiles, including one-pixel-wide ones (no frustum) on the right edge.
   for (const auto& cam : {render::Camera({-8, -8, 14}, {24, 24, 0}, {0, 0, 1}, 40, 45, 33),
                           render::Camera({24, 24, 30}, {24.5, 24, 0}, {0, 1, 0}, 70, 41, 33)}) {
@@ -455,12 +441,7 @@ TEST(Render, PacketModeGivesTheSameFrame) {
       opt.packet = true;
       opt.reference = ref;
       const render::Frame p = render::render_frame(b, cam, opt);
-      EXPECT_EQ(p.hit, single.hit);
-      EXPECT_EQ(p.t, single.t);
-      EXPECT_EQ(p.u, single.u);
-      EXPECT_EQ(p.v, single.v);
-      EXPECT_EQ(p.tri_id, single.tri_id);
-      EXPECT_EQ(p.stats.tri_tests, single.stats.tri_tests);
+      expect_same_hits(p, single);
       EXPECT_GT(p.stats.cull_tests, 0u);
       // Culling must remove some node steps, never add any.
       EXPECT_LT(p.stats.node_steps, single.stats.node_steps);

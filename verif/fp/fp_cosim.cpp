@@ -154,18 +154,14 @@ class Bench {
     return true;
   }
 
-  OpStats& op_of(const char* op) {
-    const std::string o = op;
-    return o == "add" ? add_op : o == "sub" ? sub_op : o == "mul" ? mul_op : o == "rec" ? rec_op : cmp_op;
-  }
-
-  // Every compared vector passes through here, mismatching or not.
-  void result(UnitStats& u, const char* op, const Vec& v, bool ok, const std::string& got,
-              const std::string& want) {
-    OpStats& o = op_of(op);
+  // Every compared vector passes through here; `describe()` gives (rtl, model) as text and
+  // runs only for a mismatch (formatting every vector would dominate the run time).
+  template <class Describe>
+  void result(UnitStats& u, const char* op, OpStats& o, const Vec& v, bool ok, Describe describe) {
     ++o.vectors;
     if (ok) return;
     ++o.mismatches;
+    const auto [got, want] = describe();
     char replay[160], detail[256];
     std::snprintf(replay, sizeof replay, "%s --replay %s 0x%08x 0x%08x", argv0_, op, v.a, v.b);
     std::snprintf(detail, sizeof detail, "%s a=0x%08x b=0x%08x rtl=%s model=%s", op, v.a, v.b,
@@ -184,26 +180,30 @@ class Bench {
     Vec v;
     if (take(add_, top_.add_valid_o, top_.add_tag_o, v)) {
       const bits want = v.sub ? fp::sub(v.a, v.b) : fp::add(v.a, v.b);
-      result(add_, v.sub ? "sub" : "add", v, top_.add_y_o == want, hex(top_.add_y_o), hex(want));
+      const bits got = top_.add_y_o;
+      result(add_, v.sub ? "sub" : "add", v.sub ? sub_op : add_op, v, got == want,
+             [&] { return std::pair{hex(got), hex(want)}; });
     }
     if (take(mul_, top_.mul_valid_o, top_.mul_tag_o, v)) {
-      const bits want = fp::mul(v.a, v.b);
-      result(mul_, "mul", v, top_.mul_y_o == want, hex(top_.mul_y_o), hex(want));
+      const bits want = fp::mul(v.a, v.b), got = top_.mul_y_o;
+      result(mul_, "mul", mul_op, v, got == want, [&] { return std::pair{hex(got), hex(want)}; });
     }
     if (take(rec_, top_.rec_valid_o, top_.rec_tag_o, v)) {
-      const bits want = fp::rec(v.a);
-      result(rec_, "rec", v, top_.rec_y_o == want, hex(top_.rec_y_o), hex(want));
+      const bits want = fp::rec(v.a), got = top_.rec_y_o;
+      result(rec_, "rec", rec_op, v, got == want, [&] { return std::pair{hex(got), hex(want)}; });
     }
     if (take(cmp_, top_.cmp_valid_o, top_.cmp_tag_o, v)) {
       const bool lt = fp::lt(v.a, v.b), le = fp::le(v.a, v.b), eq = fp::eq(v.a, v.b);
       const bits mn = fp::min(v.a, v.b), mx = fp::max(v.a, v.b);
       const bool ok = top_.cmp_lt_o == lt && top_.cmp_le_o == le && top_.cmp_eq_o == eq &&
                       top_.cmp_min_o == mn && top_.cmp_max_o == mx;
-      char got[96], want[96];
-      std::snprintf(got, sizeof got, "lt%d le%d eq%d min 0x%08x max 0x%08x", top_.cmp_lt_o,
-                    top_.cmp_le_o, top_.cmp_eq_o, top_.cmp_min_o, top_.cmp_max_o);
-      std::snprintf(want, sizeof want, "lt%d le%d eq%d min 0x%08x max 0x%08x", lt, le, eq, mn, mx);
-      result(cmp_, "cmp", v, ok, got, want);
+      result(cmp_, "cmp", cmp_op, v, ok, [&] {
+        char got[96], want[96];
+        std::snprintf(got, sizeof got, "lt%d le%d eq%d min 0x%08x max 0x%08x", top_.cmp_lt_o,
+                      top_.cmp_le_o, top_.cmp_eq_o, top_.cmp_min_o, top_.cmp_max_o);
+        std::snprintf(want, sizeof want, "lt%d le%d eq%d min 0x%08x max 0x%08x", lt, le, eq, mn, mx);
+        return std::pair{std::string(got), std::string(want)};
+      });
     }
   }
 

@@ -25,6 +25,7 @@ from trisect.outputs import AtomicGroup
 from trisect.sim.budget import Budget, workload
 from trisect.sim.evaluate import Evaluation, prepare, run_prepared
 from trisect.sim.hardware import hardware
+from trisect.sim.plots import FigureFiles, pyplot
 from trisect.sim.run import simulate
 
 SCENES = ("office", "conference", "bunny", "sponza", "sibenik", "dragon")
@@ -143,20 +144,11 @@ def markdown(results: list[dict], cfg_name: str, targets: list[dict], width: int
 
 def plots(results: list[dict], out: Path, group: AtomicGroup) -> list[Path]:
     """The report's three plots, written into `out` through `group`."""
-    import matplotlib  # slow to import: only when plotting
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     names = [r["scene"] for r in results]
     x = np.arange(len(names))
-    files = []
-
-    def save(fig, fname):
-        fig.tight_layout()
-        fig.savefig(group.path(out / fname), dpi=120)
-        plt.close(fig)
-        files.append(out / fname)
+    figures = FigureFiles(out, group)
+    save = figures.save
 
     def bars(key_ours, key_paper, ylabel, fname, title):
         fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -180,7 +172,7 @@ def plots(results: list[dict], out: Path, group: AtomicGroup) -> list[Path]:
     ax.set_title("unit utilization per scene", pad=22)
     ax.legend(fontsize=7, ncol=4, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False)
     save(fig, "utilization.png")
-    return files
+    return figures.files
 
 
 def conference_targets(results: list[dict]) -> list[dict]:

@@ -11,7 +11,13 @@ from pathlib import Path
 from trisect._config import CONFIG
 from trisect.bench import embree, fp, paper
 from trisect.cli.args import image_size, thread_count
-from trisect.cli.sim import BUDGET_HELP, add_simulation_options, budget_of, check_output_dirs, config_of
+from trisect.cli.sim import (
+    BUDGET_HELP,
+    add_simulation_options,
+    budget_of,
+    check_output_dirs,
+    config_of,
+)
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.outputs import atomic_group, write_json
 

@@ -30,7 +30,7 @@ failed or interrupted run (Ctrl-C stops the renderer within a second) leaves no 
 keeps any previous file. Limits (docs/scenes.md): mesh files up to $TRISECT_MAX_MESH_MB
 (default 1024) MB after decompression; frames up to $TRISECT_MAX_FRAME_MB (default 4096) MB.
 
-exit codes: 0 ok, 1 failure (e.g. the C++ extension is missing), 2 bad input (unknown scene,
+exit codes: 0 ok, 1 failure (an internal error of the C++ core), 2 bad input (unknown scene,
 unreadable or malformed mesh, missing data, bad option, output not writable, over a limit),
 130 interrupted."""
 
@@ -93,7 +93,7 @@ def run(args) -> int:
     made_npy_dir = False
     try:
         if npy_dir is not None and not npy_dir.exists():
-            npy_dir.mkdir(parents=True)
+            npy_dir.mkdir()            # its parent must exist, as for -o and --stats
             made_npy_dir = True
         # The temporary files are created up front (an unwritable directory fails before the
         # render) and renamed into place only when every output is complete.
@@ -110,7 +110,6 @@ def run(args) -> int:
     except BaseException:
         _remove_dir(npy_dir if made_npy_dir else None)
         raise
-
     files = [str(out)] + ([args.stats] if args.stats else []) + (
         [str(npy_dir / f"{n}.npy") for n in shade.NPY_BUFFERS] if npy_dir is not None else [])
     print(f"{label}: {args.width}x{args.height}, {stats['hits']}/{stats['rays']} rays hit, "

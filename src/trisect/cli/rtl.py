@@ -18,7 +18,7 @@ from pathlib import Path
 
 from trisect import outputs
 from trisect._config import IU_CONFIGS
-from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
+from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UserError
 from trisect.hw import cosim, lint, resources, streams
 from trisect.hw.synth.process import ToolFailed
 
@@ -71,11 +71,20 @@ def register(subparsers) -> None:
     ca.add_argument("--rays", type=_int_in(1, MAX_RAYS), default=10_000)
     ca.add_argument("--seed", type=_int_in(0, MAX_SEED), default=1)
     ca.set_defaults(func=_cmd_capture)
-    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+    p.set_defaults(func=_usage(p))
+
+
+def _usage(parser: argparse.ArgumentParser):
+    """`trisect rtl` without an action: the help, exit code 2."""
+    def show(args) -> int:
+        parser.print_help()
+        return EXIT_USAGE
+    return show
 
 
 def parse_stages(items: list[str] | None) -> list[tuple[int, int, int, int]] | None:
-    """--stages ADD/MUL/REC/CMP values -> tuples; Fold 2 needs AddStages >= 1 (rtl/trisect_iu.sv)."""
+    """--stages ADD/MUL/REC/CMP values -> tuples; Fold 2 needs AddStages >= 1
+    (rtl/trisect_iu.sv)."""
     if not items:
         return None
     out = []

@@ -10,7 +10,13 @@ from pathlib import Path
 from trisect import manifest
 from trisect._config import CONFIG
 from trisect.cli.args import image_size
-from trisect.cli.sim import BUDGET_HELP, add_simulation_options, budget_of, config_of, progress_bar
+from trisect.cli.sim import (
+    BUDGET_HELP,
+    add_simulation_options,
+    budget_of,
+    config_of,
+    progress_bar,
+)
 from trisect.config import parse_set
 from trisect.errors import EXIT_OK, UserError
 from trisect.outputs import atomic_group

@@ -174,7 +174,8 @@ def cosim(full: bool = False, seed: int = 1, configs=None, with_streams: bool = 
     if stages:
         with_streams, tu = False, False
     files = stream_files(counts, seed, log) if with_streams else []
-    iu_runs = [(c, st) for st in stages for c in configs] if stages else [(c, None) for c in configs]
+    iu_runs = ([(c, st) for st in stages for c in configs] if stages
+               else [(c, None) for c in configs])
     if full and not only and not stages:
         iu_runs += [("iu_fold2_cull1", ALT_STAGES), ("iu_fold1_cull1", ALT_STAGES)]
     for config, st in iu_runs:

@@ -58,12 +58,12 @@ def resources(config: str) -> dict:
     for cell in cells.findall("cell"):
         walk(cell, [])
     tot = {k: sum(v.values()) for k, v in counts.items()}
-    stage = lambda kind, st: counts.get(kind, {}).get(st, 0)  # noqa: E731
+    mul, add = counts.get("trisect_fp_mul", {}), counts.get("trisect_fp_add", {})
     return {"config": config, **params, "by_stage": counts,
             "multipliers": tot.get("trisect_fp_mul", 0), "adders": tot.get("trisect_fp_add", 0),
             "rec": tot.get("trisect_fp_rec", 0), "comparators": tot.get("trisect_fp_cmp", 0),
-            "core_multipliers": stage("trisect_fp_mul", "core"),
-            "pre_core_adders": stage("trisect_fp_add", "core") + stage("trisect_fp_add", "preprocess")}
+            "core_multipliers": mul.get("core", 0),
+            "pre_core_adders": add.get("core", 0) + add.get("preprocess", 0)}
 
 
 def resources_all() -> list[dict]:
@@ -71,8 +71,8 @@ def resources_all() -> list[dict]:
 
 
 def resources_table(rows: list[dict]) -> str:
-    lines = ["| config | multipliers (core / total) | adders+subtractors (pre+core / total) "
-             "| REC | comparators (cull) | cull extra adders |",
+    lines = [("| config | multipliers (core / total) | adders+subtractors (pre+core / total) "
+              "| REC | comparators (cull) | cull extra adders |"),
              "|---|---|---|---|---|---|"]
     for r in rows:
         bs = r["by_stage"]

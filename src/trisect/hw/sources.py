@@ -30,7 +30,7 @@ def repo_root() -> Path:
     return root
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _core(path: Path, mtime_ns: int) -> dict:
     with open(path, encoding="utf-8") as f:
         text = f.read()

@@ -24,9 +24,11 @@ from dataclasses import dataclass
 
 from trisect import _core
 from trisect._config import CONFIG
+from trisect.camera import Camera
 from trisect.config import core_dict
 from trisect.errors import UserError
-from trisect.scene import Camera, Mesh, Scene
+from trisect.mesh import Mesh
+from trisect.scene import Scene
 
 DEFAULT_MAX_CYCLES = 1e10
 DEFAULT_MAX_MEMORY_GB = 4.0

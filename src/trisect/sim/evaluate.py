@@ -6,9 +6,10 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 
+from trisect.camera import Camera
 from trisect.config import base_config, validate
 from trisect.errors import UserError
-from trisect.scene import Camera, Mesh
+from trisect.mesh import Mesh
 from trisect.sim.area import area_model
 from trisect.sim.budget import Budget, Estimate, Workload, estimate, workload
 from trisect.sim.hardware import LIB, Hardware, hardware

@@ -1,26 +1,44 @@
-"""Plots of the sweeps' tables (`trisect sweep`): one PNG per sweep, written through an
-atomic group so that an interrupted run leaves none of them."""
+"""Plots of the sweeps' tables (`trisect sweep`), one PNG per sweep, and the figure files the
+reports share (`trisect bench paper` too): written through an atomic group, so that an
+interrupted run leaves none of them."""
 from __future__ import annotations
 
 from pathlib import Path
 
 from trisect.outputs import AtomicGroup
 
+DPI = 120
 
-def sweep_plots(tables: dict[str, list[dict]], out: Path, group: AtomicGroup) -> list[Path]:
-    """Write the plots of `tables` into `out` (through `group`); returns their final paths."""
-    import matplotlib  # slow to import: only when plotting
+
+def pyplot():
+    """matplotlib.pyplot on the file-only backend, imported only when plotting (slow)."""
+    import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    files = []
+    return plt
 
-    def save(fig, name):
+
+class FigureFiles:
+    """Saves figures as PNG files in one directory through an atomic group (every plot or
+    none) and keeps their final paths."""
+
+    def __init__(self, out: Path, group: AtomicGroup) -> None:
+        self.out, self.group, self.files = out, group, []
+
+    def save(self, fig, name: str) -> None:
         fig.tight_layout()
-        fig.savefig(group.path(out / name), dpi=120)
-        plt.close(fig)
-        files.append(out / name)
+        fig.savefig(self.group.path(self.out / name), dpi=DPI)
+        pyplot().close(fig)
+        self.files.append(self.out / name)
+
+
+def sweep_plots(tables: dict[str, list[dict]], out: Path, group: AtomicGroup) -> list[Path]:
+    """Write the plots of `tables` into `out` (through `group`); returns their final paths."""
+    plt = pyplot()
+    figures = FigureFiles(out, group)
+    save = figures.save
 
     def log2_plot(rows, xlabel, key, ylabel, title, name, right=(), right_label="", right_ylim=None, x=None):
         """One series over a log2 x axis; `right` = (key, label) series on a twin axis."""
@@ -91,4 +109,4 @@ def sweep_plots(tables: dict[str, list[dict]], out: Path, group: AtomicGroup) ->
             ax.set_ylabel("fps")
             ax.set_title(f"fps vs {w}")
             save(fig, f"sweep_{w}.png")
-    return files
+    return figures.files

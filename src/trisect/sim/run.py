@@ -9,8 +9,10 @@ import numpy as np
 
 from trisect import _core
 from trisect._config import CONFIG
+from trisect.camera import Camera
 from trisect.config import core_dict
-from trisect.scene import Camera, Frame, Mesh
+from trisect.mesh import Mesh
+from trisect.scene import Frame
 
 Progress = Callable[[int, int], None]
 

@@ -12,9 +12,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from trisect import manifest
+from trisect.camera import Camera
 from trisect.config import load_config
+from trisect.mesh import Mesh
 from trisect.meshgen import terrain_camera, terrain_mesh
-from trisect.scene import Camera, Mesh
 from trisect.sim.budget import Budget, Workload, workload
 from trisect.sim.evaluate import Evaluation, Prepared, prepare, run_prepared
 from trisect.sim.hardware import hardware
