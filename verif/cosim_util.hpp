@@ -230,6 +230,28 @@ struct FirstMismatch {
   }
 };
 
+// A harness's failure counts, its first failure and the first few printed. A mismatch is a
+// result whose bits differ from the model's; a protocol error a result lost, duplicated, out
+// of order, late or early, or an output that is not zero while invalid. `mismatches` counts
+// both.
+struct Failures {
+  static constexpr std::uint64_t kPrinted = 10;
+  std::uint64_t mismatches = 0, protocol_errors = 0;
+  FirstMismatch first;
+
+  void mismatch(const std::string& op, const std::string& detail, const std::string& replay) {
+    first.note(op, detail, replay);
+    if (++mismatches <= kPrinted)
+      std::printf("MISMATCH %s\n  replay: %s\n", detail.c_str(), replay.c_str());
+  }
+  void protocol_error(const std::string& msg, std::uint64_t n = 1) {
+    protocol_errors += n;
+    mismatches += n;
+    first.note("protocol", msg, "");
+    if (protocol_errors <= kPrinted) std::printf("FAIL: %s\n", msg.c_str());
+  }
+};
+
 inline constexpr const char* kSchema = "trisect.cosim/1";
 
 }  // namespace trisect::verif

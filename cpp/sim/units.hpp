@@ -37,7 +37,7 @@ class TraversalUnit {
   std::uint32_t used_ = 0;
 };
 
-// Intersection unit (timing of rtl/iu.sv): one request (ray-triangle test or frustum cull)
+// Intersection unit (timing of rtl/trisect_iu.sv): one request (ray-triangle test or frustum cull)
 // accepted every Fold cycles; the datapath never stalls and each result is valid
 // iu_latency() cycles after its acceptance, in order. (The simulator's thread result
 // registers always take results, so the RTL's output FIFO never fills.)

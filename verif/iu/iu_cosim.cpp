@@ -181,7 +181,7 @@ struct Gen : verif::Rand {
 };
 
 // ---- the bench ----------------------------------------------------------------------------
-class Bench {
+class Bench : public verif::Failures {
  public:
   Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0), xrand_(xrand) {
     verif::randomize_unreset_state(xrand);
@@ -193,13 +193,12 @@ class Bench {
   }
   ~Bench() { delete top_; }
 
-  std::uint64_t cycle_ = 0, accepted = 0, compared = 0, mismatches = 0, tri_n = 0, cull_n = 0,
-                hits = 0, outside_n = 0, protocol_errors = 0;
+  std::uint64_t cycle_ = 0, accepted = 0, compared = 0, tri_n = 0, cull_n = 0, hits = 0,
+                outside_n = 0;
   std::uint64_t op_vectors[kOrigins] = {}, op_mismatches[kOrigins] = {};
   long first_latency = -1;
   std::vector<std::uint64_t> accept_cycles;
   bool record_accepts = false;
-  verif::FirstMismatch first;
 
   // One cycle: `req` offered (nullptr: in_valid low), out_ready as given. Returns true if the
   // request was accepted in this cycle.
@@ -301,15 +300,7 @@ class Bench {
                   e.t, e.u, e.v, e.id);
     const std::string replay = std::string(argv0_) + " --xrand " + std::to_string(xrand_) +
                                " --replay " + (r.cull ? "cull " : "tri ") + verif::words_hex(r.w);
-    first.note(kOriginName[r.origin], detail, replay);
-    if (++mismatches <= 10) std::printf("MISMATCH %s\n  replay: %s\n", detail, replay.c_str());
-  }
-
-  void protocol_error(const std::string& msg, std::uint64_t n = 1) {
-    protocol_errors += n;
-    mismatches += n;
-    first.note("protocol", msg, "");
-    if (protocol_errors <= 10) std::printf("FAIL: %s\n", msg.c_str());
+    mismatch(kOriginName[r.origin], detail, replay);
   }
 
   const char* argv0_;

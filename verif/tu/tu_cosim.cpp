@@ -124,7 +124,7 @@ struct Gen : verif::Rand {
   }
 };
 
-class Bench {
+class Bench : public verif::Failures {
  public:
   Bench(const char* argv0, std::uint64_t xrand) : argv0_(argv0), xrand_(xrand) {
     verif::randomize_unreset_state(xrand);
@@ -134,10 +134,8 @@ class Bench {
   }
   ~Bench() { delete top_; }
 
-  std::uint64_t cycle_ = 0, sent = 0, compared = 0, mismatches = 0, visits = 0, near1 = 0,
-                protocol_errors = 0;
+  std::uint64_t cycle_ = 0, sent = 0, compared = 0, visits = 0, near1 = 0;
   long latency = -1;
-  verif::FirstMismatch first;
   // Output cycles of the steps sent back to back (the first `back_to_back` ones).
   std::uint64_t back_to_back = 0, b2b_first = 0, b2b_last = 0, b2b_n = 0;
 
@@ -225,15 +223,7 @@ class Bench {
                   e.visit, e.tnear[0], e.tnear[1], e.near1, tag, skip);
     const std::string replay = std::string(argv0_) + " --xrand " + std::to_string(xrand_) +
                                " --replay " + verif::words_hex(s.w);
-    first.note("step", detail, replay);
-    if (++mismatches <= 10) std::printf("MISMATCH %s\n  replay: %s\n", detail, replay.c_str());
-  }
-
-  void protocol_error(const std::string& msg, std::uint64_t n = 1) {
-    protocol_errors += n;
-    mismatches += n;
-    first.note("protocol", msg, "");
-    if (protocol_errors <= 10) std::printf("FAIL: %s\n", msg.c_str());
+    mismatch("step", detail, replay);
   }
 
   const char* argv0_;

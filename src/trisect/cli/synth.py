@@ -247,7 +247,9 @@ def _run_gatesim(flow, args, repo, out) -> int:
     r["command"] = (f"trisect synth gatesim --design {args.design} --vectors {args.vectors} "
                     f"--seed {args.seed}{_opts(args)}")
     g = results.load("gatesim.json", out)
-    runs = [x for x in g.get("runs", []) if x["design"] != r["design"]] + [r]
+    # a run without a digest (from before the result store) cannot be matched to any RTL
+    runs = [x for x in g.get("runs", []) if x["design"] != r["design"] and "rtl_digest" in x
+            and "harness_target" in x] + [r]
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "gatesim.json", {"runs": runs, "meta": _meta(flow, args, repo, r["command"])})
     return EXIT_OK if r["passed"] else EXIT_FAILURE

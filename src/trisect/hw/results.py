@@ -151,8 +151,12 @@ def stale(directory: Path | None = None) -> list[str]:
             if "target" not in p or p.get("rtl_digest") != current_digest(p["target"]):
                 out.append(f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`")
     for r in load("gatesim.json", directory).get("runs", []):
-        cmd = r.get("command", f"trisect synth gatesim --design {r['design']}")
-        if "target" not in r or "harness_target" not in r \
+        if "harness_target" not in r:
+            out.append(f"gatesim.json {r['design']}: from before the result store (no digests); "
+                       "rerun its `trisect synth gatesim --design ...`")
+            continue
+        cmd = r["command"]
+        if "target" not in r \
                 or r.get("rtl_digest") != current_digest(r["target"]) \
                 or r.get("harness_digest") != current_digest(r["harness_target"]):
             out.append(f"gatesim.json {r['design']}: run `{cmd}`")

@@ -79,6 +79,7 @@ def build_gatesim(flow: Flow, gs: GateSim) -> Path:
 
 def run_gatesim(flow: Flow, gs: GateSim, vectors: int, seed: int) -> dict:
     """Build and run the gate-level bench; the record stored in gatesim.json."""
+    harness_digest = sources.rtl_digest(gs.sim_target)  # the sources as the build reads them
     exe = build_gatesim(flow, gs)
     d = gs.design
     label = f"gl_{d.name}_seed{seed}_n{vectors}"
@@ -93,7 +94,7 @@ def run_gatesim(flow: Flow, gs: GateSim, vectors: int, seed: int) -> dict:
             "lib": GATESIM_LIB, "harness": r.get("harness", exe.name), "harness_target": gs.sim_target,
             "harness_parameters": r.get("parameters", {}),
             "rtl_digest": read_state(flow.build / "generic" / d.name / "rtl_digest"),
-            "harness_digest": sources.rtl_digest(gs.sim_target),
+            "harness_digest": harness_digest,
             "seed": seed, "requested": vectors, "vectors": r["vectors"],
             "mismatches": r["mismatches"], "protocol_errors": r.get("protocol_errors", 0),
             "per_op": r["ops"], "first_mismatch": r.get("first_mismatch"),

@@ -65,5 +65,6 @@ def _first_line(cmd: list[str]) -> str:
 
 def tool_versions(yosys: str, mapper: str) -> dict:
     """First line of each tool's version output: part of every cache stamp and result."""
-    return {"yosys": _first_line([yosys, "-V"]), "yosys_map": _first_line([mapper, "-V"]),
+    yosys_v = _first_line([yosys, "-V"])
+    return {"yosys": yosys_v, "yosys_map": yosys_v if mapper == yosys else _first_line([mapper, "-V"]),
             "opensta": _first_line([find_tool("sta", "opensta"), "-version"])}
