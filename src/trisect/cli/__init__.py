@@ -10,7 +10,7 @@ import sys
 from trisect.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UserError
 
 # Subcommand modules, in the order `trisect --help` lists them.
-COMMANDS = ("trisect.cli.render", "trisect.cli.sim", "trisect.cli.sweep", "trisect.cli.bench", "trisect.cli.synth", "trisect.cli.rtl")
+COMMANDS = ("trisect.cli.render", "trisect.cli.sim", "trisect.cli.sweep", "trisect.cli.bench", "trisect.cli.synth", "trisect.cli.rtl", "trisect.cli.fpga")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -75,6 +75,21 @@ class Flow:
     def _env(self, exe: str, *paths: Path) -> dict | None:
         return yowasp_env([self.repo, self.build, *paths]) if is_yowasp(exe) else None
 
+    def _yosys(self, exe: str, out: Path, name: str, script: str, stamp: str, label: str,
+               start: str) -> float | None:
+        """Run the Yosys script `script` as out/<name>.ys unless out/stamp says its results are
+        there (None); the seconds it took otherwise."""
+        if read_state(out / "stamp") == stamp:
+            return None
+        (out / f"{name}.ys").write_text(script)
+        say(start)
+        log = out / f"{name}.log"
+        _, t = run_logged([exe, "-q", "-l", str(log), "-s", str(out / f"{name}.ys")],
+                          out / f"{name}.out", label, env=self._env(exe), progress_log=log)
+        (out / "stamp").write_text(stamp)
+        (out / "runtime_s").write_text(f"{t:.1f}")
+        return t
+
     # Step 1: elaborate + generic synthesis (library independent) ------------------------
     def elaborate(self, d: Design) -> Path:
         out = self.build / "generic" / d.name
@@ -86,19 +101,12 @@ class Flow:
                                 files=" ".join(str(f) for f in files), out=out,
                                 synth_opts=" -booth" if d.mult == "booth" else "")
         stamp = stamp_of(script, self.versions["yosys"], *files)
-        if read_state(out / "stamp") == stamp:
-            say(f"  [{d.name}] generic netlist up to date")
-            write_if_changed(out / "rtl_digest", digest)  # stamp matched: these are its sources
-            return out
-        (out / "elaborate.ys").write_text(script)
-        say(f"  [{d.name}] elaborate + generic synthesis ({d.top} {params or 'defaults'})")
-        _, t = run_logged([self.yosys, "-q", "-l", str(out / "elaborate.log"), "-s",
-                           str(out / "elaborate.ys")], out / "elaborate.out", f"{d.name} yosys",
-                          env=self._env(self.yosys), progress_log=out / "elaborate.log")
-        (out / "stamp").write_text(stamp)
-        (out / "rtl_digest").write_text(digest)
-        (out / "runtime_s").write_text(f"{t:.1f}")
-        say(f"  [{d.name}] generic synthesis done in {fmt_time(t)}")
+        t = self._yosys(self.yosys, out, "elaborate", script, stamp, f"{d.name} yosys",
+                        f"  [{d.name}] elaborate + generic synthesis ({d.top} {params or 'defaults'})")
+        # the stamp matched or Yosys just read them: these are the netlist's sources
+        write_if_changed(out / "rtl_digest", digest)
+        say(f"  [{d.name}] " + ("generic netlist up to date" if t is None else
+                                f"generic synthesis done in {fmt_time(t)}"))
         return out
 
     # Step 2: technology mapping ---------------------------------------------------------
@@ -114,17 +122,10 @@ class Flow:
                                 period_ps=period_ps, out=out, top=d.top)
         stamp = stamp_of(script, self.mapper, self.versions["yosys_map"], gen / "generic.v",
                          L.map_path, L.constr_path)
-        if read_state(out / "stamp") == stamp:
-            say(f"  [{d.name}/{libname}] netlist up to date")
-            return out
-        (out / "map.ys").write_text(script)
-        say(f"  [{d.name}/{libname}] mapping (dfflibmap + abc -D {period_ps})")
-        _, t = run_logged([self.mapper, "-q", "-l", str(out / "map.log"), "-s", str(out / "map.ys")],
-                          out / "map.out", f"{d.name}/{libname} abc", env=self._env(self.mapper),
-                          progress_log=out / "map.log")
-        (out / "stamp").write_text(stamp)
-        (out / "runtime_s").write_text(f"{t:.1f}")
-        say(f"  [{d.name}/{libname}] mapped in {fmt_time(t)}")
+        t = self._yosys(self.mapper, out, "map", script, stamp, f"{d.name}/{libname} abc",
+                        f"  [{d.name}/{libname}] mapping (dfflibmap + abc -D {period_ps})")
+        say(f"  [{d.name}/{libname}] " + ("netlist up to date" if t is None else
+                                          f"mapped in {fmt_time(t)}"))
         return out
 
     # Step 3: static timing --------------------------------------------------------------

@@ -1,0 +1,139 @@
+"""`trisect fpga`: the intersection unit and the traversal node step placed and routed on a
+Lattice ECP5 LFE5U-85F (docs/fpga.md).
+
+Modes:
+  pnr      (default) Yosys synth_ecp5 + nextpnr-ecp5 at --seeds placer seeds: utilization
+           (LUT4, FF, MULT18X18D, DP16KD), routed Fmax (median and spread over the seeds),
+           critical path, bitstream (ecppack)
+  postsim  post-synthesis simulation of the ECP5 netlist with the ECP5 cell models, driven
+           by the co-simulation harness against the bit-accurate model
+  report   rewrite fpga.md from fpga.json
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import sys
+import time
+from pathlib import Path
+
+from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
+from trisect.hw import results, sources
+from trisect.hw.fpga import device, store
+from trisect.hw.fpga.designs import (POSTSIM_NAMES, default_designs, design_names, fpga_design,
+                                     parse_designs)
+from trisect.hw.fpga.flow import FpgaFlow, run_designs
+from trisect.hw.fpga.postsim import run_postsim
+from trisect.hw.fpga.report import write_markdown
+from trisect.hw.synth import process
+from trisect.hw.synth.process import Interrupted, ToolFailed, fmt_time, say
+
+MODES = ("pnr", "postsim", "report")
+MAX_SEEDS = 32
+
+
+def _validate(args) -> list[str]:
+    """Every option checked before any tool starts; the design names."""
+    if not 1 <= args.seeds <= MAX_SEEDS:
+        raise UserError(f"--seeds must be in 1..{MAX_SEEDS}, got {args.seeds}")
+    if args.jobs < 1:
+        raise UserError(f"--jobs must be >= 1, got {args.jobs}")
+    if not 0 < args.freq_mhz <= 1000:
+        raise UserError(f"--freq-mhz must be in (0, 1000], got {args.freq_mhz:g}")
+    if args.vectors < 1:
+        raise UserError(f"--vectors must be >= 1, got {args.vectors}")
+    names = parse_designs(args.designs) if args.designs else default_designs()
+    if args.mode == "postsim":
+        bad = [n for n in names if n not in POSTSIM_NAMES]
+        if bad:
+            raise UserError(f"post-synthesis simulation needs a co-simulation harness: "
+                            f"{', '.join(bad)} has none (choose from {', '.join(POSTSIM_NAMES)})")
+    return names
+
+
+def _meta(flow: FpgaFlow, repo: Path, command: str) -> dict:
+    return {"tools": flow.versions, "device": device.DEVICE, "package": device.PACKAGE,
+            "command": command, "git": results.git_state(repo),
+            "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
+
+
+def main_fpga(args) -> int:
+    names = _validate(args)
+    out = Path(args.out) if args.out else results.results_dir()
+    if args.mode == "report":
+        say(f"wrote {write_markdown(out)}")
+        return EXIT_OK
+    repo = sources.repo_root()
+    # absolute: YoWASP only sees the directories it mounts (tools.yowasp_env), not the cwd
+    build = Path(args.build_dir).resolve() if args.build_dir else repo / "build" / "fpga"
+    build.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    process.reset_stop()
+    rc = EXIT_OK
+    try:
+        flow = FpgaFlow(repo, build, args.freq_mhz, bitstream=not args.no_bitstream)
+        freq = "" if args.freq_mhz == device.DEFAULT_FREQ_MHZ else f" --freq-mhz {args.freq_mhz:g}"
+        if args.mode == "pnr":
+            seeds = list(range(1, args.seeds + 1))
+            command = f"trisect fpga --designs {','.join(names)} --seeds {args.seeds}{freq}"
+            say(f"trisect fpga: {len(names)} design(s) x {len(seeds)} seed(s) on {device.DEVICE} "
+                f"{device.PACKAGE}, {args.freq_mhz:g} MHz constraint, {args.jobs} job(s); "
+                f"build dir {build}")
+            entries = run_designs(flow, [fpga_design(n) for n in names], seeds, args.jobs)
+            for e in entries.values():
+                e["command"] = command
+            store.merge(out, "entries", entries, _meta(flow, repo, command))
+        else:
+            recs = {}
+            for n in names:
+                r = run_postsim(flow, n, args.vectors, args.seed)
+                say(f"  post-synthesis {r['design']}: {r['vectors']:,} vectors, {r['mismatches']} "
+                    f"mismatches -> {'PASS' if r['passed'] else 'FAIL'} (seed {r['seed']}; "
+                    f"{r['netlist']})")
+                if not r["passed"]:
+                    rc = EXIT_FAILURE
+                    if r.get("first_mismatch"):
+                        say(f"  first mismatch: {r['first_mismatch']}")
+                recs[r["design"]] = r
+            store.merge(out, "postsim", recs, _meta(flow, repo, recs[next(iter(recs))]["command"]))
+    except Interrupted:
+        raise KeyboardInterrupt from None  # the CLI's exit 130
+    except ToolFailed as exc:
+        print(f"trisect fpga: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    md = write_markdown(out)
+    say(f"trisect fpga: done in {fmt_time(time.time() - t0)}; results in {out / store.FPGA_FILE} "
+        f"({md.name})")
+    return rc
+
+
+EPILOG = f"""designs: {', '.join(design_names())}, all (IU configurations + tu)
+
+examples:
+  trisect fpga                                   the configured IU and the TU node step, 3 seeds
+  trisect fpga --designs iu_fold2_cull1,tu --seeds 3 --jobs 2
+  trisect fpga --designs fp_mul --seeds 1        one FP unit alone (a quick check)
+  trisect fpga postsim --designs iu_fold2_cull1 --vectors 100000
+  trisect fpga report                            rewrite fpga.md from fpga.json
+
+exit codes: 0 ok, 1 a tool failed or post-synthesis mismatches, 2 bad input, 130 interrupted."""
+
+
+def register(sub) -> None:
+    p = sub.add_parser("fpga", help="place and route on a Lattice ECP5-85 (Yosys + nextpnr)",
+                       description=__doc__, epilog=EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("mode", nargs="?", default="pnr", choices=MODES, help="what to run (default pnr)")
+    p.add_argument("--designs", help="comma-separated designs (default: the configured IU and tu)")
+    p.add_argument("--seeds", type=int, default=3, help="placer seeds 1..N (default 3)")
+    p.add_argument("--jobs", type=int, default=1, help="tools run at once (default 1)")
+    p.add_argument("--freq-mhz", type=float, default=device.DEFAULT_FREQ_MHZ,
+                   help=f"clock constraint for nextpnr (default {device.DEFAULT_FREQ_MHZ:g})")
+    p.add_argument("--no-bitstream", action="store_true", help="skip ecppack")
+    p.add_argument("--vectors", type=int, default=100_000,
+                   help="postsim: random vectors (default 100000)")
+    p.add_argument("--seed", type=int, default=1, help="postsim: random seed (default 1)")
+    p.add_argument("--out", help="results directory (default: the package's, "
+                   "src/trisect/data/results in a checkout)")
+    p.add_argument("--build-dir", help="work directory (default <repo>/build/fpga)")
+    p.set_defaults(func=main_fpga)

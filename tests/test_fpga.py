@@ -1,0 +1,251 @@
+"""FPGA flow (docs/fpga.md): the nextpnr report reader, the I/O wrapper, the result store and
+its lookup, bad input, Ctrl-C during a run, and one fast end-to-end run: the FP multiplier
+alone through synth_ecp5, nextpnr-ecp5 (one seed) and ecppack. The IU and TU runs (3 seeds)
+and the post-synthesis simulation of the IU are `trisect fpga` commands, not tests; their
+shipped results are checked against the current RTL here."""
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from trisect import cli
+from trisect.errors import UserError
+from trisect.hw import results, sources
+from trisect.hw.fpga import cell_models, device, store
+from trisect.hw.fpga.designs import default_designs, fpga_design, parse_designs
+from trisect.hw.fpga.pnr_report import clock_timing, utilization
+from trisect.hw.fpga.wrapper import wrapper_verilog
+from trisect.hw.synth.designs import IU_TOP, TU_TOP
+from trisect.hw.synth.process import ToolFailed
+
+
+def _tools_missing() -> str | None:
+    try:
+        device.tools()
+    except UserError as exc:
+        return str(exc)
+    return None
+
+
+TOOLS_MISSING = _tools_missing()
+RESOURCES = ("LUT4", "FF", "MULT18X18D", "DP16KD")
+
+
+def _segment(kind: str, delay: float, frm: str, to: str) -> dict:
+    return {"type": kind, "delay": delay, "from": {"cell": frm, "port": "Q", "loc": [1, 1]},
+            "to": {"cell": to, "port": "DI", "loc": [2, 2]}}
+
+
+def test_report_reader_sums_the_critical_path_and_computes_percentages():
+    clk = "$glbnet$clk_i"
+    path = [_segment("clk-to-q", 0.5, "r1", "r1"), _segment("routing", 1.25, "r1", "l1"),
+            _segment("logic", 0.75, "l1", "l1"), _segment("routing", 0.5, "l1", "r2"),
+            _segment("setup", 0.25, "r2", "r2")]
+    report = {"fmax": {clk: {"achieved": 123.456, "constraint": 100}},
+              "critical_paths": [{"from": "<async>", "to": f"posedge {clk}", "path": path[:2]},
+                                 {"from": f"posedge {clk}", "to": f"posedge {clk}", "path": path}],
+              "utilization": {bel: {"used": 10, "available": 40} for bel in device.RESOURCES.values()}}
+    t = clock_timing(report)
+    assert t["fmax_mhz"] == 123.46 and t["constraint_mhz"] == 100
+    cp = t["critical_path"]
+    assert cp["delay_ns"] == 3.25 and cp["logic_levels"] == 1
+    assert cp["from"] == "r1.Q" and cp["to"] == "r2.DI"
+    assert cp["delay_by_type_ns"] == {"clk-to-q": 0.5, "logic": 0.75, "routing": 1.75, "setup": 0.25}
+    u = utilization(report)
+    assert set(RESOURCES) <= set(u) and u["LUT4"] == {"bel": "TRELLIS_COMB", "used": 10,
+                                                      "available": 40, "percent": 25.0}
+    report["fmax"]["other"] = report["fmax"][clk]
+    with pytest.raises(ToolFailed, match="one clock"):
+        clock_timing(report)
+    del report["utilization"]["DP16KD"]
+    with pytest.raises(ToolFailed, match="DP16KD"):
+        utilization(report)
+
+
+def test_wrapper_chains_every_port_bit_but_the_clock():
+    ports = [("input", "clk_i", 1), ("input", "rst_ni", 1), ("input", "a_i", 32),
+             ("output", "y_o", 32), ("output", "valid_o", 1)]
+    text, chains = wrapper_verilog(ports, "blk")
+    assert chains == {"in_bits": 33, "out_bits": 33}
+    assert ".a_i(in_q[32:1])" in text and ".valid_o(out_w[32:32])" in text
+    assert ".clk_i(clk_i)" in text
+    with pytest.raises(UserError, match="clk_i"):
+        wrapper_verilog([("input", "clock", 1), ("output", "y", 1)], "blk")
+    with pytest.raises(UserError, match="no outputs"):
+        wrapper_verilog([("input", "clk_i", 1)], "blk")
+
+
+def test_design_names():
+    assert parse_designs("all")[-1] == "tu" and "iu_fold2_cull1" in parse_designs("all")
+    assert parse_designs("tu_step,fp_mul") == ["tu", "fp_mul"]
+    assert fpga_design("tu").top == TU_TOP and fpga_design(default_designs()[0]).top == IU_TOP
+    with pytest.raises(UserError, match="unknown FPGA design"):
+        parse_designs("iu_fold3_cull0")
+
+
+def test_mult18x18d_model_covers_only_the_bypassed_configuration():
+    v = cell_models.mult18x18d_model()
+    assert v.count("module MULT18X18D") == 1 and "$fatal" in v
+    for p in ("REG_INPUTA_CLK", "REG_PIPELINE_CLK", "REG_OUTPUT_CLK"):
+        assert f'{p} != "NONE"' in v
+    with pytest.raises(UserError, match="DP16KD"):
+        cell_models.check_cells({"LUT4": 3, "DP16KD": 1})
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["fpga", "--designs", "iu_fold9_cull0"], "unknown FPGA design"),
+    (["fpga", "--seeds", "0"], "--seeds"),
+    (["fpga", "--seeds", "33"], "--seeds"),
+    (["fpga", "--jobs", "0"], "--jobs"),
+    (["fpga", "--freq-mhz", "-5"], "--freq-mhz"),
+    (["fpga", "postsim", "--designs", "fp_mul"], "harness"),
+])
+def test_bad_input_is_a_usage_error(argv, message, capsys):
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and message in err and "Traceback" not in err
+
+
+def test_non_integer_seed_count_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["fpga", "--seeds", "three"])
+    assert exc.value.code == 2
+
+
+def _entry(name: str, digest: str | None) -> dict:
+    d = fpga_design(name)
+    return {"design": d.top, "name": d.name, "target": d.target, "params": dict(d.params),
+            "device": device.DEVICE, "freq_target_mhz": device.DEFAULT_FREQ_MHZ,
+            "rtl_digest": digest, "fmax_mhz": {"median": 80.0}}
+
+
+def test_lookup_matches_parameters_constraint_and_rtl_digest(tmp_path):
+    d = fpga_design("iu_fold2_cull1")
+    now = sources.rtl_digest(d.target)
+    store.merge(tmp_path, "entries", {"iu_fold2_cull1": _entry("iu_fold2_cull1", now),
+                                      "tu_step": _entry("tu", "0" * 64)}, {})
+    e = store.lookup(IU_TOP, {"Fold": 2, "Cull": 1}, directory=tmp_path)
+    assert e["name"] == "iu_fold2_cull1" and e["source"] == "fpga.json entries.iu_fold2_cull1"
+    with pytest.raises(results.MissingResult, match="--designs iu_fold1_cull0"):
+        store.lookup(IU_TOP, {"Fold": 1, "Cull": 0}, directory=tmp_path)
+    with pytest.raises(results.MissingResult, match="--freq-mhz 66"):
+        store.lookup(IU_TOP, {"Fold": 2, "Cull": 1}, freq_mhz=66.0, directory=tmp_path)
+    with pytest.raises(results.MissingResult, match="other RTL"):
+        store.lookup(TU_TOP, {}, directory=tmp_path)
+    with pytest.raises(UserError, match="no parameter"):
+        store.lookup(IU_TOP, {"Folds": 2}, directory=tmp_path)
+
+
+def test_shipped_results_are_of_the_current_rtl():
+    """Every stored FPGA figure was produced from the RTL as it is now."""
+    data = store.load()
+    entries = data.get("entries", {})
+    assert entries, "no FPGA results shipped: run `trisect fpga`"
+    for name, e in entries.items():
+        store.lookup(e["design"], e["params"], freq_mhz=e["freq_target_mhz"])
+        fmax = [s["fmax_mhz"] for s in e["per_seed"]]
+        assert e["seeds"] == [s["seed"] for s in e["per_seed"]] and min(fmax) > 0, name
+        assert e["fmax_mhz"]["min"] == min(fmax) and e["fmax_mhz"]["max"] == max(fmax), name
+    # the configured IU over at least three placer seeds (issue 12)
+    iu = store.lookup(IU_TOP, {})
+    assert len(iu["seeds"]) >= 3, iu["seeds"]
+    for name, r in data.get("postsim", {}).items():
+        assert r["rtl_digest"] == sources.rtl_digest(r["target"]), name
+        assert r["harness_digest"] == sources.rtl_digest(r["harness_target"]), name
+
+
+@pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))
+def test_fp_mul_placed_and_routed(tmp_path):
+    """The flow end to end on the FP multiplier, one seed: utilization from nextpnr's JSON
+    report, a routed Fmax, the significand product on MULT18X18D blocks, a bitstream, and
+    the stored entry found by lookup."""
+    out = tmp_path / "out"
+    rc = cli.main(["fpga", "--designs", "fp_mul", "--seeds", "1", "--build-dir",
+                   str(tmp_path / "build"), "--out", str(out)])
+    assert rc == 0
+    data = json.loads((out / "fpga.json").read_text())
+    e = data["entries"]["fp_mul"]
+    print(json.dumps({k: e[k] for k in ("utilization", "fmax_mhz", "critical_path")}, indent=1))
+    for k in RESOURCES:
+        u = e["utilization"][k]
+        assert set(u) == {"bel", "used", "available", "percent"}
+        assert u["available"] > 0 and u["percent"] == round(100 * u["used"] / u["available"], 2)
+    assert e["utilization"]["LUT4"]["available"] == 83640  # the LFE5U-85F
+    assert e["utilization"]["MULT18X18D"]["used"] >= 1
+    block = e["yosys_cells"]["block"]
+    assert block.get("MULT18X18D", 0) >= 1 and not any(c.startswith("$") for c in block)
+    assert e["fmax_mhz"]["median"] > 0 and e["seeds"] == [1]
+    cp = e["critical_path"]
+    assert cp["delay_ns"] > 0 and cp["logic_levels"] >= 1
+    assert abs(1000 / cp["delay_ns"] - e["fmax_mhz"]["median"]) < 0.05 * e["fmax_mhz"]["median"]
+    assert e["rtl_digest"] == sources.rtl_digest(e["target"]) and e["tools"]["nextpnr"] != "unknown"
+    if device.find_ecppack():
+        assert e["bitstream"]["bytes"] > 100_000
+        assert (tmp_path / "build" / e["bitstream"]["file"]).is_file()
+    found = store.lookup("trisect_fp_mul", {}, directory=out)
+    assert found["fmax_mhz"] == e["fmax_mhz"]
+    assert "fp_mul" in (out / "fpga.md").read_text()
+
+
+def _live_group_members(pgid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == pgid and fields[0] != "Z":
+                out.append(int(d.name))
+    return out
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                kids.append(int(d.name))
+    return kids
+
+
+@pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))
+def test_ctrl_c_stops_the_flow_within_a_second(tmp_path):
+    """SIGINT while a tool runs: exit 130 within a second, no tool left, no result file."""
+    cmd = [sys.executable, "-m", "trisect", "fpga", "--designs", "fp_add", "--seeds", "1",
+           "--build-dir", str(tmp_path / "build"), "--out", str(tmp_path / "out")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 120
+        kids: list[int] = []
+        while time.time() < deadline and not kids and proc.poll() is None:
+            time.sleep(0.1)
+            kids = _children(proc.pid)
+        assert kids, f"no tool started: {proc.communicate()}"
+        time.sleep(0.5)
+        kids = _children(proc.pid)
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        rc = proc.wait(timeout=10)
+        elapsed = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    err = proc.stderr.read()
+    print(f"SIGINT -> exit {rc} in {elapsed:.3f} s; tools running at the signal: {kids}")
+    assert rc == 130, err
+    assert elapsed < 1.0, elapsed
+    assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("trisect: interrupted")
+    for pid in kids:
+        assert not _live_group_members(pid)
+    assert not (tmp_path / "out" / "fpga.json").exists()
