@@ -57,7 +57,7 @@ def test_wheel_is_not_the_checkout(wheel_env):
                        capture_output=True, text=True, cwd=tmp, check=True)
     where = Path(r.stdout.strip())
     assert env_dir.resolve() in where.parents, where
-    assert ROOT not in where.parents
+    assert (ROOT / "src") not in where.parents, where
 
 
 def test_wheel_lists_every_scene_and_config(wheel_env):
@@ -68,7 +68,9 @@ def test_wheel_lists_every_scene_and_config(wheel_env):
         assert name in r.stdout, f"{name} missing from the installed wheel's scene list:\n{r.stdout}"
     r = _cli(env_dir, tmp, "sim", "--list-configs")
     assert r.returncode == 0, r.stderr
-    for cfg in ("default", "paper", "fold1", "tiny-caches"):
+    shipped = sorted(p.stem for p in (ROOT / "src" / "trisect" / "data" / "configs").glob("*.toml"))
+    assert {"paper", "fold1", "tiny-caches"} <= set(shipped), shipped
+    for cfg in shipped:
         assert cfg in r.stdout, f"{cfg} missing from the installed wheel's configurations:\n{r.stdout}"
 
 

@@ -172,7 +172,7 @@ class FpgaFlow:
         ranked = sorted(per_seed, key=lambda r: r["fmax_mhz"])
         mid = ranked[(len(ranked) - 1) // 2]  # the (lower) median seed: its path and bitstream
         med = statistics.median(fmax)
-        luts = sorted({r["utilization"]["LUT4"]["used"] for r in per_seed})
+        luts = [r["utilization"]["LUT4"]["used"] for r in per_seed]
         return {
             "design": d.top, "name": d.name, "target": d.target, "params": dict(d.params),
             "device": device.DEVICE, "package": device.PACKAGE, "freq_target_mhz": self.freq_mhz,

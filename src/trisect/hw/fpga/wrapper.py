@@ -1,6 +1,6 @@
 """The I/O wrapper that makes a block placeable on its own.
 
-The IU has about a thousand port bits; the CABGA381 package has 197 user I/O pins. The
+The IU has 1,429 port bits besides the clock; the CABGA381 package has 205 user I/O pins. The
 wrapper `trisect_fpga_top` puts the block between two shift chains: every input bit is a
 flop of a serial-in chain (pin sin_i), every output bit is loaded (pin load_i) into a flop
 of a serial-out chain (pin sout_o). So the block sits between flops on all sides, as it
