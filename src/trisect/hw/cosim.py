@@ -111,6 +111,17 @@ def run_harness(exe: Path, args: list[str], label: str, title: str, log=print,
     return Run(label, title, rc, result, expected_latency)
 
 
+def run_netlist(exe: Path, args: list[str], label: str, title: str) -> tuple[Run, bool]:
+    """A harness run against a synthesized netlist (gate-level or FPGA post-synthesis), and
+    whether it compared vectors and found no mismatch."""
+    run = run_harness(exe, args, label, title, log=lambda line: None)
+    r = run.result
+    for k in ("vectors", "mismatches", "pass", "ops"):
+        if k not in r:
+            raise ToolFailed(f"{label}: no {k!r} in the harness result")
+    return run, run.exit_code == 0 and bool(r["pass"]) and r["mismatches"] == 0 and r["vectors"] > 0
+
+
 def problems(runs: list[Run]) -> list[str]:
     """Why the run failed, one line per problem; [] when every harness passed."""
     out = []

@@ -25,7 +25,7 @@ from trisect.hw.fpga.flow import FpgaFlow
 from trisect.hw.synth.designs import IU_TOP, SIM_TARGETS
 from trisect.hw.synth.flow import read_state
 from trisect.hw.synth.library import write_if_changed
-from trisect.hw.synth.process import ToolFailed, say
+from trisect.hw.synth.process import say
 
 
 def _defines(params: dict, top: str) -> dict:
@@ -75,13 +75,9 @@ def build_postsim(flow: FpgaFlow, name: str) -> tuple[Path, dict]:
 def run_postsim(flow: FpgaFlow, name: str, vectors: int, seed: int) -> dict:
     exe, rec = build_postsim(flow, name)
     label = f"fpga_{rec['design']}_seed{seed}_n{vectors}"
-    run = cosim.run_harness(exe, ["--random", vectors, "--seed", seed], label,
-                            f"post-synthesis {rec['design']}", log=lambda line: None)
+    run, passed = cosim.run_netlist(exe, ["--random", vectors, "--seed", seed], label,
+                                  f"post-synthesis {rec['design']}")
     r = run.result
-    for k in ("vectors", "mismatches", "pass", "ops"):
-        if k not in r:
-            raise ToolFailed(f"{label}: no {k!r} in the harness result")
-    passed = run.exit_code == 0 and bool(r["pass"]) and r["mismatches"] == 0 and r["vectors"] > 0
     return {**rec, "harness": r.get("harness", exe.name), "seed": seed, "requested": vectors,
             "vectors": r["vectors"], "mismatches": r["mismatches"],
             "protocol_errors": r.get("protocol_errors", 0), "per_op": r["ops"],

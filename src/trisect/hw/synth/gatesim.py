@@ -20,7 +20,7 @@ from trisect.hw.synth.designs import (DEFAULT_MULT, IU_TOP, SIM_TARGETS, Design,
                                       configured_iu_name, iu_design, make_design, tu_design)
 from trisect.hw.synth.flow import Flow, read_state
 from trisect.hw.synth.library import write_if_changed
-from trisect.hw.synth.process import ToolFailed, say
+from trisect.hw.synth.process import say
 
 GATESIM_LIB = "sky130hd"           # the design library: its netlist is the one simulated
 FP_COSIM_TOP_TARGET = SIM_TARGETS["fp"]
@@ -83,13 +83,9 @@ def run_gatesim(flow: Flow, gs: GateSim, vectors: int, seed: int) -> dict:
     exe = build_gatesim(flow, gs)
     d = gs.design
     label = f"gl_{d.name}_seed{seed}_n{vectors}"
-    run = cosim.run_harness(exe, [*gs.args, "--random", vectors, "--seed", seed], label,
-                            f"gate-level {d.name}", log=lambda line: None)
+    run, passed = cosim.run_netlist(exe, [*gs.args, "--random", vectors, "--seed", seed], label,
+                                  f"gate-level {d.name}")
     r = run.result
-    for k in ("vectors", "mismatches", "pass", "ops"):
-        if k not in r:
-            raise ToolFailed(f"{label}: no {k!r} in the harness result")
-    passed = run.exit_code == 0 and bool(r["pass"]) and r["mismatches"] == 0 and r["vectors"] > 0
     return {"design": d.name, "top": d.top, "target": d.target, "params": d.result_params(),
             "lib": GATESIM_LIB, "harness": r.get("harness", exe.name), "harness_target": gs.sim_target,
             "harness_parameters": r.get("parameters", {}),

@@ -393,13 +393,18 @@ def function_to_verilog(expr: str, pin_map: dict[str, str] | None = None) -> str
             node = f"(~{node})"
         return node
 
-    def xor_expr() -> str:
-        nonlocal pos
-        node = primary()
-        while peek() == ("op", "^"):
-            pos += 1
-            node = f"({node} ^ {primary()})"
-        return node
+    def left_assoc(operand, ops: tuple[str, ...], verilog_op: str):
+        # one precedence level of left-associative binary operators
+        def level() -> str:
+            nonlocal pos
+            node = operand()
+            while peek()[0] == "op" and peek()[1] in ops:
+                pos += 1
+                node = f"({node} {verilog_op} {operand()})"
+            return node
+        return level
+
+    xor_expr = left_assoc(primary, ("^",), "^")
 
     def and_expr() -> str:
         nonlocal pos
@@ -414,14 +419,7 @@ def function_to_verilog(expr: str, pin_map: dict[str, str] | None = None) -> str
                 return node
             node = f"({node} & {xor_expr()})"
 
-    def or_expr() -> str:
-        nonlocal pos
-        node = and_expr()
-        while peek()[0] == "op" and peek()[1] in ("|", "+"):
-            pos += 1
-            node = f"({node} | {and_expr()})"
-        return node
-
+    or_expr = left_assoc(and_expr, ("|", "+"), "|")
     out = or_expr()
     if pos != len(toks):
         raise ValueError(f"trailing tokens in liberty function {expr!r}")
