@@ -6,13 +6,10 @@ shipped results are checked against the current RTL here."""
 from __future__ import annotations
 
 import json
-import signal
-import subprocess
 import sys
-import time
-from pathlib import Path
 
 import pytest
+from interrupt_util import assert_clean_interrupt, interrupt_once_a_tool_runs
 
 from trisect import cli
 from trisect.errors import UserError
@@ -193,59 +190,10 @@ def test_fp_mul_placed_and_routed(tmp_path):
     assert "fp_mul" in (out / "fpga.md").read_text()
 
 
-def _live_group_members(pgid: int) -> list[int]:
-    out = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[2]) == pgid and fields[0] != "Z":
-                out.append(int(d.name))
-    return out
-
-
-def _children(pid: int) -> list[int]:
-    kids = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid and fields[0] != "Z":
-                kids.append(int(d.name))
-    return kids
-
-
 @pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))
 def test_ctrl_c_stops_the_flow_within_a_second(tmp_path):
     """SIGINT while a tool runs: exit 130 within a second, no tool left, no result file."""
     cmd = [sys.executable, "-m", "trisect", "fpga", "--designs", "fp_add", "--seeds", "1",
            "--build-dir", str(tmp_path / "build"), "--out", str(tmp_path / "out")]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 120
-        kids: list[int] = []
-        while time.time() < deadline and not kids and proc.poll() is None:
-            time.sleep(0.1)
-            kids = _children(proc.pid)
-        assert kids, f"no tool started: {proc.communicate()}"
-        time.sleep(0.5)
-        kids = _children(proc.pid)
-        t0 = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        rc = proc.wait(timeout=10)
-        elapsed = time.monotonic() - t0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    err = proc.stderr.read()
-    print(f"SIGINT -> exit {rc} in {elapsed:.3f} s; tools running at the signal: {kids}")
-    assert rc == 130, err
-    assert elapsed < 1.0, elapsed
-    assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("trisect: interrupted")
-    for pid in kids:
-        assert not _live_group_members(pid)
+    assert_clean_interrupt(interrupt_once_a_tool_runs(cmd))
     assert not (tmp_path / "out" / "fpga.json").exists()

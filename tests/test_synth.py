@@ -10,7 +10,6 @@ import itertools
 import json
 import re
 import shutil
-import signal
 import string
 import subprocess
 import sys
@@ -19,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from interrupt_util import assert_clean_interrupt, interrupt_once_a_tool_runs, running_in_group
 
 from trisect import cli
 from trisect._config import CONFIG, IU_CONFIGS
@@ -384,30 +384,7 @@ def test_stop_all_kills_running_tools_within_a_second(tmp_path):
     assert len(pids) == 2 and elapsed < 1.5, elapsed
     assert not (tmp_path / "3.log").exists()  # no tool starts after the stop
     for pid in pids:  # the whole process group is gone, the background sleep included
-        assert not _running_in_group(pid)
-
-
-def _procs() -> list[tuple[int, str, int, int]]:
-    """(pid, state, parent, process group) of every process."""
-    out = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            out.append((int(d.name), fields[0], int(fields[1]), int(fields[2])))
-    return out
-
-
-def _children(pid: int) -> list[int]:
-    return [p for p, state, parent, _ in _procs() if parent == pid and state != "Z"]
-
-
-def _running_in_group(pgid: int) -> list[int]:
-    """Live members of a process group (a zombie is dead: only its exit status is left,
-    and init may be slow to reap it in a container)."""
-    return [p for p, state, _, group in _procs() if group == pgid and state != "Z"]
+        assert not running_in_group(pid)
 
 
 @pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))
@@ -415,30 +392,7 @@ def test_ctrl_c_stops_synth_within_a_second(tmp_path):
     """SIGINT while Yosys runs: exit 130 within a second, no tool left running."""
     cmd = [sys.executable, "-m", "trisect", "synth", "--configs", "tu", "--lib", "sky130hd",
            "--build-dir", str(tmp_path / "build"), "--out", str(tmp_path / "out")]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 120
-        kids: list[int] = []
-        while time.time() < deadline and not kids and proc.poll() is None:
-            time.sleep(0.2)
-            kids = _children(proc.pid)
-        assert kids, f"no tool started: {proc.communicate()}"
-        time.sleep(1.0)  # let it get going
-        kids = _children(proc.pid)
-        t0 = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        rc = proc.wait(timeout=10)
-        elapsed = time.monotonic() - t0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    err = proc.stderr.read()
-    print(f"SIGINT -> exit {rc} in {elapsed:.3f} s; tools running at the signal: {kids}")
-    assert rc == 130, err
-    assert elapsed < 1.0, elapsed
-    assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("trisect: interrupted")
-    for pid in kids:
-        assert not _running_in_group(pid)
+    assert_clean_interrupt(interrupt_once_a_tool_runs(cmd, settle=1.0))
     assert not (tmp_path / "out" / "synth.json").exists()
 
 

@@ -42,3 +42,17 @@ def positive_float(text: str) -> float:
     if not (x > 0 and math.isfinite(x)):
         raise argparse.ArgumentTypeError("must be a positive number")
     return x
+
+
+def add_flow_options(p: argparse.ArgumentParser, build: str, jobs_help: str) -> None:
+    """--jobs, --out and --build-dir of the hardware flows (results into the package's data)."""
+    p.add_argument("--jobs", type=int, default=1, help=f"{jobs_help} (default 1)")
+    p.add_argument("--out", help="results directory (default: the package's, "
+                   "src/trisect/data/results in a checkout)")
+    p.add_argument("--build-dir", help=f"work directory (default <repo>/build/{build})")
+
+
+def add_netlist_run_options(p: argparse.ArgumentParser, mode: str) -> None:
+    """--vectors and --seed of a harness run against a synthesized netlist."""
+    p.add_argument("--vectors", type=int, default=100_000, help=f"{mode}: random vectors (default 100000)")
+    p.add_argument("--seed", type=int, default=1, help=f"{mode}: random seed (default 1)")

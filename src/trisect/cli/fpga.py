@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from trisect.cli.args import add_flow_options, add_netlist_run_options
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.hw import results, sources
 from trisect.hw.fpga import device, store
@@ -126,14 +127,9 @@ def register(sub) -> None:
     p.add_argument("mode", nargs="?", default="pnr", choices=MODES, help="what to run (default pnr)")
     p.add_argument("--designs", help="comma-separated designs (default: the configured IU and tu)")
     p.add_argument("--seeds", type=int, default=3, help="placer seeds 1..N (default 3)")
-    p.add_argument("--jobs", type=int, default=1, help="tools run at once (default 1)")
     p.add_argument("--freq-mhz", type=float, default=device.DEFAULT_FREQ_MHZ,
                    help=f"clock constraint for nextpnr (default {device.DEFAULT_FREQ_MHZ:g})")
     p.add_argument("--no-bitstream", action="store_true", help="skip ecppack")
-    p.add_argument("--vectors", type=int, default=100_000,
-                   help="postsim: random vectors (default 100000)")
-    p.add_argument("--seed", type=int, default=1, help="postsim: random seed (default 1)")
-    p.add_argument("--out", help="results directory (default: the package's, "
-                   "src/trisect/data/results in a checkout)")
-    p.add_argument("--build-dir", help="work directory (default <repo>/build/fpga)")
+    add_netlist_run_options(p, "postsim")
+    add_flow_options(p, "fpga", "tools run at once")
     p.set_defaults(func=main_fpga)

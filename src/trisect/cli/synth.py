@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 from trisect._config import IU_CONFIGS
+from trisect.cli.args import add_flow_options, add_netlist_run_options
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.hw import results, sources
 from trisect.hw.synth import process
@@ -314,10 +315,7 @@ def register(sub) -> None:
                         "configured one)")
     p.add_argument("--period-ns", type=float, default=DEFAULT_PERIOD_NS,
                    help=f"clock period for ABC's delay target and STA (default {DEFAULT_PERIOD_NS})")
-    p.add_argument("--jobs", type=int, default=1, help="parallel synthesis jobs (default 1)")
-    p.add_argument("--out", help="results directory (default: the package's, "
-                   "src/trisect/data/results in a checkout)")
-    p.add_argument("--build-dir", help="work directory (default <repo>/build/synth)")
+    add_flow_options(p, "synth", "parallel synthesis jobs")
     p.add_argument("--mapper", choices=["yowasp", "native"], default="yowasp",
                    help="Yosys that runs the technology mapping (default yowasp)")
     p.add_argument("--mult", choices=MULT_STYLES, default=DEFAULT_MULT,
@@ -334,8 +332,7 @@ def register(sub) -> None:
                         f"{IU_DEPTHS_DEFAULT})")
     p.add_argument("--design", default="fp",
                    help=f"gatesim: design ({', '.join(gatesim_names())}; default fp)")
-    p.add_argument("--vectors", type=int, default=100000, help="gatesim: random vectors (default 1e5)")
-    p.add_argument("--seed", type=int, default=1, help="gatesim: random seed (default 1)")
+    add_netlist_run_options(p, "gatesim")
     p.set_defaults(func=_dispatch)
 
 
