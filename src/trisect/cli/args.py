@@ -23,11 +23,17 @@ def _parse(text: str, kind, what: str):
         raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
 
 
-def image_size(text: str) -> int:
-    n = _parse(text, int, "an integer")
-    if not 1 <= n <= 16384:
-        raise argparse.ArgumentTypeError(f"must be between 1 and 16384, got {n}")
-    return n
+def int_in(lo: int, hi: int):
+    """An argparse type: an integer in lo..hi."""
+    def parse(text: str) -> int:
+        n = _parse(text, int, "an integer")
+        if not lo <= n <= hi:
+            raise argparse.ArgumentTypeError(f"must be between {lo} and {hi}, got {n}")
+        return n
+    return parse
+
+
+image_size = int_in(1, 16384)
 
 
 def thread_count(text: str) -> int:

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from trisect import outputs
 from trisect._config import IU_CONFIGS
+from trisect.cli.args import int_in
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UserError
 from trisect.hw import cosim, lint, resources, streams
 from trisect.hw.synth.process import ToolFailed
@@ -27,18 +28,6 @@ MAX_SEED = 2**64 - 1  # the harnesses' seeds are uint64
 MAX_RAYS = 1 << 28  # capture_stream uses at most one frame of primary rays anyway
 
 
-def _int_in(lo: int, hi: int):
-    def parse(text: str) -> int:
-        try:
-            n = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        if not lo <= n <= hi:
-            raise argparse.ArgumentTypeError(f"must be between {lo} and {hi}, got {n}")
-        return n
-    return parse
-
-
 def register(subparsers) -> None:
     p = subparsers.add_parser("rtl", help="lint, co-simulate and count the RTL intersection unit",
                               description=__doc__,
@@ -46,7 +35,7 @@ def register(subparsers) -> None:
     sub = p.add_subparsers(dest="rtl_command", metavar="ACTION")
     c = sub.add_parser("cosim", help="run the Verilator harnesses against the C++ model")
     c.add_argument("--full", action="store_true", help="full vector counts (docs/rtl.md)")
-    c.add_argument("--seed", type=_int_in(0, MAX_SEED), default=1)
+    c.add_argument("--seed", type=int_in(0, MAX_SEED), default=1)
     c.add_argument("--config", action="append", choices=list(IU_CONFIGS), metavar="CONFIG",
                    help=f"only this IU configuration ({', '.join(IU_CONFIGS)}; repeatable)")
     c.add_argument("--no-streams", action="store_true", help="skip the bunny/conference streams")
@@ -68,8 +57,8 @@ def register(subparsers) -> None:
     ca = sub.add_parser("capture", help="write ray/triangle pairs of a manifest scene")
     ca.add_argument("scene")
     ca.add_argument("-o", "--output", required=True)
-    ca.add_argument("--rays", type=_int_in(1, MAX_RAYS), default=10_000)
-    ca.add_argument("--seed", type=_int_in(0, MAX_SEED), default=1)
+    ca.add_argument("--rays", type=int_in(1, MAX_RAYS), default=10_000)
+    ca.add_argument("--seed", type=int_in(0, MAX_SEED), default=1)
     ca.set_defaults(func=_cmd_capture)
     p.set_defaults(func=_usage(p))
 

@@ -13,7 +13,6 @@ gives the clock (then no area is reported). See docs/simulator.md.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -22,7 +21,7 @@ from trisect._config import CONFIG
 from trisect.cli.args import image_size, positive_float
 from trisect.config import describe_configs, load_config, parse_set
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
-from trisect.outputs import atomic_group
+from trisect.outputs import atomic_group, json_text
 from trisect.render import resolve
 from trisect.sim.budget import (
     DEFAULT_MAX_CYCLES,
@@ -139,7 +138,7 @@ def run(args) -> int:
                    "counters": r["stats"], "bvh_nodes": r["bvh_nodes"], "bvh_depth": r["bvh_depth"],
                    "iu_latency": r["iu_latency"], "cull_latency": r["cull_latency"],
                    "wall_seconds": r["wall_seconds"]}
-            group.path(args.stats).write_text(json.dumps(out, indent=2, sort_keys=True) + "\n")
+            group.path(args.stats).write_text(json_text(out))
     return EXIT_OK
 
 

@@ -13,23 +13,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from trisect.hw.results import MissingResult, lookup
+from trisect.hw.synth.designs import IU_TOP as IU_DESIGN, TU_TOP as TU_DESIGN, rtl_params
 
 LIB = "sky130hd"  # the library of the area model (130 nm, as the paper's Table 3)
-IU_DESIGN, TU_DESIGN = "trisect_iu", "trisect_tu_step"
 
 
 def iu_params(cfg: dict) -> dict:
     """RTL parameters of the simulated intersection unit (rtl/trisect_iu.sv)."""
-    iu = cfg["iu"]
-    return {"Fold": iu["fold"], "Cull": int(bool(iu["cull"])), "AddStages": iu["add_stages"],
-            "MulStages": iu["mul_stages"], "RecStages": iu["rec_stages"], "CmpStages": iu["cmp_stages"],
-            "TagBits": iu["tag_bits"]}
+    return rtl_params(IU_DESIGN, cfg["iu"])
 
 
 def tu_params(cfg: dict) -> dict:
     """RTL parameters of the simulated traversal unit's node step (rtl/trisect_tu_step.sv)."""
-    iu = cfg["iu"]
-    return {"AddStages": iu["add_stages"], "MulStages": iu["mul_stages"], "TagBits": iu["tag_bits"]}
+    return rtl_params(TU_DESIGN, cfg["iu"])
 
 
 @dataclass(frozen=True)

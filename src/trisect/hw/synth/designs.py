@@ -43,7 +43,11 @@ class Design:
 def default_params(top: str) -> dict:
     """The parameters of `top` the project varies, at their configured values (what the RTL
     takes when no -G is given: trisect_pkg is generated from the same configuration)."""
-    iu = CONFIG["iu"]
+    return rtl_params(top, CONFIG["iu"])
+
+
+def rtl_params(top: str, iu: dict) -> dict:
+    """The parameters of `top` that a configuration's [iu] table sets."""
     stages = {"AddStages": iu["add_stages"], "MulStages": iu["mul_stages"],
               "RecStages": iu["rec_stages"], "CmpStages": iu["cmp_stages"]}
     if top == IU_TOP:
