@@ -27,13 +27,12 @@ module trisect_cross3 #(
   output logic [TagBits-1:0]        tag_o
 );
 
-  import trisect_fp_pkg::*;  // fp_t
+  import trisect_fp_pkg::*;  // fp_t, op_e
 
-  fp_t [5:0] prod;
-  logic [5:0]       prod_valid;
-  logic [2:0]       sub_valid;
-  logic [TagBits-1:0] prod_tag, sub_tag;
-  fp_t [5:0] op_x, op_y;
+  fp_t [5:0]          prod;
+  logic               prod_valid;
+  logic [TagBits-1:0] prod_tag;
+  fp_t [5:0]          op_x, op_y;
 
   // Products in pairs: lane k computes op_x[2k]*op_y[2k] - op_x[2k+1]*op_y[2k+1].
   fp_t [5:0] cross_x, cross_y;
@@ -50,40 +49,15 @@ module trisect_cross3 #(
   end
   assign prod_o = prod;
 
-  for (genvar i = 0; i < 6; i++) begin : gen_mul
-    logic [TagBits-1:0] tag_q;
-    trisect_fp_mul #(.Stages(MulStages), .TagBits(TagBits)) u_mul (
-      .clk_i, .rst_ni, .valid_i,
-      .a_i(op_x[i]), .b_i(op_y[i]), .tag_i,
-      .valid_o(prod_valid[i]), .y_o(prod[i]), .tag_o(tag_q)
-    );
-    if (i == 0) begin : gen_tag
-      assign prod_tag = tag_q;
-    end else begin : gen_no_tag
-      logic unused_tag;
-      assign unused_tag = ^tag_q;
-    end
-  end
+  trisect_fp_lanes #(.Lanes(6), .Op(OpMul), .Stages(MulStages), .TagBits(TagBits)) u_mul (
+    .clk_i, .rst_ni, .valid_i, .a_i(op_x), .b_i(op_y), .tag_i,
+    .valid_o(prod_valid), .y_o(prod), .tag_o(prod_tag)
+  );
 
-  for (genvar k = 0; k < 3; k++) begin : gen_sub
-    logic [TagBits-1:0] tag_q;
-    trisect_fp_add #(.Stages(AddStages), .TagBits(TagBits)) u_sub (
-      .clk_i, .rst_ni, .valid_i(prod_valid[2*k]), .sub_i(1'b1),
-      .a_i(prod[2*k]), .b_i(prod[2*k+1]), .tag_i(prod_tag),
-      .valid_o(sub_valid[k]), .y_o(c_o[k]), .tag_o(tag_q)
-    );
-    if (k == 0) begin : gen_tag
-      assign sub_tag = tag_q;
-    end else begin : gen_no_tag
-      logic unused_tag;
-      assign unused_tag = ^tag_q;
-    end
-  end
-
-  // All lanes run in lockstep: the other valid bits equal lane 0's.
-  logic unused_valid;
-  assign unused_valid = ^{prod_valid[5:1], sub_valid[2:1]};
-  assign valid_o = sub_valid[0];
-  assign tag_o   = sub_tag;
+  trisect_fp_lanes #(.Lanes(3), .Op(OpSub), .Stages(AddStages), .TagBits(TagBits)) u_sub (
+    .clk_i, .rst_ni, .valid_i(prod_valid),
+    .a_i({prod[4], prod[2], prod[0]}), .b_i({prod[5], prod[3], prod[1]}), .tag_i(prod_tag),
+    .valid_o, .y_o(c_o), .tag_o
+  );
 
 endmodule

@@ -17,49 +17,39 @@ module trisect_dot3 #(
   output logic [TagBits-1:0]        tag_o
 );
 
-  import trisect_fp_pkg::*;  // fp_t
+  import trisect_fp_pkg::*;  // fp_t, op_e
 
-  fp_t [2:0] prod;
-  logic [2:0]       prod_valid;
+  fp_t [2:0]          prod;
+  logic               prod_valid;
   logic [TagBits-1:0] prod_tag, sum_tag;
-  fp_t sum01, prod2_q;
-  logic        sum_valid, prod2_valid;
+  fp_t                sum01, prod2_q;
+  logic               sum_valid;
 
-  for (genvar i = 0; i < 3; i++) begin : gen_mul
-    logic [TagBits-1:0] tag_q;
-    trisect_fp_mul #(.Stages(MulStages), .TagBits(TagBits)) u_mul (
-      .clk_i, .rst_ni, .valid_i,
-      .a_i(a_i[i]), .b_i(b_i[i]), .tag_i,
-      .valid_o(prod_valid[i]), .y_o(prod[i]), .tag_o(tag_q)
-    );
-    if (i == 0) begin : gen_tag
-      assign prod_tag = tag_q;
-    end else begin : gen_no_tag
-      logic unused_tag;
-      assign unused_tag = ^tag_q;
-    end
-  end
+  trisect_fp_lanes #(.Lanes(3), .Op(OpMul), .Stages(MulStages), .TagBits(TagBits)) u_mul (
+    .clk_i, .rst_ni, .valid_i, .a_i, .b_i, .tag_i,
+    .valid_o(prod_valid), .y_o(prod), .tag_o(prod_tag)
+  );
 
   trisect_fp_add #(.Stages(AddStages), .TagBits(TagBits)) u_add01 (
-    .clk_i, .rst_ni, .valid_i(prod_valid[0]), .sub_i(1'b0),
+    .clk_i, .rst_ni, .valid_i(prod_valid), .sub_i(1'b0),
     .a_i(prod[0]), .b_i(prod[1]), .tag_i(prod_tag),
     .valid_o(sum_valid), .y_o(sum01), .tag_o(sum_tag)
   );
 
+  // The third product waits while the first sum forms (its valid is the first sum's).
+  logic prod2_valid;
   trisect_pipe #(.Width($bits(fp_t)), .Depth(AddStages)) u_prod2_dly (
-    .clk_i, .rst_ni, .valid_i(prod_valid[2]), .data_i(prod[2]),
+    .clk_i, .rst_ni, .valid_i(prod_valid), .data_i(prod[2]),
     .valid_o(prod2_valid), .data_o(prod2_q)
   );
 
-  logic add2_valid;
   trisect_fp_add #(.Stages(AddStages), .TagBits(TagBits)) u_add2 (
     .clk_i, .rst_ni, .valid_i(sum_valid), .sub_i(1'b0),
     .a_i(sum01), .b_i(prod2_q), .tag_i(sum_tag),
-    .valid_o(add2_valid), .y_o(y_o), .tag_o(tag_o)
+    .valid_o, .y_o, .tag_o
   );
 
   logic unused_valid;
-  assign unused_valid = ^{prod_valid[1], prod2_valid};
-  assign valid_o = add2_valid;
+  assign unused_valid = prod2_valid;
 
 endmodule

@@ -26,9 +26,7 @@ module trisect_fp_add #(
   localparam int unsigned SigBits = ManBits + 1;
   localparam int unsigned ExtBits = SigBits + 3;   // significand + guard, round, sticky
   localparam int unsigned SumBits = ExtBits + 1;   // + carry
-  localparam int unsigned ExpW = ExpBits + 2;      // signed exponent after normalization
   localparam int unsigned LzBits = $clog2(SumBits + 1);
-  localparam logic [ExpW-1:0] ExpMax = ExpW'((1 << ExpBits) - 1);
   localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
   localparam int unsigned OutStages = Stages - MidStages;
 
@@ -44,6 +42,7 @@ module trisect_fp_add #(
   } mid_t;
 
   mid_t mid_d, mid_q;
+  logic mid_valid;
 
   // Front half ---------------------------------------------------------------------------
   // Ordered by exponent only (an 8-bit compare, not the full magnitude): with equal exponents
@@ -126,20 +125,14 @@ module trisect_fp_add #(
     end
   end
 
-  logic mid_valid;
   trisect_pipe #(.Width($bits(mid_t)), .Depth(MidStages)) u_mid (
-    .clk_i, .rst_ni,
-    .valid_i(valid_i), .data_i(mid_d),
-    .valid_o(mid_valid), .data_o(mid_q)
+    .clk_i, .rst_ni, .valid_i, .data_i(mid_d), .valid_o(mid_valid), .data_o(mid_q)
   );
 
-  // Back half ----------------------------------------------------------------------------
+  // Back half: normalize, round, pack ------------------------------------------------------
   logic [LzBits-1:0]  lz;
   logic [SumBits-1:0] norm;
-  logic [SigBits-1:0] sig;
-  logic               guard, sticky, round_up;
-  logic [SigBits:0]   sig_r;
-  logic [ExpW-1:0]    exp_n, exp_r;
+  exp_w_t             exp_n;
   fp_t                y_d;
 
   always_comb begin
@@ -150,34 +143,15 @@ module trisect_fp_add #(
         lz = LzBits'(SumBits - 1 - i);
       end
     end
-    norm     = mid_q.sum << lz;
-    sig      = norm[SumBits-1 -: SigBits];
-    guard    = norm[SumBits-1-SigBits];
-    sticky   = |norm[SumBits-2-SigBits:0];
-    exp_n    = ExpW'(mid_q.exp) + ExpW'(1) - ExpW'(lz);
-    round_up = guard && (sticky || sig[0]);
-    sig_r    = {1'b0, sig} + (SigBits+1)'(round_up);
-    exp_r    = sig_r[SigBits] ? exp_n + ExpW'(1) : exp_n;
-
-    y_d = '{sign: mid_q.sign, exp: exp_r[ExpBits-1:0], man: sig_r[ManBits-1:0]};
-    if (mid_q.special == SpNan) begin
-      y_d = CanonNan;
-    end else if (mid_q.special == SpInf) begin
-      y_d = inf(mid_q.sign);
-    end else if (mid_q.special == SpZero) begin
-      y_d = zero(mid_q.sign);
-    end else if (mid_q.sum == '0) begin
-      y_d = zero(1'b0);                                          // x + (-x) = +0
-    end else if (!exp_r[ExpW-1] && (exp_r >= ExpMax)) begin
-      y_d = inf(mid_q.sign);                                     // overflow
-    end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
-      y_d = zero(mid_q.sign);                                    // tiny after rounding
-    end
+    norm  = mid_q.sum << lz;
+    exp_n = exp_w_t'(mid_q.exp) + exp_w_t'(1) - exp_w_t'(lz);
+    y_d   = round_pack(mid_q.special, mid_q.sum == '0, mid_q.sign, exp_n,
+                       norm[SumBits-1 -: SigBits], norm[SumBits-1-SigBits],
+                       |norm[SumBits-2-SigBits:0]);
   end
 
   trisect_pipe #(.Width($bits(fp_t) + TagBits), .Depth(OutStages)) u_out (
-    .clk_i, .rst_ni,
-    .valid_i(mid_valid), .data_i({y_d, mid_q.tag}),
+    .clk_i, .rst_ni, .valid_i(mid_valid), .data_i({y_d, mid_q.tag}),
     .valid_o(valid_o), .data_o({y_o, tag_o})
   );
 

@@ -76,8 +76,7 @@ module trisect_fp_cmp #(
   assign unused_inf = ca.inf ^ cb.inf;
 
   trisect_pipe #(.Width(3 + 2 * $bits(fp_t) + TagBits), .Depth(Stages)) u_out (
-    .clk_i, .rst_ni,
-    .valid_i(valid_i), .data_i({lt_d, le_d, eq_d, min_d, max_d, tag_i}),
+    .clk_i, .rst_ni, .valid_i, .data_i({lt_d, le_d, eq_d, min_d, max_d, tag_i}),
     .valid_o(valid_o), .data_o({lt_o, le_o, eq_o, min_o, max_o, tag_o})
   );
 

@@ -24,9 +24,7 @@ module trisect_fp_mul #(
 
   localparam int unsigned SigBits = ManBits + 1;
   localparam int unsigned ProdBits = 2 * SigBits;
-  localparam int unsigned ExpW = ExpBits + 2;  // signed, unbounded exponent range of a product
-  localparam logic [ExpW-1:0] Bias = ExpW'((1 << (ExpBits - 1)) - 1);
-  localparam logic [ExpW-1:0] ExpMax = ExpW'((1 << ExpBits) - 1);
+  localparam exp_w_t Bias = exp_w_t'((1 << (ExpBits - 1)) - 1);
   localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
   localparam int unsigned OutStages = Stages - MidStages;
 
@@ -36,12 +34,13 @@ module trisect_fp_mul #(
   typedef struct packed {
     special_e              special;   // result fully decided by the operand classes
     logic                  sign;
-    logic [ExpW-1:0]       exp;       // ea + eb - bias, signed
+    exp_w_t                exp;       // ea + eb - bias, signed
     logic [ProdBits-1:0]   prod;      // exact significand product in [2^(2M), 2^(2M+2))
     logic [TagBits-1:0]    tag;
   } mid_t;
 
   mid_t mid_d, mid_q;
+  logic mid_valid;
 
   fp_class_t ca, cb;
 
@@ -53,7 +52,7 @@ module trisect_fp_mul #(
     mid_d           = '0;
     mid_d.tag       = tag_i;
     mid_d.sign      = a_i.sign ^ b_i.sign;
-    mid_d.exp       = ExpW'(a_i.exp) + ExpW'(b_i.exp) - Bias;
+    mid_d.exp       = exp_w_t'(a_i.exp) + exp_w_t'(b_i.exp) - Bias;
     mid_d.prod      = ProdBits'({1'b1, a_i.man}) * ProdBits'({1'b1, b_i.man});
     if (ca.nan || cb.nan || (ca.zero && cb.inf) || (ca.inf && cb.zero)) begin
       mid_d.special = SpNan;
@@ -64,18 +63,14 @@ module trisect_fp_mul #(
     end
   end
 
-  logic mid_valid;
   trisect_pipe #(.Width($bits(mid_t)), .Depth(MidStages)) u_mid (
-    .clk_i, .rst_ni,
-    .valid_i(valid_i), .data_i(mid_d),
-    .valid_o(mid_valid), .data_o(mid_q)
+    .clk_i, .rst_ni, .valid_i, .data_i(mid_d), .valid_o(mid_valid), .data_o(mid_q)
   );
 
-  // Back half ----------------------------------------------------------------------------
+  // Back half: pick the product's binade, round, pack ------------------------------------
   logic [SigBits-1:0] sig;
-  logic               guard, sticky, round_up;
-  logic [SigBits:0]   sig_r;
-  logic [ExpW-1:0]    exp_n, exp_r;
+  logic               guard, sticky;
+  exp_w_t             exp_n;
   fp_t                y_d;
 
   always_comb begin
@@ -83,34 +78,18 @@ module trisect_fp_mul #(
       sig    = mid_q.prod[ProdBits-1 -: SigBits];
       guard  = mid_q.prod[SigBits-1];
       sticky = |mid_q.prod[SigBits-2:0];
-      exp_n  = mid_q.exp + ExpW'(1);
+      exp_n  = mid_q.exp + exp_w_t'(1);
     end else begin
       sig    = mid_q.prod[ProdBits-2 -: SigBits];
       guard  = mid_q.prod[SigBits-2];
       sticky = |mid_q.prod[SigBits-3:0];
       exp_n  = mid_q.exp;
     end
-    round_up = guard && (sticky || sig[0]);
-    sig_r    = {1'b0, sig} + (SigBits+1)'(round_up);
-    exp_r    = sig_r[SigBits] ? exp_n + ExpW'(1) : exp_n;
-
-    y_d = '{sign: mid_q.sign, exp: exp_r[ExpBits-1:0], man: sig_r[ManBits-1:0]};
-    if (mid_q.special == SpNan) begin
-      y_d = CanonNan;
-    end else if (mid_q.special == SpInf) begin
-      y_d = inf(mid_q.sign);
-    end else if (mid_q.special == SpZero) begin
-      y_d = zero(mid_q.sign);
-    end else if (!exp_r[ExpW-1] && (exp_r >= ExpMax)) begin
-      y_d = inf(mid_q.sign);                                     // overflow
-    end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
-      y_d = zero(mid_q.sign);                                    // tiny after rounding
-    end
+    y_d = round_pack(mid_q.special, 1'b0, mid_q.sign, exp_n, sig, guard, sticky);
   end
 
   trisect_pipe #(.Width($bits(fp_t) + TagBits), .Depth(OutStages)) u_out (
-    .clk_i, .rst_ni,
-    .valid_i(mid_valid), .data_i({y_d, mid_q.tag}),
+    .clk_i, .rst_ni, .valid_i(mid_valid), .data_i({y_d, mid_q.tag}),
     .valid_o(valid_o), .data_o({y_o, tag_o})
   );
 

@@ -1,7 +1,7 @@
 // Reciprocal REC (docs/fp-semantics.md): lookup table of 2^RecIndexBits segments plus a
 // second-order Taylor correction, evaluated in integer fixed point exactly as the model
 // does. Not IEEE-rounded (within 1 ulp). Binary32 only: the table is generated for the
-// 23-bit significand from config/trisect.toml (trisect_pkg::rec_c0/rec_c1/rec_c2).
+// 23-bit significand from config/trisect.toml (trisect_pkg::RecC0/RecC1/RecC2).
 //
 // Front half: table lookup, c1*dx and dx^2. Back half: c2*dx^2 and the sum, then round and
 // pack. With Stages >= 1 the first register sits between the halves; with Stages >= 2 the
@@ -38,7 +38,6 @@ module trisect_fp_rec #(
   localparam int unsigned SqW = 2 * R - S;             // dxi^2 <= 2^(2R), after >> S
   localparam int unsigned P2W = W2 + SqW + 1;          // c2*sq
   localparam int unsigned YW  = W0 + 2;                // signed y
-  localparam int unsigned ExpW = ExpBits + 2;
   localparam int unsigned MidStages = (Stages > 0) ? 1 : 0;
   localparam int unsigned SumStages = (Stages > 1) ? 1 : 0;
   localparam int unsigned OutStages = Stages - MidStages - SumStages;
@@ -57,6 +56,7 @@ module trisect_fp_rec #(
   } mid_t;
 
   mid_t mid_d, mid_q;
+  logic mid_valid;
 
   // Front half ---------------------------------------------------------------------------
   exp_t                  ea;
@@ -76,7 +76,7 @@ module trisect_fp_rec #(
     idx = fa[ManBits-1 -: K];
     // dxi = r - 2^(R-1): the offset from the segment midpoint, in [-2^(R-1), 2^(R-1)).
     dxi = $signed({1'b0, fa[R-1:0]}) - $signed(DxW'(1 << (R - 1)));
-    c1  = rec_c1(idx);
+    c1  = RecC1[idx];
     p1  = $signed({1'b0, c1}) * $signed(dxi);
     dxe = DxeW'(dxi);
     dx2 = $unsigned(dxe * dxe);
@@ -86,8 +86,8 @@ module trisect_fp_rec #(
     mid_d.sign = a_i.sign;
     mid_d.exp  = ea;
     mid_d.pow2 = (fa == '0);
-    mid_d.c0   = rec_c0(idx);
-    mid_d.c2   = rec_c2(idx);
+    mid_d.c0   = RecC0[idx];
+    mid_d.c2   = RecC2[idx];
     mid_d.t1   = p1 >>> Sh1;
     mid_d.sq   = (SqW+1)'(dx2 >> S);
     if (ca.nan) begin
@@ -99,11 +99,8 @@ module trisect_fp_rec #(
     end
   end
 
-  logic mid_valid;
   trisect_pipe #(.Width($bits(mid_t)), .Depth(MidStages)) u_mid (
-    .clk_i, .rst_ni,
-    .valid_i(valid_i), .data_i(mid_d),
-    .valid_o(mid_valid), .data_o(mid_q)
+    .clk_i, .rst_ni, .valid_i, .data_i(mid_d), .valid_o(mid_valid), .data_o(mid_q)
   );
 
   // Back half, first part: c2*dx^2 and the three-term sum ------------------------------
@@ -118,6 +115,7 @@ module trisect_fp_rec #(
 
   logic [P2W-1:0] p2;
   sum_t sum_d, sum_q;
+  logic sum_valid;
 
   always_comb begin
     p2 = P2W'(mid_q.c2) * P2W'(mid_q.sq);
@@ -129,17 +127,14 @@ module trisect_fp_rec #(
     sum_d.tag     = mid_q.tag;
   end
 
-  logic sum_valid;
   trisect_pipe #(.Width($bits(sum_t)), .Depth(SumStages)) u_sum (
-    .clk_i, .rst_ni,
-    .valid_i(mid_valid), .data_i(sum_d),
-    .valid_o(sum_valid), .data_o(sum_q)
+    .clk_i, .rst_ni, .valid_i(mid_valid), .data_i(sum_d), .valid_o(sum_valid), .data_o(sum_q)
   );
 
   // Back half, second part: round and pack -----------------------------------------------
   logic [YW-1:0]        q;
   man_t                 frac;
-  logic [ExpW-1:0]      exp_r;
+  exp_w_t               exp_r;
   fp_t                  y_d;
 
   always_comb begin
@@ -148,27 +143,18 @@ module trisect_fp_rec #(
     if (sum_q.pow2 || q[ManBits+1]) begin
       // exact power of two, or the rounded significand reached 2.0 (q = 2^24): 1.0 * 2^+1
       frac  = '0;
-      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1)) - ExpW'(sum_q.exp);
+      exp_r = exp_w_t'(2 * ((1 << (ExpBits - 1)) - 1)) - exp_w_t'(sum_q.exp);
     end else begin
       frac  = q[ManBits-1:0];
-      exp_r = ExpW'(2 * ((1 << (ExpBits - 1)) - 1) - 1) - ExpW'(sum_q.exp);
+      exp_r = exp_w_t'(2 * ((1 << (ExpBits - 1)) - 1) - 1) - exp_w_t'(sum_q.exp);
     end
-
-    y_d = '{sign: sum_q.sign, exp: exp_r[ExpBits-1:0], man: frac};
-    if (sum_q.special == SpNan) begin
-      y_d = CanonNan;
-    end else if (sum_q.special == SpInf) begin
-      y_d = inf(sum_q.sign);
-    end else if (sum_q.special == SpZero) begin
-      y_d = zero(sum_q.sign);
-    end else if (exp_r[ExpW-1] || (exp_r == '0)) begin
-      y_d = zero(sum_q.sign);                       // 2^-127 and below flush to zero
-    end
+    // 1/x cannot overflow (the smallest normal's reciprocal is finite); 2^-127 and below
+    // flush to zero.
+    y_d = pack(sum_q.special, 1'b0, 1'b0, sum_q.sign, exp_r, frac);
   end
 
   trisect_pipe #(.Width($bits(fp_t) + TagBits), .Depth(OutStages)) u_out (
-    .clk_i, .rst_ni,
-    .valid_i(sum_valid), .data_i({y_d, sum_q.tag}),
+    .clk_i, .rst_ni, .valid_i(sum_valid), .data_i({y_d, sum_q.tag}),
     .valid_o(valid_o), .data_o({y_o, tag_o})
   );
 

@@ -19,7 +19,7 @@ from trisect.hw.fpga.designs import default_designs, fpga_design, parse_designs
 from trisect.hw.fpga.pnr_report import clock_timing, utilization
 from trisect.hw.fpga.wrapper import wrapper_verilog
 from trisect.hw.synth.designs import IU_TOP, TU_TOP
-from trisect.hw.synth.process import ToolFailed
+from trisect.errors import ToolFailed
 
 
 def _tools_missing() -> str | None:

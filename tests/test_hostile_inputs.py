@@ -87,6 +87,10 @@ MESH_CASES = {
     "float_index.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2.0 3\n", ["malformed face index '2.0'"]),
     "minus_minus.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 --2 3\n", ["malformed face index '--2'"]),
     "vertices_only.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", ["no faces"]),
+    "empty.obj": ("", ["empty file"]),
+    "comments_only.obj": ("# nothing\n\n", ["no faces"]),
+    "pos_inf.obj": ("v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n", ["line 2", "non-finite"]),
+    "binary.obj": (b"\x00\x01\x02garbage", ["not a text OBJ"]),
     "blank.obj": ("\n\n \n\t\n", ["empty file"]),
     "long_line.obj": ("v " + "1" * (obj.MAX_LINE_BYTES + 10), ["longer than"]),
     # --- PLY, ASCII
@@ -141,6 +145,7 @@ MESH_CASES = {
     "garbage_after_magic.obj.gz": (b"\x1f\x8b\x08\x00" + bytes(range(256)) * 4, ["gzip"]),
     "mesh.stl": ("solid\n", ["unknown mesh format"]),
     "mesh.obj.zip": ("", ["unknown mesh format"]),
+    "noext": ("v 0 0 0\n", ["unknown mesh format"]),
 }
 
 

@@ -1,5 +1,5 @@
-"""Mesh loading: good files in every supported form, and every kind of bad file giving a
-SceneError that names the file and the problem (small files generated in tmp_path)."""
+"""Mesh loading: good files in every supported form (small files generated in tmp_path);
+missing paths. Bad file contents: tests/test_hostile_inputs.py."""
 from __future__ import annotations
 
 import gzip
@@ -110,52 +110,7 @@ def test_degenerate_triangles_kept(tmp_path):
     assert len(m.faces) == 4
 
 
-# ---- bad input: every case names the file and says what is wrong ------------------------
-
-BAD_CASES = {
-    "empty.obj": ("", "empty file"),
-    "comments.obj": ("# nothing\n\n", "no faces"),
-    "nan.obj": ("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "non-finite"),
-    "inf.obj": ("v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n", "non-finite"),
-    "big.obj": ("v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n", "overflows float32"),
-    "oob.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "refers to vertex 4"),
-    "zero.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "refers to vertex 0"),
-    "negoob.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n", "refers to vertex -4"),
-    "badv.obj": ("v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n", "line 2: malformed vertex"),
-    "shortv.obj": ("v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "line 1: malformed vertex"),
-    "badf.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 two 3\n", "malformed face index 'two'"),
-    "line.obj": ("v 0 0 0\nv 1 0 0\nf 1 2\n", "at least 3"),
-    "binary.obj": (b"\x00\x01\x02garbage", "not a text OBJ"),
-    "mesh.stl": ("solid x\nendsolid x\n", "unknown mesh format"),
-    "noext": ("v 0 0 0\n", "unknown mesh format"),
-    "empty.ply": ("", "empty file"),
-    "notply.ply": ("this is not ply\n", "not a PLY file"),
-    "points.ply": ("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                   "property float z\nend_header\n0 0 0\n", "no faces"),
-    "nan.ply": (ply_ascii([(0, 0, 0), (float("nan"), 0, 0), (0, 1, 0)], [(0, 1, 2)]), "non-finite"),
-    "oob.ply": (ply_ascii(SQ_V, [(0, 1, 7)]), "refers to vertex 7"),
-    "trunc.ply": (ply_binary(SQ_V, SQ_F)[:-10], "PLY"),
-    "notgz.obj.gz": ("v 0 0 0\n", "corrupt gzip"),
-}
-
-
-@pytest.mark.parametrize("name", sorted(BAD_CASES))
-def test_bad_files(tmp_path, name):
-    data, expect = BAD_CASES[name]
-    p = write(tmp_path, name, data)
-    with pytest.raises(SceneError) as ei:
-        load_mesh(p)
-    msg = str(ei.value)
-    assert str(p) in msg, msg
-    assert expect in msg, msg
-    assert isinstance(ei.value, ValueError)
-
-
-def test_truncated_gzip(tmp_path):
-    blob = gzip.compress((TRI_OBJ * 200).encode())
-    p = write(tmp_path, "cut.obj.gz", blob[: len(blob) // 2])
-    with pytest.raises(SceneError, match="truncated gzip"):
-        load_mesh(p)
+# ---- bad input: the table of hostile mesh files is tests/test_hostile_inputs.py MESH_CASES
 
 
 def test_missing_file_and_directory(tmp_path):

@@ -342,11 +342,11 @@ def test_lookup_refuses_unknown_parameters_and_old_schemas(tmp_path):
 
 
 def test_shipped_results_are_of_the_current_rtl():
-    """Every stored figure (synth.json, the sweeps, the gate-level runs) was produced from the
+    """Every stored figure (synth.json, the sweeps, the gate-level and FPGA runs) was produced from the
     RTL as it is now; a stale one names the command that refreshes it."""
     stale = results.stale()
     assert not stale, "stale synthesis results:\n" + "\n".join(stale)
-    for name in ("synth.json", "sweep.json", "iu_depth.json", "gatesim.json"):
+    for name in ("synth.json", "sweep.json", "iu_depth.json", "gatesim.json", "fpga.json"):
         assert (results.results_dir() / name).is_file(), name
     # the configured unit's entries exist (the simulator's clock and area)
     results.lookup(designs.IU_TOP, {})

@@ -583,13 +583,12 @@ def gen_sv(keys: list[Key], tables) -> str:
     v = {k.path: k.default for k in keys}
     w_index = v["rec.index_bits"]
     widths = (v["rec.c0_frac_bits"], v["rec.c1_frac_bits"], v["rec.c2_frac_bits"])
-    for name, tab, w in zip(("rec_c0", "rec_c1", "rec_c2"), tables, widths):
-        out += ["", f"  // Reciprocal table: value = entry / 2^{w}.",
-                f"  function automatic logic [{w - 1}:0] {name}(input logic [{w_index - 1}:0] idx);",
-                "    unique case (idx)"]
-        for i, x in enumerate(tab):
-            out.append(f"      {w_index}'d{i}: {name} = {w}'h{x:x};")
-        out += ["      default: " + name + " = '0;", "    endcase", "  endfunction"]
+    n = 1 << w_index
+    for name, tab, w in zip(("RecC0", "RecC1", "RecC2"), tables, widths):
+        # one packed constant per coefficient, entry n-1 first: RecC0[idx] is entry idx
+        word = sum(int(x) << (w * i) for i, x in enumerate(tab))
+        out += ["", f"  // Reciprocal table, one entry per segment: value = entry / 2^{w}.",
+                f"  localparam logic [{n - 1}:0][{w - 1}:0] {name} = {n * w}'h{word:0{(n * w + 3) // 4}x};"]
     out += ["", "endpackage", ""]
     return "\n".join(out)
 

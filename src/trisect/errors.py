@@ -9,3 +9,12 @@ EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 class UserError(Exception):
     """A problem with the user's input or environment: printed as one clear line, exit 2."""
+
+
+class ToolFailed(RuntimeError):
+    """An external tool (Yosys, nextpnr, OpenSTA, Verilator, a harness) exited with an error;
+    the message has the tail of its log. Exit 1."""
+
+
+class Interrupted(Exception):
+    """The run was stopped (Ctrl-C, SIGTERM) while a tool ran or before it started. Exit 130."""

@@ -7,7 +7,8 @@ import importlib
 import signal
 import sys
 
-from trisect.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UserError
+from trisect.errors import (EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, Interrupted,
+                            ToolFailed, UserError)
 
 # Subcommand modules, in the order `trisect --help` lists them.
 COMMANDS = ("trisect.cli.render", "trisect.cli.sim", "trisect.cli.sweep", "trisect.cli.bench", "trisect.cli.synth", "trisect.cli.rtl", "trisect.cli.fpga")
@@ -51,6 +52,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"trisect: error: {exc.strerror or exc}"
               + (f": {exc.filename}" if exc.filename else ""), file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
+    except ToolFailed as exc:
+        print(f"trisect {args.command}: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    except (KeyboardInterrupt, Interrupted):
         print("trisect: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -6,6 +6,19 @@ import argparse
 import math
 
 
+def add_command(sub, name: str, help: str, doc: str | None, epilog: str | None = None,
+                modes: tuple[str, ...] | None = None) -> argparse.ArgumentParser:
+    """One (sub)command in the style of every trisect command: its module's docstring as the
+    description, the examples / exit codes as the epilog, both shown as written; with `modes`,
+    a leading optional MODE argument whose default is the first."""
+    p = sub.add_parser(name, help=help, description=doc, epilog=epilog,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    if modes:
+        p.add_argument("mode", nargs="?", default=modes[0], choices=modes,
+                       help=f"what to run (default {modes[0]})")
+    return p
+
+
 def vec3(text: str) -> tuple[float, float, float]:
     try:
         v = tuple(float(x) for x in text.split(","))

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from trisect._config import CONFIG
 from trisect.bench import embree, fp, paper
-from trisect.cli.args import image_size, thread_count
+from trisect.cli.args import add_command, image_size, thread_count
 from trisect.cli.sim import (
     BUDGET_HELP,
     add_simulation_options,
@@ -108,12 +108,10 @@ def run_paper(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("bench", help="run a benchmark or long verification",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "bench", "run a benchmark or long verification", __doc__)
     bench = p.add_subparsers(dest="bench", metavar="NAME", required=True)
 
-    f = bench.add_parser("fp", help="host FP path vs integer reference (>= 1e8 pairs), REC error",
-                         description=fp.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    f = add_command(bench, "fp", "host FP path vs integer reference (>= 1e8 pairs), REC error", fp.__doc__)
     f.add_argument("--pairs", type=_pairs, default=fp.DEFAULT_PAIRS,
                    help="random pairs per operation (default %(default).0e)")
     f.add_argument("--seed", type=_seed, default=fp.DEFAULT_SEED, help="random seed (printed; replay with it)")
@@ -121,8 +119,8 @@ def register(sub) -> None:
     f.add_argument("--json", metavar="FILE", help="write the report as JSON")
     f.set_defaults(func=run_fp)
 
-    e = bench.add_parser("embree", help="agreement with Embree on the six scenes; build and render time ratios",
-                         description=embree.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    e = add_command(bench, "embree", "agreement with Embree on the six scenes; build and render time ratios",
+                    embree.__doc__)
     e.add_argument("scenes", nargs="*", default=list(embree.BENCH_SCENES), help="manifest scenes (default: all six)")
     e.add_argument("--repeat", type=int, default=embree.MIN_REPEAT,
                    help=f"runs per timing; the median is reported (>= {embree.MIN_REPEAT})")
@@ -136,9 +134,8 @@ def register(sub) -> None:
                    help="conference render / embreex target ratio (default %(default)s)")
     e.set_defaults(func=run_embree)
 
-    q = bench.add_parser("paper", help="simulator on the six scenes: the paper's Tables 1 and 3 side by side, targets",
-                         description=paper.__doc__, epilog=BUDGET_HELP,
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    q = add_command(bench, "paper", "simulator on the six scenes: the paper's Tables 1 and 3 side by side, targets",
+                    paper.__doc__, BUDGET_HELP)
     q.add_argument("--out", default="out/paper", help="report directory (default %(default)s)")
     q.add_argument("--scenes", default=",".join(paper.SCENES), help="comma-separated subset (default: all six)")
     q.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])

@@ -11,15 +11,13 @@ Modes:
 """
 from __future__ import annotations
 
-import argparse
 import datetime as _dt
-import sys
 import time
 from pathlib import Path
 
-from trisect.cli.args import add_flow_options, add_netlist_run_options
+from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
-from trisect.hw import results, sources
+from trisect.hw import doc_figures, results, sources
 from trisect.hw.fpga import device, store
 from trisect.hw.fpga.designs import (POSTSIM_NAMES, default_designs, design_names, fpga_design,
                                      parse_designs)
@@ -27,7 +25,7 @@ from trisect.hw.fpga.flow import FpgaFlow, run_designs
 from trisect.hw.fpga.postsim import run_postsim
 from trisect.hw.fpga.report import write_markdown
 from trisect.hw.synth import process
-from trisect.hw.synth.process import Interrupted, ToolFailed, fmt_time, say
+from trisect.hw.synth.process import fmt_time, say
 
 MODES = ("pnr", "postsim", "report")
 MAX_SEEDS = 32
@@ -62,7 +60,8 @@ def main_fpga(args) -> int:
     names = _validate(args)
     out = Path(args.out) if args.out else results.results_dir()
     if args.mode == "report":
-        say(f"wrote {write_markdown(out)}")
+        md, docs = write_markdown(out), doc_figures.refresh(out)
+        say(f"wrote {md}" + "".join(f", updated {d}" for d in docs))
         return EXIT_OK
     repo = sources.repo_root()
     # absolute: YoWASP only sees the directories it mounts (tools.yowasp_env), not the cwd
@@ -71,37 +70,31 @@ def main_fpga(args) -> int:
     t0 = time.time()
     process.reset_stop()
     rc = EXIT_OK
-    try:
-        flow = FpgaFlow(repo, build, args.freq_mhz, bitstream=not args.no_bitstream)
-        freq = "" if args.freq_mhz == device.DEFAULT_FREQ_MHZ else f" --freq-mhz {args.freq_mhz:g}"
-        if args.mode == "pnr":
-            seeds = list(range(1, args.seeds + 1))
-            command = f"trisect fpga --designs {','.join(names)} --seeds {args.seeds}{freq}"
-            say(f"trisect fpga: {len(names)} design(s) x {len(seeds)} seed(s) on {device.DEVICE} "
-                f"{device.PACKAGE}, {args.freq_mhz:g} MHz constraint, {args.jobs} job(s); "
-                f"build dir {build}")
-            entries = run_designs(flow, [fpga_design(n) for n in names], seeds, args.jobs)
-            for e in entries.values():
-                e["command"] = command
-            store.merge(out, "entries", entries, _meta(flow, repo, command))
-        else:
-            recs = {}
-            for n in names:
-                r = run_postsim(flow, n, args.vectors, args.seed)
-                say(f"  post-synthesis {r['design']}: {r['vectors']:,} vectors, {r['mismatches']} "
-                    f"mismatches -> {'PASS' if r['passed'] else 'FAIL'} (seed {r['seed']}; "
-                    f"{r['netlist']})")
-                if not r["passed"]:
-                    rc = EXIT_FAILURE
-                    if r.get("first_mismatch"):
-                        say(f"  first mismatch: {r['first_mismatch']}")
-                recs[r["design"]] = r
-            store.merge(out, "postsim", recs, _meta(flow, repo, recs[next(iter(recs))]["command"]))
-    except Interrupted:
-        raise KeyboardInterrupt from None  # the CLI's exit 130
-    except ToolFailed as exc:
-        print(f"trisect fpga: {exc}", file=sys.stderr)
-        return EXIT_FAILURE
+    flow = FpgaFlow(repo, build, args.freq_mhz, bitstream=not args.no_bitstream)
+    freq = "" if args.freq_mhz == device.DEFAULT_FREQ_MHZ else f" --freq-mhz {args.freq_mhz:g}"
+    if args.mode == "pnr":
+        seeds = list(range(1, args.seeds + 1))
+        command = f"trisect fpga --designs {','.join(names)} --seeds {args.seeds}{freq}"
+        say(f"trisect fpga: {len(names)} design(s) x {len(seeds)} seed(s) on {device.DEVICE} "
+            f"{device.PACKAGE}, {args.freq_mhz:g} MHz constraint, {args.jobs} job(s); "
+            f"build dir {build}")
+        entries = run_designs(flow, [fpga_design(n) for n in names], seeds, args.jobs)
+        for e in entries.values():
+            e["command"] = command
+        store.merge(out, "entries", entries, _meta(flow, repo, command))
+    else:
+        recs = {}
+        for n in names:
+            r = run_postsim(flow, n, args.vectors, args.seed)
+            say(f"  post-synthesis {r['design']}: {r['vectors']:,} vectors, {r['mismatches']} "
+                f"mismatches -> {'PASS' if r['passed'] else 'FAIL'} (seed {r['seed']}; "
+                f"{r['netlist']})")
+            if not r["passed"]:
+                rc = EXIT_FAILURE
+                if r.get("first_mismatch"):
+                    say(f"  first mismatch: {r['first_mismatch']}")
+            recs[r["design"]] = r
+        store.merge(out, "postsim", recs, _meta(flow, repo, recs[next(iter(recs))]["command"]))
     md = write_markdown(out)
     say(f"trisect fpga: done in {fmt_time(time.time() - t0)}; results in {out / store.FPGA_FILE} "
         f"({md.name})")
@@ -121,10 +114,8 @@ exit codes: 0 ok, 1 a tool failed or post-synthesis mismatches, 2 bad input, 130
 
 
 def register(sub) -> None:
-    p = sub.add_parser("fpga", help="place and route on a Lattice ECP5-85 (Yosys + nextpnr)",
-                       description=__doc__, epilog=EPILOG,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("mode", nargs="?", default="pnr", choices=MODES, help="what to run (default pnr)")
+    p = add_command(sub, "fpga", "place and route on a Lattice ECP5-85 (Yosys + nextpnr)", __doc__,
+                    EPILOG, modes=MODES)
     p.add_argument("--designs", help="comma-separated designs (default: the configured IU and tu)")
     p.add_argument("--seeds", type=int, default=3, help="placer seeds 1..N (default 3)")
     p.add_argument("--freq-mhz", type=float, default=device.DEFAULT_FREQ_MHZ,

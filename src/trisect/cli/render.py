@@ -5,7 +5,6 @@ gzipped), which gets an automatic camera framing its bounding box.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
@@ -13,7 +12,7 @@ from pathlib import Path
 from trisect import manifest, outputs, shade
 from trisect._config import CONFIG
 from trisect.camera import Camera
-from trisect.cli.args import image_size, thread_count, vec3
+from trisect.cli.args import add_command, image_size, thread_count, vec3
 from trisect.errors import EXIT_FAILURE, UserError
 from trisect.render import check_output_frame, frame_stats, resolve
 from trisect.scene import Scene
@@ -36,13 +35,8 @@ unreadable or malformed mesh, missing data, bad option, output not writable, ove
 
 
 def register(sub) -> None:
-    p = sub.add_parser(
-        "render",
-        help="render a scene to a PNG (functional renderer, bit-accurate arithmetic)",
-        description=__doc__,
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "render", "render a scene to a PNG (functional renderer, bit-accurate arithmetic)",
+                    __doc__, EPILOG)
     p.add_argument("scene", nargs="?", default="default",
                    help="manifest scene name or mesh file (.obj/.ply, optionally .gz); default: "
                         "the built-in generated scene")

@@ -13,15 +13,13 @@ harness run leaves its log and JSON result in build/rtl/runs/.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from trisect import outputs
 from trisect._config import IU_CONFIGS
-from trisect.cli.args import int_in
+from trisect.cli.args import add_command, int_in
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UserError
 from trisect.hw import cosim, lint, resources, streams
-from trisect.hw.synth.process import ToolFailed
 
 MAX_STAGES = 6  # deepest pipeline the --stages option accepts per FP unit
 MAX_SEED = 2**64 - 1  # the harnesses' seeds are uint64
@@ -29,9 +27,7 @@ MAX_RAYS = 1 << 28  # capture_stream uses at most one frame of primary rays anyw
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("rtl", help="lint, co-simulate and count the RTL intersection unit",
-                              description=__doc__,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(subparsers, "rtl", "lint, co-simulate and count the RTL intersection unit", __doc__)
     sub = p.add_subparsers(dest="rtl_command", metavar="ACTION")
     c = sub.add_parser("cosim", help="run the Verilator harnesses against the C++ model")
     c.add_argument("--full", action="store_true", help="full vector counts (docs/rtl.md)")
@@ -91,13 +87,9 @@ def parse_stages(items: list[str] | None) -> list[tuple[int, int, int, int]] | N
 
 def _cmd_cosim(args) -> int:
     stages = parse_stages(args.stages)
-    try:
-        runs = cosim.cosim(full=args.full, seed=args.seed, configs=args.config,
-                           with_streams=not args.no_streams, fp_units=not args.no_fp,
-                           tu=not args.no_tu, stages=stages)
-    except ToolFailed as exc:
-        print(f"trisect: {exc}", file=sys.stderr)
-        return EXIT_FAILURE
+    runs = cosim.cosim(full=args.full, seed=args.seed, configs=args.config,
+                       with_streams=not args.no_streams, fp_units=not args.no_fp,
+                       tu=not args.no_tu, stages=stages)
     if args.json:
         outputs.write_json(args.json, [r.result for r in runs])
     bad = cosim.problems(runs)
@@ -109,11 +101,7 @@ def _cmd_cosim(args) -> int:
 
 
 def _cmd_resources(args) -> int:
-    try:
-        rows = resources.resources_all()
-    except ToolFailed as exc:
-        print(f"trisect: {exc}", file=sys.stderr)
-        return EXIT_FAILURE
+    rows = resources.resources_all()
     print(resources.resources_table(rows))
     print("\npaper: 24 multipliers / 23 adders+subtractors / 6 dividers for the unfolded "
           "preprocess + core; ours counts every unit instantiated in rtl/trisect_iu.sv "

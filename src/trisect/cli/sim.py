@@ -18,7 +18,7 @@ from pathlib import Path
 
 from trisect import shade
 from trisect._config import CONFIG
-from trisect.cli.args import image_size, positive_float
+from trisect.cli.args import add_command, image_size, positive_float
 from trisect.config import describe_configs, load_config, parse_set
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.outputs import atomic_group, json_text
@@ -143,8 +143,8 @@ def run(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("sim", help="cycle-level simulation of one frame (cycles, fps, bandwidth, utilization)",
-                       description=__doc__, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "sim", "cycle-level simulation of one frame (cycles, fps, bandwidth, utilization)",
+                    __doc__, EPILOG)
     p.add_argument("scene", nargs="?", default="default",
                    help="manifest scene name or mesh file; default: the built-in generated scene")
     p.add_argument("--camera", metavar="NAME", help="camera from the manifest")

@@ -3,13 +3,12 @@ simulated frame. Writes OUT/sweep.json, OUT/sweep.md and one plot per sweep, all
 (an interrupted or refused sweep writes nothing)."""
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 from trisect import manifest
 from trisect._config import CONFIG
-from trisect.cli.args import image_size
+from trisect.cli.args import add_command, image_size
 from trisect.cli.sim import (
     BUDGET_HELP,
     add_simulation_options,
@@ -61,10 +60,9 @@ def run(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("sweep", help="design-space sweeps of the simulator (threads, Fold, packets, caches, units)",
-                       description=__doc__ + "\n\nsweeps:\n" + "\n".join(f"  {k:13s} {d}" for k, d in SWEEPS.items()),
-                       epilog=BUDGET_HELP + "\nEvery point is checked before the first one runs.",
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "sweep", "design-space sweeps of the simulator (threads, Fold, packets, caches, units)",
+                    __doc__ + "\n\nsweeps:\n" + "\n".join(f"  {k:13s} {d}" for k, d in SWEEPS.items()),
+                    BUDGET_HELP + "\nEvery point is checked before the first one runs.")
     p.add_argument("scene", nargs="?", default=None,
                    help=f"scene (default: {DEFAULT_SCENE} when its data is present, else the built-in scene)")
     p.add_argument("--what", default=",".join(SWEEPS), help="comma-separated sweeps (default: all)")

@@ -22,17 +22,15 @@ Modes:
 """
 from __future__ import annotations
 
-import argparse
 import datetime as _dt
 import re
-import sys
 import time
 from pathlib import Path
 
 from trisect._config import IU_CONFIGS
-from trisect.cli.args import add_flow_options, add_netlist_run_options
+from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
-from trisect.hw import results, sources
+from trisect.hw import doc_figures, results, sources
 from trisect.hw.synth import process
 from trisect.hw.synth.analysis import targets
 from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, MULT_STYLES, SWEEP_UNITS,
@@ -41,7 +39,7 @@ from trisect.hw.synth.flow import Flow, run_designs
 from trisect.hw.synth.gatesim import gatesim_design, gatesim_names, run_gatesim
 from trisect.hw.synth.library import load_libraries
 from trisect.hw.synth.plots import plot_depth, plot_sweep
-from trisect.hw.synth.process import Interrupted, ToolFailed, fmt_time, say
+from trisect.hw.synth.process import fmt_time, say
 from trisect.hw.synth.report import write_markdown
 from trisect.hw.synth.sweeps import (DEPTH_LIB, IU_DEPTHS_DEFAULT, depth_designs, run_depth,
                                      run_sweep, sweep_designs)
@@ -264,27 +262,22 @@ def main_synth(args) -> int:
     _validate(args, repo)
     out = Path(args.out) if args.out else results.results_dir()
     if args.mode == "report":
-        say(f"wrote {write_markdown(out)}")
+        md, docs = write_markdown(out), doc_figures.refresh(out)
+        say(f"wrote {md}" + "".join(f", updated {d}" for d in docs))
         return EXIT_OK
     # absolute: YoWASP only sees the directories it mounts (tools.yowasp_env), not the cwd
     build = Path(args.build_dir).resolve() if args.build_dir else repo / "build" / "synth"
     build.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     process.reset_stop()
-    try:
-        flow = Flow(repo, build, args.period_ns, args.mapper)
-        if args.mode == "module":
-            d = make_design(args.module, parse_params(args.param), args.mult, args.period_ns)
-            p = " ".join(f"-P {k}={v}" for k, v in d.params.items())
-            rc = _run_entries(flow, args, repo, out, [d], parse_libs(args.lib, repo),
-                              f"trisect synth module --module {d.top} {p} --lib {args.lib}{_opts(args)}")
-        else:
-            rc = RUNNERS[args.mode](flow, args, repo, out)
-    except Interrupted:
-        raise KeyboardInterrupt from None  # the CLI's exit 130
-    except ToolFailed as exc:
-        print(f"trisect synth: {exc}", file=sys.stderr)
-        return EXIT_FAILURE
+    flow = Flow(repo, build, args.period_ns, args.mapper)
+    if args.mode == "module":
+        d = make_design(args.module, parse_params(args.param), args.mult, args.period_ns)
+        p = " ".join(f"-P {k}={v}" for k, v in d.params.items())
+        rc = _run_entries(flow, args, repo, out, [d], parse_libs(args.lib, repo),
+                          f"trisect synth module --module {d.top} {p} --lib {args.lib}{_opts(args)}")
+    else:
+        rc = RUNNERS[args.mode](flow, args, repo, out)
     md = write_markdown(out)
     say(f"trisect synth: done in {fmt_time(time.time() - t0)}; results in {out} ({md.name})")
     return rc
@@ -303,10 +296,8 @@ exit codes: 0 ok, 1 a tool failed or gate-level mismatches, 2 bad input, 130 int
 
 
 def register(sub) -> None:
-    p = sub.add_parser("synth", help="synthesis, timing and gate-level equivalence (SKY130, SG13G2)",
-                       description=__doc__, epilog=EPILOG,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("mode", nargs="?", default="iu", choices=MODES, help="what to run (default iu)")
+    p = add_command(sub, "synth", "synthesis, timing and gate-level equivalence (SKY130, SG13G2)",
+                    __doc__, EPILOG, modes=MODES)
     p.add_argument("--lib", default="both", help="sky130hd, sg13g2 or both (default both; sweep "
                    "and depth: sky130hd)")
     p.add_argument("--configs", default="all",

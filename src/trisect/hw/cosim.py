@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from trisect._config import CONFIG, IU_CONFIGS, iu_pipeline_latency
-from trisect.errors import UserError
+from trisect.errors import ToolFailed, UserError
 from trisect.hw import streams, verilator
-from trisect.hw.synth.process import ToolFailed, run_logged
+from trisect.hw.synth.process import run_logged
 
 SCHEMA = "trisect.cosim/1"
 

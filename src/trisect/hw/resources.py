@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+from trisect.errors import ToolFailed
 from trisect._config import IU_CONFIGS
 from trisect.hw import sources
-from trisect.hw.synth.process import ToolFailed, run_logged
+from trisect.hw.synth.process import run_logged
 from trisect.hw.verilator import build_root, param_args, verilator
 
 # The paper's unit counts for the unfolded preprocess + core.

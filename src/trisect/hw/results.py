@@ -7,6 +7,7 @@ importlib.resources) and `trisect synth` writes them there in a checkout:
     sweep.json      the FP-unit pipeline sweep (points, each with its digest and parameters)
     iu_depth.json   the whole-IU pipeline-depth sweep (likewise)
     gatesim.json    the gate-level equivalence runs
+    fpga.json       ECP5 place-and-route entries and post-synthesis runs (trisect.hw.fpga.store)
     synth.md        the markdown report of all of them
 
 An entry is identified by its design (top module), its complete parameter dict (the RTL
@@ -150,16 +151,17 @@ def stale(directory: Path | None = None) -> list[str]:
         for p in data.get("points", []):
             if "target" not in p or p.get("rtl_digest") != current_digest(p["target"]):
                 out.append(f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`")
-    for r in load("gatesim.json", directory).get("runs", []):
-        if "harness_target" not in r:
-            out.append(f"gatesim.json {r['design']}: from before the result store (no digests); "
-                       "rerun its `trisect synth gatesim --design ...`")
-            continue
-        cmd = r["command"]
-        if "target" not in r \
+    fpga = load("fpga.json", directory)
+    runs = [("gatesim.json", r) for r in load("gatesim.json", directory).get("runs", [])]
+    runs += [("fpga.json postsim", r) for r in fpga.get("postsim", {}).values()]
+    for where, r in runs:  # netlist simulations: the RTL and the harness decide them
+        if "target" not in r or "harness_target" not in r \
                 or r.get("rtl_digest") != current_digest(r["target"]) \
                 or r.get("harness_digest") != current_digest(r["harness_target"]):
-            out.append(f"gatesim.json {r['design']}: run `{cmd}`")
+            out.append(f"{where} {r['design']}: run `{r.get('command', 'trisect synth gatesim')}`")
+    for name, e in fpga.get("entries", {}).items():
+        if "target" not in e or e.get("rtl_digest") != current_digest(e["target"]):
+            out.append(f"fpga.json {name}: run `{e.get('command', 'trisect fpga')}`")
     return out
 
 

@@ -14,9 +14,9 @@ import shutil
 import time
 from pathlib import Path
 
-from trisect.errors import UserError
+from trisect.errors import ToolFailed, UserError
 from trisect.hw import sources
-from trisect.hw.synth.process import ToolFailed, run_capture, run_logged
+from trisect.hw.synth.process import run_capture, run_logged
 
 BUILD_DIR = Path("build") / "rtl"
 # The harnesses compare bits with the C++ model: no contraction, no fast math.
@@ -45,11 +45,13 @@ def param_args(params: dict[str, int]) -> list[str]:
 
 def build(name: str, target: str, *, params: dict[str, int] | None = None,
           defines: dict[str, int] | None = None, sv: list[Path] | None = None,
-          cpp: list[Path] | None = None, top: str | None = None, log=print) -> Path:
+          cpp: list[Path] | None = None, top: str | None = None, netlist: bool = False,
+          log=print) -> Path:
     """`verilator --cc --exe --build` of core-file `target` into build/rtl/<name>; returns the
     executable. `params` become -G parameters, `defines` -D macros of the C++; `sv` (e.g. a
     gate-level netlist) or `cpp` (another driver) replace the target's SystemVerilog or C++
-    sources, `top` its toplevel."""
+    sources, `top` its toplevel. `netlist`: the sources are a cell netlist, compiled without
+    optimization (gcc -O0 compiles its C++ about 4x faster; a run of a netlist is short)."""
     root = sources.repo_root()
     out = build_root() / name
     exe = out / name
@@ -64,6 +66,7 @@ def build(name: str, target: str, *, params: dict[str, int] | None = None,
     # harness), so an undefined value that reaches an output is a mismatch.
     cmd = [verilator(), "--cc", "--exe", "--build", "-O1", "--x-assign", "unique",
            "--x-initial", "unique", "--assert", "-Wno-fatal", "-j", "2",
+           *(["-MAKEFLAGS", "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"] if netlist else []),
            *param_args(params or {}), "--Mdir", str(out), "--top-module", top, "-o", name,
            *map(str, sv), *map(str, cpp), "-CFLAGS", cflags, "-LDFLAGS", "-pthread"]
     h = hashlib.sha256("\0".join([version(), *cmd]).encode())

@@ -22,6 +22,7 @@ import statistics
 import string
 from pathlib import Path
 
+from trisect.errors import ToolFailed
 from trisect.hw import sources
 from trisect.hw.fpga import device
 from trisect.hw.fpga.pnr_report import clock_timing, read_report, utilization
@@ -29,7 +30,7 @@ from trisect.hw.fpga.wrapper import WRAP_TOP, module_ports, wrapper_verilog
 from trisect.hw.synth.designs import Design
 from trisect.hw.synth.flow import hdl_sources, read_state, stamp_of
 from trisect.hw.synth.library import write_if_changed
-from trisect.hw.synth.process import ToolFailed, fmt_time, run_jobs, run_logged, say
+from trisect.hw.synth.process import fmt_time, run_jobs, run_logged, say
 from trisect.hw.synth.tools import yowasp_env
 
 # Step 1: no --keep-hierarchy (unlike the ASIC flow): the FPGA numbers are of the whole

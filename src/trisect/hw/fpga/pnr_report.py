@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from trisect.errors import ToolFailed
 from trisect.hw.fpga.device import RESOURCES
-from trisect.hw.synth.process import ToolFailed
 
 
 def read_report(path: Path) -> dict:

@@ -60,7 +60,7 @@ def build_postsim(flow: FpgaFlow, name: str) -> tuple[Path, dict]:
     say(f"  [{d.name}] post-synthesis simulator: the {target} harness on the ECP5 netlist"
         f"{' (synth_ecp5 -nobram: the placed netlist has DP16KD)' if nobram else ''}")
     exe = verilator.build(f"fpga_{syn.name}", target, sv=[syn / "block_netlist.v", models],
-                          defines=_defines(d.params, d.top), top=d.top, log=say)
+                          defines=_defines(d.params, d.top), top=d.top, netlist=True, log=say)
     what = {"design": d.name, "top": d.top, "target": d.target, "params": dict(d.params),
             "netlist": "synth_ecp5 -nobram" if nobram else "synth_ecp5 (the placed netlist)",
             "placed_block_cells": dict(sorted(cells.items())),

@@ -13,8 +13,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from trisect.errors import UserError
-from trisect.hw.synth.process import ToolFailed
+from trisect.errors import ToolFailed, UserError
 
 WRAP_TOP = "trisect_fpga_top"
 CLOCK = "clk_i"

@@ -7,8 +7,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from trisect.errors import ToolFailed
 from trisect.hw.synth.library import LibSetup
-from trisect.hw.synth.process import ToolFailed
 
 
 def _base(mod: str) -> str:

@@ -74,7 +74,7 @@ def build_gatesim(flow: Flow, gs: GateSim) -> Path:
     say(f"  [{d.name}] gate-level simulator: the {gs.sim_target} harness on the SKY130 netlist "
         f"({len(used)} cell types)")
     return verilator.build(f"gl_{d.name}", gs.sim_target, sv=[mapped / "netlist.v", models],
-                           defines=gs.defines, top=d.top, log=say)
+                           defines=gs.defines, top=d.top, netlist=True, log=say)
 
 
 def run_gatesim(flow: Flow, gs: GateSim, vectors: int, seed: int) -> dict:

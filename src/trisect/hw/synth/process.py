@@ -17,20 +17,14 @@ import threading
 import time
 from pathlib import Path
 
+from trisect.errors import Interrupted, ToolFailed
+
 POLL_S = 0.05  # how often a waiting thread looks at its tool and at the stop flag
 
 _PRINT_LOCK = threading.Lock()
 _RUNNING: dict[int, subprocess.Popen] = {}
 _RUNNING_LOCK = threading.Lock()
 _STOP = threading.Event()
-
-
-class Interrupted(Exception):
-    """The run was stopped (Ctrl-C) while this tool ran or before it started."""
-
-
-class ToolFailed(RuntimeError):
-    """A tool exited with an error; the message has the tail of its log."""
 
 
 def say(msg: str) -> None:

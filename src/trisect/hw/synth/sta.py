@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from trisect.hw.synth.process import ToolFailed
+from trisect.errors import ToolFailed
 
 STA_SCHEMA = 1
 _REQUIRED = ("period_ns", "slack_ns", "arrival_ns", "required_ns", "setup_ns", "startpoint",

@@ -6,8 +6,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from trisect.errors import UserError
-from trisect.hw.synth.process import ToolFailed
+from trisect.errors import ToolFailed, UserError
 
 
 def wrapper_verilog(generic_v: Path, top: str) -> str:

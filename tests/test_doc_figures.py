@@ -1,0 +1,37 @@
+"""The hardware figures that README.md and docs/ quote are those of the shipped result files
+(trisect.hw.doc_figures): a rerun of `trisect synth` / `trisect fpga` that moves a figure
+fails here until `trisect synth report` / `trisect fpga report` rewrites the docs' tables and
+the README's lines are updated."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from trisect.hw import doc_figures, results
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_docs_tables_are_the_results():
+    assert doc_figures.regions(), "no results to generate the tables from"
+    assert doc_figures.stale_regions(REPO) == [], "run `trisect synth report` and `trisect fpga report`"
+
+
+def test_readme_quotes_the_results():
+    readme = (REPO / "README.md").read_text()
+    lines = doc_figures.readme_lines(results.load("synth.json"), results.load("fpga.json"))
+    assert len(lines) == 2
+    for line in lines:
+        assert line in readme, f"README.md should say: {line}"
+
+
+def test_a_moved_figure_is_caught(tmp_path):
+    """The check can fail: a result file with another Fmax makes the tables stale."""
+    import json
+    import shutil
+
+    for name in ("synth.json", "fpga.json"):
+        shutil.copy(results.results_dir() / name, tmp_path / name)
+    data = json.loads((tmp_path / "synth.json").read_text())
+    data["sky130hd"]["iu_fold2_cull1"]["fmax_mhz"] += 1.0
+    (tmp_path / "synth.json").write_text(json.dumps(data))
+    assert doc_figures.stale_regions(REPO, tmp_path) == ["docs/synthesis.md: region 'synth-results'"]
