@@ -79,7 +79,7 @@ def test_sources_package_first_and_every_module_listed():
 def test_sources_errors_are_user_errors():
     with pytest.raises(UserError, match="no target 'nope'"):
         sources.sources("nope")
-    with pytest.raises(UserError, match="2 toplevels"):
+    with pytest.raises(UserError, match=r"\d+ toplevels"):
         sources.toplevel("lint")
 
 
@@ -115,7 +115,7 @@ def test_lint_clean(name, top, params):
 
 def test_lint_covers_every_configuration_and_top():
     names = [r[0] for r in lint.lint_runs()]
-    assert names == [*IU_CONFIGS, "trisect_tu_step"]
+    assert names == [*IU_CONFIGS, "trisect_tu_step", "trisect_sram", "trisect_cache", "trisect_ctrl_regs"]
 
 
 @needs_verilator

@@ -24,5 +24,5 @@ fi
 .venv/bin/python -m pip install --upgrade pip
 # editable: the C++ extension is built by scikit-build-core into build/ and Python files are
 # used from src/ directly
-.venv/bin/python -m pip install -e ".[test,synth]"
+.venv/bin/python -m pip install -e ".[test,synth,cluster]"
 echo "setup: done. Try: .venv/bin/trisect render -o default.png"

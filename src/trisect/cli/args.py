@@ -63,15 +63,28 @@ def positive_float(text: str) -> float:
     return x
 
 
-def add_flow_options(p: argparse.ArgumentParser, build: str, jobs_help: str) -> None:
-    """--jobs, --out and --build-dir of the hardware flows (results into the package's data)."""
+def add_flow_options(p: argparse.ArgumentParser, build: str, jobs_help: str, points: str) -> None:
+    """--jobs, --out and --build-dir of the hardware flows (results into the package's data),
+    and --ray / --address for their independent `points`."""
     p.add_argument("--jobs", type=int, default=1, help=f"{jobs_help} (default 1)")
     p.add_argument("--out", help="results directory (default: the package's, "
                    "src/trisect/data/results in a checkout)")
     p.add_argument("--build-dir", help=f"work directory (default <repo>/build/{build})")
+    add_cluster_options(p, points)
 
 
 def add_netlist_run_options(p: argparse.ArgumentParser, mode: str) -> None:
     """--vectors and --seed of a harness run against a synthesized netlist."""
     p.add_argument("--vectors", type=int, default=100_000, help=f"{mode}: random vectors (default 100000)")
     p.add_argument("--seed", type=int, default=1, help=f"{mode}: random seed (default 1)")
+
+
+def add_cluster_options(p: argparse.ArgumentParser, what: str) -> None:
+    """--ray / --address: run the independent `what` as Ray tasks (trisect.parallel)."""
+    g = p.add_argument_group("cluster (optional extra: pip install 'trisect[cluster]')",
+                             "Results are those of the serial run. On a cluster every node needs the same\n"
+                             "trisect install; the hardware flows also this checkout's path and their tools.")
+    g.add_argument("--ray", action="store_true",
+                   help=f"run the {what} as Ray tasks on a local Ray started on this machine")
+    g.add_argument("--address", metavar="HOST:PORT",
+                   help=f"run the {what} as Ray tasks on the running Ray cluster at HOST:PORT (implies --ray)")

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
+from trisect.parallel import backend
 from trisect.hw import doc_figures, results, sources
 from trisect.hw.fpga import device, store
 from trisect.hw.fpga.designs import (POSTSIM_NAMES, default_designs, design_names, fpga_design,
@@ -37,6 +38,10 @@ def _validate(args) -> list[str]:
         raise UserError(f"--seeds must be in 1..{MAX_SEEDS}, got {args.seeds}")
     if args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
+    backend(args.ray, args.address)
+    if (args.ray or args.address) and args.mode != "pnr":
+        raise UserError("--ray / --address run the synthesis and the placer seeds of `trisect fpga` as "
+                        f"Ray tasks; mode '{args.mode}' runs on this machine")
     if not 0 < args.freq_mhz <= 1000:
         raise UserError(f"--freq-mhz must be in (0, 1000], got {args.freq_mhz:g}")
     if args.vectors < 1:
@@ -78,10 +83,15 @@ def main_fpga(args) -> int:
         say(f"trisect fpga: {len(names)} design(s) x {len(seeds)} seed(s) on {device.DEVICE} "
             f"{device.PACKAGE}, {args.freq_mhz:g} MHz constraint, {args.jobs} job(s); "
             f"build dir {build}")
-        entries = run_designs(flow, [fpga_design(n) for n in names], seeds, args.jobs)
+        entries, failed = run_designs(flow, [fpga_design(n) for n in names], seeds, args.jobs,
+                                      backend(args.ray, args.address))
         for e in entries.values():
             e["command"] = command
-        store.merge(out, "entries", entries, _meta(flow, repo, command))
+        if entries:
+            store.merge(out, "entries", entries, _meta(flow, repo, command))
+        for line in failed:
+            say(f"trisect fpga: failed: {line}")
+            rc = EXIT_FAILURE
     else:
         recs = {}
         for n in names:
@@ -122,5 +132,5 @@ def register(sub) -> None:
                    help=f"clock constraint for nextpnr (default {device.DEFAULT_FREQ_MHZ:g})")
     p.add_argument("--no-bitstream", action="store_true", help="skip ecppack")
     add_netlist_run_options(p, "postsim")
-    add_flow_options(p, "fpga", "tools run at once")
+    add_flow_options(p, "fpga", "tools run at once", "synthesis runs and placer seeds")
     p.set_defaults(func=main_fpga)

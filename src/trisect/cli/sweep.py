@@ -4,11 +4,12 @@ simulated frame. Writes OUT/sweep.json, OUT/sweep.md and one plot per sweep, all
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from trisect import manifest
 from trisect._config import CONFIG
-from trisect.cli.args import add_command, image_size
+from trisect.cli.args import add_cluster_options, add_command, image_size
 from trisect.cli.sim import (
     BUDGET_HELP,
     add_simulation_options,
@@ -17,8 +18,9 @@ from trisect.cli.sim import (
     progress_bar,
 )
 from trisect.config import parse_set
-from trisect.errors import EXIT_OK, UserError
+from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.outputs import atomic_group
+from trisect.parallel import backend
 from trisect.render import resolve
 from trisect.sim.plots import sweep_plots
 from trisect.sim.sweep import SWEEPS, markdown, plan, run_sweeps
@@ -26,8 +28,8 @@ from trisect.sim.sweep import SWEEPS, markdown, plan, run_sweeps
 DEFAULT_SCENE = "conference"
 
 
-def _bar(label: str, disable: bool):
-    bar, cb = progress_bar(label, disable)
+def _bar(label: str):
+    bar, cb = progress_bar(label, False)
     return bar.close, cb
 
 
@@ -35,6 +37,7 @@ def run(args) -> int:
     base = config_of(args)
     whats = [w.strip() for w in args.what.split(",") if w.strip()]
     W, H = args.width, args.height
+    be = backend(args.ray, args.address)
     try:
         scene = args.scene
         if scene is None:
@@ -42,11 +45,18 @@ def run(args) -> int:
             scene = DEFAULT_SCENE if e.path is not None and e.path.exists() else "default"
         mesh, camera, label = resolve(scene, None)
         points = plan(whats, args.config, parse_set(args.set), mesh, camera, print)
-        print(f"trisect sweep on {label} {W}x{H}, config {args.config or 'default'}, {len(points)} points")
-        tables = run_sweeps(points, W, H, clock_mhz=args.clock_mhz, budget=budget_of(args), log=print,
-                            progress=lambda label: _bar(label, args.no_progress))
+        print(f"trisect sweep on {label} {W}x{H}, config {args.config or 'default'}, {len(points)} points "
+              f"({be.name})")
+        tables, failed = run_sweeps(points, W, H, clock_mhz=args.clock_mhz, budget=budget_of(args), log=print,
+                                    progress=None if args.no_progress else _bar,
+                                    backend=be)
     except ValueError as exc:
         raise UserError(str(exc)) from None
+    if not tables:
+        for line in failed:
+            print(f"trisect sweep: point failed: {line}", file=sys.stderr)
+        print("trisect sweep: every point failed; nothing written", file=sys.stderr)
+        return EXIT_FAILURE
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic_group() as group:
@@ -56,7 +66,9 @@ def run(args) -> int:
         group.path(out / "sweep.md").write_text(markdown(tables, f"trisect sweep: {label} {W}x{H}"))
         files = sweep_plots(tables, out, group)
     print(f"wrote {out / 'sweep.md'}, {out / 'sweep.json'}" + "".join(f", {f}" for f in files))
-    return EXIT_OK
+    for line in failed:
+        print(f"trisect sweep: point failed: {line}", file=sys.stderr)
+    return EXIT_FAILURE if failed else EXIT_OK
 
 
 def register(sub) -> None:
@@ -70,4 +82,5 @@ def register(sub) -> None:
     p.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
     p.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
     add_simulation_options(p)
+    add_cluster_options(p, "points")
     p.set_defaults(func=run)

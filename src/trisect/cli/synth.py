@@ -30,12 +30,13 @@ from pathlib import Path
 from trisect._config import IU_CONFIGS
 from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
+from trisect.parallel import backend
 from trisect.hw import doc_figures, results, sources
 from trisect.hw.synth import process
 from trisect.hw.synth.analysis import targets
 from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, MULT_STYLES, SWEEP_UNITS,
                                       configured_iu_name, iu_design, make_design, tu_design)
-from trisect.hw.synth.flow import Flow, run_designs
+from trisect.hw.synth.flow import Flow, run_designs_on
 from trisect.hw.synth.gatesim import gatesim_design, gatesim_names, run_gatesim
 from trisect.hw.synth.library import load_libraries
 from trisect.hw.synth.plots import plot_depth, plot_sweep
@@ -138,6 +139,10 @@ def _validate(args, repo: Path) -> None:
         raise UserError(f"--period-ns must be in (0, 1000), got {args.period_ns}")
     if args.jobs < 1:
         raise UserError("--jobs must be >= 1")
+    backend(args.ray, args.address)
+    if (args.ray or args.address) and args.mode not in ("iu", "module"):
+        raise UserError(f"--ray / --address run the designs of `trisect synth` and `synth module` as Ray "
+                        f"tasks; mode '{args.mode}' runs on this machine (--jobs)")
     if args.mode in ("iu", "module", "sweep"):
         parse_libs(args.lib, repo)
     if args.mode == "iu":
@@ -192,13 +197,17 @@ def _run_iu(flow, args, repo, out) -> int:
 def _run_entries(flow, args, repo, out, designs, libs, command) -> int:
     say(f"trisect synth: {len(designs)} design(s) x {len(libs)} library(ies), ABC target "
         f"{args.period_ns} ns, {args.jobs} job(s); build dir {flow.build}")
-    res = run_designs(flow, designs, libs, args.jobs)
-    results.merge_synth(out / "synth.json", res, _meta(flow, args, repo, command))
+    be = backend(args.ray, args.address)
+    res, failed = run_designs_on(flow, designs, libs, args.jobs, be)
+    if any(res.values()):
+        results.merge_synth(out / "synth.json", res, _meta(flow, args, repo, command))
+    for line in failed:
+        say(f"trisect synth: design failed: {line}")
     if args.mode == "iu":
         for t in targets(results.load("synth.json", out), results.load("sweep.json", out)):
             say(f"  target {t['target']}: {t['measured']} (goal {t['goal']}) "
                 f"{'met' if t['met'] else 'NOT met'}; {t['note']}")
-    return EXIT_OK
+    return EXIT_FAILURE if failed else EXIT_OK
 
 
 def _run_sweep(flow, args, repo, out) -> int:
@@ -306,7 +315,7 @@ def register(sub) -> None:
                         "configured one)")
     p.add_argument("--period-ns", type=float, default=DEFAULT_PERIOD_NS,
                    help=f"clock period for ABC's delay target and STA (default {DEFAULT_PERIOD_NS})")
-    add_flow_options(p, "synth", "parallel synthesis jobs")
+    add_flow_options(p, "synth", "parallel synthesis jobs", "designs (modes iu and module)")
     p.add_argument("--mapper", choices=["yowasp", "native"], default="yowasp",
                    help="Yosys that runs the technology mapping (default yowasp)")
     p.add_argument("--mult", choices=MULT_STYLES, default=DEFAULT_MULT,

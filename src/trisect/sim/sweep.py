@@ -5,9 +5,12 @@ Every point's configuration is the base configuration (named configuration + --s
 the point's own values, loaded and validated like any other; every point runs at its own
 unit clock (the synthesized fmax of its IU and TU, e.g. Fold 1 vs 2) unless --clock-mhz fixes
 one for all. Every point is checked (synthesis lookup, budget) before the first one runs.
+The points are independent tasks (trisect.parallel): in turn, or as Ray tasks; the tables
+do not depend on which (the wall time of a point is logged, not stored).
 """
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -16,6 +19,7 @@ from trisect.camera import Camera
 from trisect.config import load_config
 from trisect.mesh import Mesh
 from trisect.meshgen import terrain_camera, terrain_mesh
+from trisect.parallel import SERIAL, Backend, Outcome, failures, run_tasks
 from trisect.sim.budget import Budget, Workload, workload
 from trisect.sim.evaluate import Evaluation, Prepared, prepare, run_prepared
 from trisect.sim.hardware import hardware
@@ -77,18 +81,46 @@ class Point:
     mesh: Mesh | Callable[[], Mesh]   # a callable: loaded when the point runs
     camera: Camera
     cfg: dict
-    prepared: Prepared | None = None
 
 
-def row(p: Point, ev: Evaluation, triangles: int) -> dict:
-    m, a, r = ev.metrics, ev.area, ev.result
-    return {"point": p.label, "cycles": m["cycles"], "clock_mhz": m["clock_mhz"],
+def row(label: str, ev: Evaluation, triangles: int) -> dict:
+    m, a = ev.metrics, ev.area
+    return {"point": label, "cycles": m["cycles"], "clock_mhz": m["clock_mhz"],
             "clock_source": ev.hardware.clock_source, "fps": m["fps"], "mb_s": m["external_mb_per_s"],
             "tu": m["utilization"]["traversal"], "iu": m["utilization"]["intersection"],
             "bus": m["utilization"]["dram_bus"], "node_hit": m["hit_rate"]["node"],
             "vertex_hit": m["hit_rate"]["vertex"], "culls_per_ray": m["per_ray"]["culls"],
             "area_mm2": a["total_mm2"] if a else None, "norm": m.get("normalized_fps_per_mm2"),
-            "triangles": triangles, "sim_s": r["sim_seconds"]}
+            "triangles": triangles, "area_missing": ev.hardware.missing}
+
+
+@dataclass
+class PointTask:
+    """One point as a task: everything it needs, plain data (a Ray task pickles it)."""
+    sweep: str
+    label: str
+    mesh: Mesh | Callable[[], Mesh]
+    camera: Camera
+    width: int
+    height: int
+    prepared: Prepared | None          # None: prepared in the task once its mesh is loaded
+    cfg: dict
+    clock_mhz: float | None
+    budget: Budget
+
+
+def run_point(task: PointTask, progress=None) -> dict:
+    """The task of one point: {"row": table row, "sim_s": wall seconds of the simulation}."""
+    mesh = task.mesh if isinstance(task.mesh, Mesh) else task.mesh()
+    prepared = task.prepared or prepare(task.cfg, workload(mesh, task.camera, task.width, task.height),
+                                        task.width, task.height, clock_mhz=task.clock_mhz, budget=task.budget,
+                                        what=f"sweep {task.sweep} point {task.label}")
+    close, cb = progress(f"{task.sweep} {task.label}") if progress else (lambda: None, None)
+    try:
+        ev = run_prepared(prepared, mesh, task.camera, task.width, task.height, cb)
+    finally:
+        close()
+    return {"row": row(task.label, ev, int(len(mesh.faces))), "sim_s": ev.result["sim_seconds"]}
 
 
 def plan(whats: list[str], config_name: str | None, sets: Sets, mesh: Mesh, camera: Camera,
@@ -118,48 +150,55 @@ def plan(whats: list[str], config_name: str | None, sets: Sets, mesh: Mesh, came
 
 def run_sweeps(points: list[Point], width: int, height: int, *, clock_mhz: float | None,
                budget: Budget, log: Callable[[str], None],
-               progress: Callable[[str], tuple[Callable[[], None], Progress]] | None = None) -> dict[str, list[dict]]:
-    """Run the points in order: first every check that needs no mesh file (synthesis lookup,
-    and the budget of the points on the sweep's own scene), then each point, checking the
-    budget of a point on another mesh just before it runs. `progress(label)` gives a point's
-    (close, callback) pair of a progress display."""
+               progress: Callable[[str], tuple[Callable[[], None], Progress]] | None = None,
+               backend: Backend = SERIAL) -> tuple[dict[str, list[dict]], list[str]]:
+    """Run the points: first every check that needs no mesh file (synthesis lookup, and the
+    budget of the points on the sweep's own scene), then each point as a task (a point on
+    another mesh checks its budget when its mesh is loaded). `progress(label)` gives a
+    point's (close, callback) pair of a progress display (serial runs). Returns the tables
+    (failed points left out) and the failures ('sweep point: error')."""
     shared: dict[int, Workload] = {}  # the workload of the mesh the configuration points share
-
-    def prep(p: Point, work: Workload) -> Prepared:
-        return prepare(p.cfg, work, width, height, clock_mhz=clock_mhz, budget=budget,
-                       what=f"sweep {p.sweep} point {p.label}")
-
+    tasks = []
     for p in points:
+        prepared = None
         if isinstance(p.mesh, Mesh):
             if id(p.mesh) not in shared:
                 shared[id(p.mesh)] = workload(p.mesh, p.camera, width, height)
-            p.prepared = prep(p, shared[id(p.mesh)])
+            prepared = prepare(p.cfg, shared[id(p.mesh)], width, height, clock_mhz=clock_mhz, budget=budget,
+                               what=f"sweep {p.sweep} point {p.label}")
         else:
             hardware(p.cfg, clock_mhz)  # the synthesis lookup now; the budget needs the mesh
-    tables: dict[str, list[dict]] = {}
+        tasks.append(PointTask(p.sweep, p.label, p.mesh, p.camera, width, height, prepared, p.cfg,
+                               clock_mhz, budget))
     said: set[str] = set()
-    for p in points:
-        mesh = p.mesh if isinstance(p.mesh, Mesh) else p.mesh()
-        prepared = p.prepared or prep(p, workload(mesh, p.camera, width, height))
-        close, cb = progress(f"{p.sweep} {p.label}") if progress else (lambda: None, None)
-        try:
-            ev = run_prepared(prepared, mesh, p.camera, width, height, cb)
-        finally:
-            close()
-        r = row(p, ev, int(len(mesh.faces)))
-        r["area_missing"] = ev.hardware.missing
-        if p.sweep not in tables:
-            log(f"sweep {p.sweep}:")
-        if ev.hardware.missing and ev.hardware.missing not in said:
-            said.add(ev.hardware.missing)
-            log(f"  (area n/a where there is no synthesis result: {ev.hardware.missing})")
-        tables.setdefault(p.sweep, []).append(r)
+    logged: set[str] = set()
+
+    def done(o: Outcome) -> None:
+        sweep = o.label.split(" ", 1)[0]
+        if sweep not in logged:
+            logged.add(sweep)
+            log(f"sweep {sweep}:")
+        if not o.ok:
+            log(f"  {o.label.split(' ', 1)[1]:>16s}: FAILED: {o.error}")
+            return
+        r = o.value["row"]
+        if r["area_missing"] and r["area_missing"] not in said:
+            said.add(r["area_missing"])
+            log(f"  (area n/a where there is no synthesis result: {r['area_missing']})")
         area = "n/a" if r["area_mm2"] is None else f"{r['area_mm2']:.2f}"
         norm = "n/a" if r["norm"] is None else f"{r['norm']:.3f}"
-        log(f"  {p.label:>16s}: {r['cycles']:>10,d} cycles {r['clock_mhz']:6.1f} MHz {r['fps']:8.2f} fps "
+        log(f"  {r['point']:>16s}: {r['cycles']:>10,d} cycles {r['clock_mhz']:6.1f} MHz {r['fps']:8.2f} fps "
             f"{r['mb_s']:8.1f} MB/s TU {r['tu']:.0%} IU {r['iu']:.0%} bus {r['bus']:.0%} area {area} "
-            f"norm {norm} ({r['sim_s']:.1f} s)")
-    return tables
+            f"norm {norm} ({o.value['sim_s']:.1f} s)")
+
+    fn = functools.partial(run_point, progress=progress) if not backend.ray else run_point
+    outcomes = run_tasks(fn, tasks, [f"{t.sweep} {t.label}" for t in tasks], backend, on_done=done,
+                         progress=progress is not None)
+    tables: dict[str, list[dict]] = {}
+    for t, o in zip(tasks, outcomes):
+        if o.ok:
+            tables.setdefault(t.sweep, []).append(o.value["row"])
+    return tables, failures(outcomes)
 
 
 def markdown(tables: dict[str, list[dict]], title: str) -> str:

@@ -17,6 +17,7 @@ scripts, tool versions, seed, constraint).
 from __future__ import annotations
 
 import hashlib
+import functools
 import json
 import statistics
 import string
@@ -30,8 +31,9 @@ from trisect.hw.fpga.wrapper import WRAP_TOP, module_ports, wrapper_verilog
 from trisect.hw.synth.designs import Design
 from trisect.hw.synth.flow import hdl_sources, read_state, stamp_of
 from trisect.hw.synth.library import write_if_changed
-from trisect.hw.synth.process import fmt_time, run_jobs, run_logged, say
+from trisect.hw.synth.process import fmt_time, run_logged, run_points, say
 from trisect.hw.synth.tools import yowasp_env
+from trisect.parallel import SERIAL, Backend
 
 # Step 1: no --keep-hierarchy (unlike the ASIC flow): the FPGA numbers are of the whole
 # block, and flattening lets synth_ecp5 optimize across the FP units.
@@ -197,12 +199,23 @@ class FpgaFlow:
         }
 
 
-def run_designs(flow: FpgaFlow, designs: list[Design], seeds: list[int], jobs: int) -> dict:
-    """{design name: entry}: every design synthesized, then placed and routed at every seed,
-    `jobs` tools at a time (each YoWASP tool is single-threaded)."""
-    run_jobs(flow.synth, designs, jobs)
-    pairs = [(d, s) for d in designs for s in seeds]
-    per = run_jobs(lambda ds: flow.pnr(*ds), pairs, jobs)
+def _pnr(flow: FpgaFlow, design_seed: tuple[Design, int]) -> dict:
+    return flow.pnr(*design_seed)
+
+
+def run_designs(flow: FpgaFlow, designs: list[Design], seeds: list[int], jobs: int,
+                be: Backend = SERIAL) -> tuple[dict, list[str]]:
+    """({design name: entry} of the designs whose seeds all ran, failures): every design
+    synthesized, then placed and routed at every seed, `jobs` tools at a time (each YoWASP
+    tool is single-threaded) or each synthesis and each seed a Ray task."""
+    _, failed = run_points(flow.synth, designs, [d.name for d in designs], jobs, be)
+    bad = {f.split(":", 1)[0] for f in failed}
+    pairs = [(d, s) for d in designs if d.name not in bad for s in seeds]
+    per, failed_pnr = run_points(functools.partial(_pnr, flow), pairs,
+                                 [f"{d.name} seed {s}" for d, s in pairs], jobs, be)
+    failed += failed_pnr
+    bad |= {f.split(" seed ", 1)[0] for f in failed_pnr}
+    designs = [d for d in designs if d.name not in bad]
     out = {}
     for d in designs:
         runs = [r for (dd, _), r in zip(pairs, per) if dd is d]
@@ -213,4 +226,4 @@ def run_designs(flow: FpgaFlow, designs: list[Design], seeds: list[int], jobs: i
             f"(min {f['min']:.2f}, max {f['max']:.2f}); " + ", ".join(
                 f"{k} {u[k]['used']}/{u[k]['available']} ({u[k]['percent']:.1f} %)"
                 for k in ("LUT4", "FF", "MULT18X18D", "DP16KD")))
-    return out
+    return out, failed

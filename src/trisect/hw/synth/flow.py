@@ -12,6 +12,7 @@ scripts, liberty, tool versions).
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import string
 import threading
@@ -21,10 +22,11 @@ from trisect.hw import sources
 from trisect.hw.synth.area import analyze_area
 from trisect.hw.synth.designs import Design
 from trisect.hw.synth.library import LibSetup, prepare_library, write_if_changed
-from trisect.hw.synth.process import fmt_time, run_jobs, run_logged, say
+from trisect.hw.synth.process import fmt_time, run_logged, run_points, say
 from trisect.hw.synth.sta import read_sta_json, timing_fields
 from trisect.hw.synth.tools import find_tool, find_yosys, is_yowasp, tool_versions, yowasp_env
 from trisect.hw.synth.wrapper import wrapper_verilog
+from trisect.parallel import SERIAL, Backend
 
 SCRIPTS = Path("synth") / "scripts"
 HDL_SUFFIXES = (".sv", ".v")
@@ -61,6 +63,14 @@ class Flow:
         self.versions = tool_versions(self.yosys, self.mapper)
         self.libs: dict[str, LibSetup] = {}
         self._lib_lock = threading.Lock()
+
+    # A Ray task gets the flow pickled: without the lock and the parsed libraries (each
+    # worker prepares its own from the build directory's cache).
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k not in ("libs", "_lib_lock")}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state, libs={}, _lib_lock=threading.Lock())
 
     def lib(self, name: str) -> LibSetup:
         with self._lib_lock:
@@ -168,9 +178,22 @@ class Flow:
         return out
 
 
-def run_designs(flow: Flow, designs: list[Design], libs: list[str], jobs: int) -> dict:
-    """{library: {design name: entry}} of every design, `jobs` designs at a time."""
+def _run_design(flow: Flow, libs: list[str], d: Design) -> dict:
+    return flow.run(d, libs)
+
+
+def run_designs_on(flow: Flow, designs: list[Design], libs: list[str], jobs: int,
+                   be: Backend = SERIAL) -> tuple[dict, list[str]]:
+    """({library: {design name: entry}} of the designs that ran, failures): `jobs` designs at
+    a time on threads, or each design a Ray task."""
     for ln in libs:  # liberty parsing once, before the workers start
         flow.lib(ln)
-    per_design = run_jobs(lambda d: flow.run(d, libs), designs, jobs)
-    return {ln: {d.name: r[ln] for d, r in zip(designs, per_design)} for ln in libs}
+    per_design, failed = run_points(functools.partial(_run_design, flow, libs), designs,
+                                    [d.name for d in designs], jobs, be)
+    return ({ln: {d.name: r[ln] for d, r in zip(designs, per_design) if r is not None} for ln in libs},
+            failed)
+
+
+def run_designs(flow: Flow, designs: list[Design], libs: list[str], jobs: int) -> dict:
+    """{library: {design name: entry}} of every design, `jobs` designs at a time."""
+    return run_designs_on(flow, designs, libs, jobs)[0]

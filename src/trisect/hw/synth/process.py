@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from trisect.errors import Interrupted, ToolFailed
+from trisect.parallel import SERIAL, Backend, failures, run_tasks
 
 POLL_S = 0.05  # how often a waiting thread looks at its tool and at the stop flag
 
@@ -201,3 +202,13 @@ def run_jobs(fn, items: list, jobs: int) -> list:
     if errors:
         raise ToolFailed(f"{len(errors)} job(s) failed; first:\n{errors[0]}")
     return [results[i] for i in range(len(items))]
+
+
+def run_points(fn, items: list, labels: list[str], jobs: int, be: Backend = SERIAL) -> tuple[list, list[str]]:
+    """fn(item) for every item, on `jobs` threads (run_jobs: a failure raises once all have
+    run) or as Ray tasks (trisect.parallel: a failed item gives None and a line in the
+    failures, the others' results are kept)."""
+    if not be.ray:
+        return run_jobs(fn, items, jobs), []
+    outcomes = run_tasks(fn, items, labels, be)
+    return [o.value for o in outcomes], failures(outcomes)

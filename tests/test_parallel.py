@@ -1,0 +1,52 @@
+"""Independent tasks serially or on Ray (trisect.parallel): a sweep on a local Ray gives the
+serial run's result byte for byte; a failing task is reported and the others kept; the
+default run never imports Ray."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from trisect.cli import main
+from trisect.errors import UserError
+from trisect.parallel import SERIAL, backend, failures, run_tasks
+
+SWEEP = ["sweep", "default", "--what", "fold", "--width", "32", "--height", "24", "--clock-mhz", "100",
+         "--no-progress"]
+
+
+# the task function of the failure tests: importable on a Ray worker (a function of this
+# test module would not be), and it fails on "x"
+TASK = int
+BAD = "b: ValueError: invalid literal for int() with base 10: 'x'"
+
+
+def test_serial_tasks_keep_going_after_a_failure():
+    out = run_tasks(TASK, ["1", "x", "4"], ["a", "b", "c"], SERIAL)
+    assert [o.value for o in out] == [1, None, 4]
+    assert failures(out) == [BAD]
+
+
+@pytest.mark.parametrize("address", ["nohost", ":6379", "host:", "host:99999", "host:x"])
+def test_bad_address(address):
+    with pytest.raises(UserError, match="HOST:PORT"):
+        backend(False, address)
+
+
+def test_default_sweep_does_not_import_ray(tmp_path):
+    code = (f"import sys; from trisect.cli import main; rc = main({SWEEP + ['--out', str(tmp_path)]!r}); "
+            "assert rc == 0, rc; assert 'ray' not in sys.modules, 'serial run imported ray'")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+
+
+def test_sweep_on_local_ray_equals_serial(tmp_path):
+    pytest.importorskip("ray", reason="the cluster extra (pip install .[cluster]) is not installed")
+    assert main(SWEEP + ["--out", str(tmp_path / "serial")]) == 0
+    assert main(SWEEP + ["--out", str(tmp_path / "ray"), "--ray"]) == 0
+    for name in ("sweep.json", "sweep.md"):
+        assert (tmp_path / "ray" / name).read_bytes() == (tmp_path / "serial" / name).read_bytes(), name
+    # on Ray too, a failing task is one failed outcome and the others come back
+    out = run_tasks(TASK, ["x", "8"], ["b", "good"], backend(True, None), progress=False)
+    assert [o.value for o in out] == [None, 8]
+    assert failures(out) == [BAD]
