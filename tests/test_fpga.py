@@ -5,6 +5,7 @@ and the post-synthesis simulation of the IU are `trisect fpga` commands, not tes
 shipped results are checked against the current RTL here."""
 from __future__ import annotations
 
+import importlib.util
 import json
 import sys
 
@@ -188,6 +189,19 @@ def test_fp_mul_placed_and_routed(tmp_path):
     found = store.lookup("trisect_fp_mul", {}, directory=out)
     assert found["fmax_mhz"] == e["fmax_mhz"]
     assert "fp_mul" in (out / "fpga.md").read_text()
+    # the same run as Ray tasks (a local Ray): the same entry but for the run times
+    if importlib.util.find_spec("ray") is not None:
+        out_ray = tmp_path / "out_ray"
+        assert cli.main(["fpga", "--designs", "fp_mul", "--seeds", "1", "--build-dir",
+                         str(tmp_path / "build"), "--out", str(out_ray), "--ray"]) == 0
+        e_ray = json.loads((out_ray / "fpga.json").read_text())["entries"]["fp_mul"]
+        assert _without_times(e_ray) == _without_times(e)
+
+
+def _without_times(x):
+    if isinstance(x, dict):
+        return {k: _without_times(v) for k, v in x.items() if k != "runtime_s"}
+    return [_without_times(v) for v in x] if isinstance(x, list) else x
 
 
 @pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))

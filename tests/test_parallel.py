@@ -3,6 +3,7 @@ serial run's result byte for byte; a failing task is reported and the others kep
 default run never imports Ray."""
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 
@@ -40,8 +41,21 @@ def test_default_sweep_does_not_import_ray(tmp_path):
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
 
 
+def _hang(signum, frame):
+    raise TimeoutError("a local Ray run took more than 300 s")
+
+
 def test_sweep_on_local_ray_equals_serial(tmp_path):
     pytest.importorskip("ray", reason="the cluster extra (pip install .[cluster]) is not installed")
+    signal.signal(signal.SIGALRM, _hang)  # fail rather than hang the suite if Ray cannot start
+    signal.alarm(300)
+    try:
+        _sweep_on_local_ray_equals_serial(tmp_path)
+    finally:
+        signal.alarm(0)
+
+
+def _sweep_on_local_ray_equals_serial(tmp_path):
     assert main(SWEEP + ["--out", str(tmp_path / "serial")]) == 0
     assert main(SWEEP + ["--out", str(tmp_path / "ray"), "--ray"]) == 0
     for name in ("sweep.json", "sweep.md"):

@@ -115,7 +115,8 @@ def test_lint_clean(name, top, params):
 
 def test_lint_covers_every_configuration_and_top():
     names = [r[0] for r in lint.lint_runs()]
-    assert names == [*IU_CONFIGS, "trisect_tu_step", "trisect_sram", "trisect_cache", "trisect_ctrl_regs"]
+    assert names == [*IU_CONFIGS, "trisect_tu_step", "trisect_sram", "trisect_cache", "trisect_ctrl_regs",
+                     "trisect_mem_port"]
 
 
 @needs_verilator
@@ -211,16 +212,16 @@ def test_iu_matches_model(config):
 
 @needs_verilator
 def test_a_broken_unit_is_caught_and_replayed(tmp_path):
-    """The harness is not blind: an adder that rounds differently (its round-up dropped)
+    """The harness is not blind: an adder that rounds differently (its sticky bit dropped)
     fails, with the first mismatch in the JSON, and its replay command reproduces it."""
     sv = sources.sources("sim_fp", "systemVerilogSource")
     add = next(p for p in sv if p.name == "trisect_fp_add.sv")
     text = add.read_text()
-    good = "round_up = guard && (sticky || sig[0]);"
+    good = "|norm[SumBits-2-SigBits:0]);"
     assert good in text
     broken = verilator.build_root() / "broken" / add.name
     broken.parent.mkdir(parents=True, exist_ok=True)
-    broken.write_text(text.replace(good, "round_up = 1'b0;"))
+    broken.write_text(text.replace(good, "1'b0);"))
     exe = verilator.build("fp_cosim_broken_add", "sim_fp",
                           sv=[broken if p == add else p for p in sv], **QUIET)
     run = cosim.run_harness(exe, ["--seed", SEED, "--random", 20_000], "test_fp_broken",

@@ -15,7 +15,6 @@ configuration values is the C++ one (cpp/sim/config.cpp), which reads the genera
 """
 from __future__ import annotations
 
-import argparse
 import ast
 import math
 import sys
@@ -23,6 +22,9 @@ import tomllib
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
+
+import generated
+from generated import sv_function, sv_localparam, sv_package
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "config" / "trisect.toml"
@@ -136,16 +138,14 @@ def _derived_cpp(name: str, d: Derived) -> str:
 
 
 def _derived_sv(name: str, d: Derived) -> str:
-    args = ", ".join(f"input int unsigned {p}" for p in d.params)
-    lines = [f"  // {d.doc}", f"  function automatic int unsigned {name}({args});"]
     names = set(d.params)
-    if d.lets:
-        lines.append("    int unsigned " + ", ".join(v for v, _ in d.lets) + ";")
+    steps = []
     for var, e in d.lets:
-        lines.append(f"    {var} = {_translate(e, names, '')};")
+        steps.append(f"{var} = {_translate(e, names, '')}")
         names.add(var)
-    lines += [f"    return {_translate(d.result, names, '')};", "  endfunction"]
-    return "\n".join(lines)
+    decls = ["int unsigned " + ", ".join(v for v, _ in d.lets)] if d.lets else []
+    return "\n".join(sv_function("int unsigned", name, (f"input int unsigned {p}" for p in d.params), decls,
+                                 steps, _translate(d.result, names, ""), d.doc))
 
 
 def evaluate(name: str, args: list[int]) -> int:
@@ -563,7 +563,7 @@ def gen_sv(keys: list[Key], tables) -> str:
     """trisect_pkg: the keys the RTL reads (used_by lists "rtl"), the derived-quantity functions
     and the reciprocal table."""
     camel_of = {k.path: k.camel for k in keys}
-    out = [f"// {HEADER}", "package trisect_pkg;", "", "  // ---- derived quantities (tools/gen_config.py DERIVED) ----"]
+    out = ["  // ---- derived quantities (tools/gen_config.py DERIVED) ----"]
     for name, d in DERIVED.items():
         out += [_derived_sv(name, d), ""]
     out.append("  // ---- values the RTL reads (config/trisect.toml, used_by = [\"rtl\", ...]) ----")
@@ -571,15 +571,15 @@ def gen_sv(keys: list[Key], tables) -> str:
         if "rtl" not in k.used_by:
             continue
         if k.derived:
-            out.append(f"  localparam int unsigned {k.camel} = {_derived_call(k, '', camel_of)};")
+            out.append(sv_localparam("int unsigned", k.camel, _derived_call(k, "", camel_of)))
         elif k.type == "bool":
-            out.append(f"  localparam bit {k.camel} = 1'b{int(k.default)};")
+            out.append(sv_localparam("bit", k.camel, f"1'b{int(k.default)}"))
         elif k.type == "int":
-            out.append(f"  localparam int unsigned {k.camel} = {k.default};")
+            out.append(sv_localparam("int unsigned", k.camel, k.default))
         elif k.type == "choice":
-            out.append(f'  localparam string {k.camel} = "{k.default}";')
+            out.append(sv_localparam("string", k.camel, f'"{k.default}"'))
         else:
-            out.append(f"  localparam real {k.camel} = {k.default!r};")
+            out.append(sv_localparam("real", k.camel, repr(k.default)))
     v = {k.path: k.default for k in keys}
     w_index = v["rec.index_bits"]
     widths = (v["rec.c0_frac_bits"], v["rec.c1_frac_bits"], v["rec.c2_frac_bits"])
@@ -588,9 +588,8 @@ def gen_sv(keys: list[Key], tables) -> str:
         # one packed constant per coefficient, entry n-1 first: RecC0[idx] is entry idx
         word = sum(int(x) << (w * i) for i, x in enumerate(tab))
         out += ["", f"  // Reciprocal table, one entry per segment: value = entry / 2^{w}.",
-                f"  localparam logic [{n - 1}:0][{w - 1}:0] {name} = {n * w}'h{word:0{(n * w + 3) // 4}x};"]
-    out += ["", "endpackage", ""]
-    return "\n".join(out)
+                sv_localparam(f"logic [{n - 1}:0][{w - 1}:0]", name, f"{n * w}'h{word:0{(n * w + 3) // 4}x}")]
+    return sv_package("trisect_pkg", [HEADER], out)
 
 
 def _py_descriptor(k: Key) -> dict:
@@ -675,27 +674,8 @@ def render_all(text: str | None = None) -> dict[str, str]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--check", action="store_true", help="only check that generated files are current")
-    args = ap.parse_args()
-    try:
-        rendered = render_all()
-    except (ConfigFileError, tomllib.TOMLDecodeError) as exc:
-        print(f"{CONFIG.relative_to(ROOT)}: {exc}", file=sys.stderr)
-        return 2
-    stale = []
-    for key, text in rendered.items():
-        path = OUTPUTS[key]
-        if path.exists() and path.read_text() == text:
-            continue
-        stale.append(path)
-        if not args.check:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(text)
-    if args.check and stale:
-        print("stale generated files (run python tools/gen_config.py):", *map(str, stale), sep="\n  ")
-        return 1
-    return 0
+    return generated.main(__doc__, lambda: {OUTPUTS[key]: text for key, text in render_all().items()},
+                          (ConfigFileError, tomllib.TOMLDecodeError), CONFIG, "gen_config.py")
 
 
 if __name__ == "__main__":

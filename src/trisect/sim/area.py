@@ -8,9 +8,10 @@ ports) at sim.sram_2p_um2_per_bit. Every unit has its own logic and SRAM.
 """
 from __future__ import annotations
 
-SRAM_SOURCE = ("OpenRAM SKY130 macros (VLSIDA/sky130_sram_macros): caches at sky130_sram_2kbyte_1rw_32x512_8, "
-               "LEF SIZE 483.86 x 326.1 um = 157,787 um^2 / 16,384 bits; stacks and ray state at "
-               "sky130_sram_2kbyte_1rw1r_32x512_8, LEF SIZE 683.1 x 416.54 um = 284,538 um^2 / 16,384 bits")
+# The macros whose LEF area per bit are sim.sram_um2_per_bit / sim.sram_2p_um2_per_bit.
+CACHE_MACRO, STATE_MACRO = "sky130_sram_2kbyte_1rw_32x512_8", "sky130_sram_2kbyte_1rw1r_32x512_8"
+SRAM_SOURCE = (f"OpenRAM SKY130 macros (VLSIDA/sky130_sram_macros; sizes in config/sram_macros.toml): "
+               f"caches at {CACHE_MACRO}, stacks and ray state at {STATE_MACRO}, LEF area / bits")
 # One on-chip stack entry: child reference + ray mask (one bit per ray) + tnear per ray.
 REF_BITS, TNEAR_BITS = 32, 32
 # Per ray in flight: O, D, 1/D, tmin, tmax (11 words) + hit record t, u, v, prim (4 words) + hit bit.

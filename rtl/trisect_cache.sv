@@ -1,0 +1,429 @@
+// Set-associative, non-blocking, read-only cache, cycle-exact with trisect::sim::Cache
+// (cpp/sim/cache.cpp; interfaces and timing: docs/storage.md).
+//
+// One request per cycle. The outcome of a request is decided in its own cycle (req_status_o,
+// combinational from the request and state, as the model decides it in access()):
+//   fill conflict: a fill writes the request's bank this cycle -> rejected, retry;
+//   hit: accepted, line on rsp_* at now + HitLatency;
+//   merge: hit on a line still being filled -> accepted, req_entry_o names the fill entry,
+//          whose fill_valid_o bit rises in the fill's ready cycle;
+//   MSHR full: Mshrs lines in flight, or every way of the set is being filled -> rejected;
+//   miss: a victim way is allocated, the line read issued on mem_req_* in the same cycle,
+//         answered like a merge.
+// Tags, valid and in-fill bits and the replacement state are registers: the model decides
+// hit or miss in the access cycle and returns a hit one cycle later, which leaves the one
+// cycle of a synchronous data array and none for a tag array. The line data is in
+// trisect_sram, one 1rw instance per bank (Sets x Ways lines interleaved by line number).
+//
+// Memory side: mem_req_* carries the line address (byte address >> log2(LineBytes)). The
+// line returns on mem_rvalid_i / mem_rdata_i in LineBits / MemWidth beats (low beat first,
+// lines in issue order, any cycle after the issue), and mem_rdone_i in cycle c says how many
+// more lines (in issue order) memory considers usable from cycle c + 1; their beats must all
+// have arrived by then. The cache keeps the model's floor ready >= issue + HitLatency.
+module trisect_cache #(
+  parameter int unsigned LineBytes   = 64,
+  parameter int unsigned SizeBytes   = 4096,
+  parameter int unsigned Ways        = 8,
+  parameter int unsigned Banks       = 1,
+  parameter int unsigned HitLatency  = 1,
+  parameter int unsigned Mshrs       = 8,
+  parameter int unsigned Replacement = 0,  // cfg::Replacement: 0 lru, 1 fifo, 2 random
+  parameter int unsigned IdBits      = 6,
+  parameter int unsigned AddrBits    = 32,
+  parameter int unsigned MemWidth    = LineBytes * 8,
+  localparam int unsigned LineBits   = LineBytes * 8,
+  localparam int unsigned Sets       = SizeBytes / LineBytes / Ways,
+  localparam int unsigned OffBits    = $clog2(LineBytes),
+  localparam int unsigned SetBits    = $clog2(Sets),
+  localparam int unsigned WayBits    = $clog2(Ways),
+  localparam int unsigned BankBits   = (Banks > 1) ? $clog2(Banks) : 1,
+  localparam int unsigned LineAddr   = AddrBits - OffBits,
+  localparam int unsigned TagBits    = LineAddr - SetBits,
+  // Fill entries: Mshrs in flight plus at most Mshrs waiting for their write slot (ring, 2^k).
+  localparam int unsigned Entries    = 1 << $clog2(2 * Mshrs),
+  localparam int unsigned EntBits    = $clog2(Entries),
+  localparam int unsigned Beats      = LineBits / MemWidth,
+  localparam int unsigned BeatBits   = (Beats > 1) ? $clog2(Beats) : 1,
+  localparam int unsigned RowBits    = $clog2(Sets / Banks * Ways),
+  localparam int unsigned TailBits   = EntBits + 2
+) (
+  input  logic                  clk_i,
+  input  logic                  rst_ni,
+  // request
+  input  logic                  req_valid_i,
+  output logic                  req_ready_o,
+  input  logic [AddrBits-1:0]   req_addr_i,
+  input  logic [IdBits-1:0]     req_id_i,
+  output logic [2:0]            req_status_o,
+  output logic [EntBits-1:0]    req_entry_o,
+  // hit response, HitLatency cycles after acceptance
+  output logic                  rsp_valid_o,
+  output logic [IdBits-1:0]     rsp_id_o,
+  output logic [LineBits-1:0]   rsp_data_o,
+  // fill entries: bit e rises for one cycle at entry e's ready cycle
+  output logic [Entries-1:0]    fill_valid_o,
+  output logic [Entries-1:0][LineBits-1:0] fill_data_o,
+  // memory
+  output logic                  mem_req_valid_o,
+  input  logic                  mem_req_ready_i,
+  output logic [LineAddr-1:0]   mem_req_addr_o,
+  input  logic                  mem_rvalid_i,
+  input  logic [MemWidth-1:0]   mem_rdata_i,
+  input  logic [EntBits:0]      mem_rdone_i
+);
+
+  // req_status_o
+  localparam logic [2:0] StHit = 3'd0, StMiss = 3'd1, StMerge = 3'd2, StFill = 3'd3,
+                         StMshr = 3'd4, StMem = 3'd5;
+  localparam logic [63:0] LcgMul = 64'd6364136223846793005;
+  localparam logic [63:0] LcgInc = 64'd1442695040888963407;
+  localparam logic [63:0] LcgSeed = 64'h2545F4914F6CDD1D;
+
+  // ---- state ----
+  logic [Sets-1:0][Ways-1:0] valid_q, pend_q;
+  logic [TagBits-1:0]        tag_q [Sets][Ways];
+  logic [WayBits-1:0]        age_q [Sets][Ways];  // LRU/FIFO order, 0 = newest (a permutation)
+  logic [63:0]               lcg_q;
+
+  logic [Entries-1:0]        e_valid_q, e_usable_q, e_mdone_q, e_full_q, e_pulse_q;
+  logic [SetBits-1:0]        e_set_q [Entries];
+  logic [WayBits-1:0]        e_way_q [Entries];
+  logic [TailBits-1:0]       e_wait_q [Entries];
+  logic [$clog2(HitLatency+1)-1:0] e_age_q [Entries];
+  logic [Entries-1:0][LineBits-1:0] e_data_q;
+  logic [EntBits-1:0]        alloc_ptr_q, done_ptr_q, mdone_ptr_q, beat_ptr_q;
+  logic [BeatBits-1:0]       beat_cnt_q;
+  logic [TailBits-1:0]       tail_q [Banks];  // cycles from now through the bank's last fill write
+
+  // ---- request decode ----
+  logic [LineAddr-1:0] line;
+  logic [SetBits-1:0]  set;
+  logic [TagBits-1:0]  tag;
+  logic [BankBits-1:0] bank;
+  assign line = req_addr_i[AddrBits-1:OffBits];
+  logic unused_offset;
+  assign unused_offset = ^req_addr_i[OffBits-1:0];  // a response is the whole line
+  assign set  = line[SetBits-1:0];
+  assign tag  = line[LineAddr-1:SetBits];
+  if (Banks > 1) begin : gen_bank_idx
+    assign bank = line[BankBits-1:0];
+  end else begin : gen_one_bank_idx
+    assign bank = '0;
+  end
+
+  function automatic logic [BankBits-1:0] set_bank(input logic [SetBits-1:0] s);
+    return BankBits'(s & SetBits'(Banks - 1));
+  endfunction
+
+  // Fill write of each bank this cycle (at most one: write slots of a bank are distinct).
+  logic [Banks-1:0]        wr_bank;
+  logic [EntBits-1:0]      wr_ent [Banks];
+  always_comb begin
+    for (int unsigned b = 0; b < Banks; b++) begin
+      wr_bank[b] = 1'b0;
+      wr_ent[b]  = '0;
+    end
+    for (int unsigned e = 0; e < Entries; e++) begin
+      if (e_valid_q[e] && e_usable_q[e] && e_wait_q[e] == '0) begin
+        wr_bank[set_bank(e_set_q[e])] = 1'b1;
+        wr_ent[set_bank(e_set_q[e])]  = EntBits'(e);
+      end
+    end
+  end
+
+  // Lookup.
+  logic               hit, pend_hit;
+  logic [WayBits-1:0] hit_way;
+  always_comb begin
+    hit     = 1'b0;
+    hit_way = '0;
+    for (int unsigned w = 0; w < Ways; w++) begin
+      if (valid_q[set][w] && tag_q[set][w] == tag) begin
+        hit     = 1'b1;
+        hit_way = WayBits'(w);
+      end
+    end
+    pend_hit = hit && pend_q[set][hit_way];
+  end
+
+  // Lines in flight (the model's MSHRs: fills not yet at their ready cycle).
+  logic [EntBits:0] inflight;
+  always_comb begin
+    inflight = '0;
+    for (int unsigned e = 0; e < Entries; e++) begin
+      inflight += (EntBits+1)'(e_valid_q[e] && !e_usable_q[e]);
+    end
+  end
+
+  // Victim: the first invalid way, else by policy among the ways not being filled.
+  logic               has_invalid, victim_ok, lcg_step;
+  logic [WayBits-1:0] victim;
+  logic [63:0]        lcg_next;
+  logic [WayBits-1:0] rand_start;
+  assign lcg_next   = lcg_q * LcgMul + LcgInc;
+  assign rand_start = lcg_next[33 +: WayBits];
+  always_comb begin
+    has_invalid = 1'b0;
+    victim_ok   = 1'b0;
+    victim      = '0;
+    for (int w = int'(Ways) - 1; w >= 0; w--) begin
+      if (!valid_q[set][w]) begin
+        has_invalid = 1'b1;
+        victim      = WayBits'(w);
+      end
+    end
+    if (has_invalid) begin
+      victim_ok = 1'b1;
+    end else if (Replacement == 2) begin
+      for (int k = int'(Ways) - 1; k >= 0; k--) begin
+        if (!pend_q[set][rand_start + WayBits'(k)]) begin
+          victim_ok = 1'b1;
+          victim    = rand_start + WayBits'(k);
+        end
+      end
+    end else begin
+      for (int unsigned w = 0; w < Ways; w++) begin
+        if (!pend_q[set][w] && (!victim_ok || age_q[set][w] > age_q[set][victim])) begin
+          victim_ok = 1'b1;
+          victim    = WayBits'(w);
+        end
+      end
+    end
+  end
+
+  // Outcome.
+  logic fill_conf, mshr_full, accept, do_hit, do_miss, touch;
+  always_comb begin
+    fill_conf = wr_bank[bank];
+    mshr_full = inflight >= (EntBits+1)'(Mshrs);
+    // In the model's order of checks.
+    if (fill_conf) begin
+      req_status_o = StFill;
+    end else if (hit) begin
+      req_status_o = pend_hit ? StMerge : StHit;
+    end else if (mshr_full || !victim_ok) begin
+      req_status_o = StMshr;
+    end else if (!mem_req_ready_i) begin
+      req_status_o = StMem;
+    end else begin
+      req_status_o = StMiss;
+    end
+    mem_req_valid_o = req_valid_i && !fill_conf && !hit && !mshr_full && victim_ok;
+    accept   = req_valid_i && (req_status_o == StHit || req_status_o == StMerge ||
+                               req_status_o == StMiss);
+    do_hit   = accept && req_status_o == StHit;
+    do_miss  = accept && req_status_o == StMiss;
+    // The model draws a random number when the MSHR check passes and the set is full.
+    lcg_step = req_valid_i && Replacement == 2 && !fill_conf && !hit && !mshr_full &&
+               !has_invalid && (!victim_ok || mem_req_ready_i);
+    touch    = do_miss || (accept && hit && Replacement == 0);
+  end
+  assign req_ready_o    = accept;
+  assign mem_req_addr_o = line;
+
+  // The fill entry a merge waits on.
+  always_comb begin
+    req_entry_o = alloc_ptr_q;
+    for (int unsigned e = 0; e < Entries; e++) begin
+      if (pend_hit && e_valid_q[e] && !e_usable_q[e] && e_set_q[e] == set && e_way_q[e] == hit_way) begin
+        req_entry_o = EntBits'(e);
+      end
+    end
+  end
+
+  // ---- fills becoming usable, their write slots ----
+  logic [Entries-1:0]  mdone_now, usable_next;
+  logic [EntBits:0]    n_usable;
+  logic [TailBits-1:0] e_wait_d [Entries];
+  logic [TailBits-1:0] tail_d [Banks];
+  always_comb begin
+    for (int unsigned i = 0; i < Entries; i++) begin
+      mdone_now[EntBits'(mdone_ptr_q + EntBits'(i))] = i < 32'(mem_rdone_i);
+    end
+    for (int unsigned e = 0; e < Entries; e++) begin
+      usable_next[e] = e_valid_q[e] && !e_usable_q[e] && (e_mdone_q[e] || mdone_now[e]) &&
+                       32'(e_age_q[e]) + 1 >= HitLatency;
+    end
+    for (int unsigned b = 0; b < Banks; b++) tail_d[b] = tail_q[b];
+    n_usable = '0;
+    // In issue order: each fill writes its bank at ready or the bank's next free cycle.
+    for (int unsigned i = 0; i < Entries; i++) begin
+      automatic logic [EntBits-1:0] e = done_ptr_q + EntBits'(i);
+      automatic logic [BankBits-1:0] b = set_bank(e_set_q[e]);
+      automatic logic [TailBits-1:0] w = (tail_d[b] > 1) ? tail_d[b] : TailBits'(1);
+      e_wait_d[e] = e_wait_q[e];
+      if (usable_next[e]) begin
+        e_wait_d[e] = w - 1;  // counted from the ready cycle (next cycle)
+        tail_d[b]   = w + 1;
+        n_usable    = n_usable + 1'b1;
+      end
+    end
+  end
+
+  // ---- registers ----
+  always_ff @(posedge clk_i) begin
+    if (!rst_ni) begin
+      valid_q     <= '0;
+      pend_q      <= '0;
+      lcg_q       <= LcgSeed;
+      e_valid_q   <= '0;
+      e_usable_q  <= '0;
+      e_mdone_q   <= '0;
+      e_full_q    <= '0;
+      e_pulse_q   <= '0;
+      alloc_ptr_q <= '0;
+      done_ptr_q  <= '0;
+      mdone_ptr_q <= '0;
+      beat_ptr_q  <= '0;
+      beat_cnt_q  <= '0;
+      for (int unsigned s = 0; s < Sets; s++) begin
+        for (int unsigned w = 0; w < Ways; w++) age_q[s][w] <= WayBits'(w);
+      end
+      for (int unsigned b = 0; b < Banks; b++) tail_q[b] <= '0;
+    end else begin
+      if (lcg_step) lcg_q <= lcg_next;
+      // Replacement order: the touched way becomes the newest.
+      if (touch && Replacement != 2) begin
+        for (int unsigned w = 0; w < Ways; w++) begin
+          if (age_q[set][w] < age_q[set][do_miss ? victim : hit_way]) age_q[set][w] <= age_q[set][w] + 1'b1;
+        end
+        age_q[set][do_miss ? victim : hit_way] <= '0;
+      end
+      for (int unsigned b = 0; b < Banks; b++) tail_q[b] <= (tail_d[b] > 0) ? tail_d[b] - 1'b1 : '0;
+      e_pulse_q <= usable_next;
+      for (int unsigned e = 0; e < Entries; e++) begin
+        e_wait_q[e] <= e_wait_d[e];
+        if (e_usable_q[e] && e_wait_q[e] != '0) e_wait_q[e] <= e_wait_q[e] - 1'b1;
+        if (e_valid_q[e] && 32'(e_age_q[e]) < HitLatency) e_age_q[e] <= e_age_q[e] + 1'b1;
+        if (mdone_now[e]) e_mdone_q[e] <= 1'b1;
+        if (usable_next[e]) begin
+          e_usable_q[e] <= 1'b1;
+          pend_q[e_set_q[e]][e_way_q[e]] <= 1'b0;
+        end
+        if (e_valid_q[e] && e_usable_q[e] && e_wait_q[e] == '0) e_valid_q[e] <= 1'b0;  // written
+      end
+      done_ptr_q  <= done_ptr_q + EntBits'(n_usable);
+      mdone_ptr_q <= mdone_ptr_q + EntBits'(mem_rdone_i);
+      if (mem_rvalid_i) begin
+        if (32'(beat_cnt_q) == Beats - 1) begin
+          beat_cnt_q <= '0;
+          beat_ptr_q <= beat_ptr_q + 1'b1;
+          e_full_q[beat_ptr_q] <= 1'b1;
+        end else begin
+          beat_cnt_q <= beat_cnt_q + 1'b1;
+        end
+      end
+      if (do_miss) begin
+        valid_q[set][victim] <= 1'b1;
+        pend_q[set][victim]  <= 1'b1;
+        e_valid_q[alloc_ptr_q]  <= 1'b1;
+        e_usable_q[alloc_ptr_q] <= 1'b0;
+        e_mdone_q[alloc_ptr_q]  <= 1'b0;
+        e_full_q[alloc_ptr_q]   <= 1'b0;
+        e_age_q[alloc_ptr_q]    <= 1;
+        alloc_ptr_q <= alloc_ptr_q + 1'b1;
+      end
+    end
+  end
+
+  // Unreset payload of the tag array and the fill entries.
+  always_ff @(posedge clk_i) begin
+    if (do_miss) begin
+      tag_q[set][victim]   <= tag;
+      e_set_q[alloc_ptr_q] <= set;
+      e_way_q[alloc_ptr_q] <= victim;
+    end
+    if (mem_rvalid_i) begin
+      e_data_q[beat_ptr_q][32'(beat_cnt_q) * MemWidth +: MemWidth] <= mem_rdata_i;
+    end
+  end
+
+  assign fill_valid_o = e_pulse_q;
+  assign fill_data_o  = e_data_q;
+
+  // ---- data banks ----
+  logic [Banks-1:0][LineBits-1:0] bank_rdata;
+  logic [Banks-1:0][LineBits-1:0] unused_b_rdata;
+  for (genvar b = 0; b < Banks; b++) begin : gen_bank
+    logic                hit_rd;
+    logic [RowBits-1:0]  row;
+    logic [WayBits-1:0]  wr_way;
+    logic [SetBits-1:0]  wr_set;
+    assign hit_rd = do_hit && bank == BankBits'(b);
+    assign wr_set = e_set_q[wr_ent[b]];
+    assign wr_way = e_way_q[wr_ent[b]];
+    // Row = {set within the bank, way}.
+    assign row = wr_bank[b] ? RowBits'({wr_set >> $clog2(Banks), wr_way})
+                            : RowBits'({set >> $clog2(Banks), hit_way});
+    trisect_sram #(.Words(Sets / Banks * Ways), .Width(LineBits), .Ports(1), .ByteMask(0)) u_data (
+      .clk_i,
+      .a_req_i  (hit_rd || wr_bank[b]),
+      .a_we_i   (wr_bank[b]),
+      .a_addr_i (row),
+      .a_wdata_i(e_data_q[wr_ent[b]]),
+      .a_wmask_i(1'b1),
+      .a_rdata_o(bank_rdata[b]),
+      .b_req_i  (1'b0),
+      .b_addr_i ('0),
+      .b_rdata_o(unused_b_rdata[b])
+    );
+  end
+
+  // ---- hit response pipeline: the SRAM's cycle, then HitLatency - 1 registers ----
+  logic                 h_valid_q [HitLatency];
+  logic [IdBits-1:0]    h_id_q [HitLatency];
+  logic [BankBits-1:0]  h_bank_q;
+  logic [LineBits-1:0]  h_data [HitLatency];
+  always_ff @(posedge clk_i) begin
+    if (!rst_ni) begin
+      for (int unsigned k = 0; k < HitLatency; k++) h_valid_q[k] <= 1'b0;
+    end else begin
+      h_valid_q[0] <= do_hit;
+      for (int unsigned k = 1; k < HitLatency; k++) h_valid_q[k] <= h_valid_q[k-1];
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    h_id_q[0] <= req_id_i;
+    if (do_hit) h_bank_q <= bank;
+    for (int unsigned k = 1; k < HitLatency; k++) h_id_q[k] <= h_id_q[k-1];
+  end
+  assign h_data[0] = bank_rdata[h_bank_q];
+  for (genvar k = 1; k < HitLatency; k++) begin : gen_hit_pipe
+    logic [LineBits-1:0] data_q;
+    always_ff @(posedge clk_i) data_q <= h_data[k-1];
+    assign h_data[k] = data_q;
+  end
+  assign rsp_valid_o = h_valid_q[HitLatency-1];
+  assign rsp_id_o    = rsp_valid_o ? h_id_q[HitLatency-1] : '0;
+  assign rsp_data_o  = rsp_valid_o ? h_data[HitLatency-1] : '0;
+
+`ifndef SYNTHESIS
+  initial begin
+    assert (Sets >= 2 && Ways >= 2 && Sets >= Banks && Sets % Banks == 0)
+      else $error("trisect_cache: needs Sets >= 2, Ways >= 2, Sets a multiple of Banks");
+    assert (LineBits % MemWidth == 0) else $error("trisect_cache: MemWidth must divide the line");
+    assert (Replacement <= 2) else $error("trisect_cache: Replacement 0 lru, 1 fifo, 2 random");
+  end
+  always_ff @(posedge clk_i) begin
+    if (rst_ni) begin
+      assert (!req_ready_o || req_valid_i) else $error("trisect_cache: ready without valid");
+      assert (inflight <= (EntBits+1)'(Mshrs)) else $error("trisect_cache: more fills in flight than MSHRs");
+      assert (!do_miss || !e_valid_q[alloc_ptr_q]) else $error("trisect_cache: fill entry still busy");
+      assert (!(do_hit && wr_bank[bank])) else $error("trisect_cache: hit read meets a fill write");
+      for (int unsigned e = 0; e < Entries; e++) begin
+        if (usable_next[e]) assert (e_full_q[e] || (mem_rvalid_i && beat_ptr_q == EntBits'(e) &&
+                                   32'(beat_cnt_q) == Beats - 1))
+          else $error("trisect_cache: fill %0d usable before its data arrived", e);
+        if (mdone_now[e]) assert (e_valid_q[e] && !e_mdone_q[e])
+          else $error("trisect_cache: mem_rdone_i for fill %0d that is not waiting", e);
+      end
+      // Fills become usable in issue order.
+      assert (usable_next == '0 || usable_next[done_ptr_q])
+        else $error("trisect_cache: fill ready out of order");
+      if (mem_rvalid_i) assert (e_valid_q[beat_ptr_q] && !e_full_q[beat_ptr_q])
+        else $error("trisect_cache: line data with no fill waiting");
+    end
+  end
+`endif
+
+endmodule
