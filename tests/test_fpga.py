@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import subprocess
 import sys
 
 import pytest
@@ -192,8 +193,10 @@ def test_fp_mul_placed_and_routed(tmp_path):
     # the same run as Ray tasks (a local Ray): the same entry but for the run times
     if importlib.util.find_spec("ray") is not None:
         out_ray = tmp_path / "out_ray"
-        assert cli.main(["fpga", "--designs", "fp_mul", "--seeds", "1", "--build-dir",
-                         str(tmp_path / "build"), "--out", str(out_ray), "--ray"]) == 0
+        # in a child process: Ray's runtime stays out of the test process
+        subprocess.run([sys.executable, "-m", "trisect", "fpga", "--designs", "fp_mul", "--seeds", "1",
+                        "--build-dir", str(tmp_path / "build"), "--out", str(out_ray), "--ray"],
+                       check=True, capture_output=True)
         e_ray = json.loads((out_ray / "fpga.json").read_text())["entries"]["fp_mul"]
         assert _without_times(e_ray) == _without_times(e)
 

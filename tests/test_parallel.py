@@ -3,13 +3,13 @@ serial run's result byte for byte; a failing task is reported and the others kep
 default run never imports Ray."""
 from __future__ import annotations
 
+import json
 import signal
 import subprocess
 import sys
 
 import pytest
 
-from trisect.cli import main
 from trisect.errors import UserError
 from trisect.parallel import SERIAL, backend, failures, run_tasks
 
@@ -56,11 +56,16 @@ def test_sweep_on_local_ray_equals_serial(tmp_path):
 
 
 def _sweep_on_local_ray_equals_serial(tmp_path):
-    assert main(SWEEP + ["--out", str(tmp_path / "serial")]) == 0
-    assert main(SWEEP + ["--out", str(tmp_path / "ray"), "--ray"]) == 0
+    # Ray in a child process: its runtime (threads, ~300 MB) stays out of the test process
+    trisect = [sys.executable, "-m", "trisect"]
+    subprocess.run(trisect + SWEEP + ["--out", str(tmp_path / "serial")], check=True, capture_output=True)
+    subprocess.run(trisect + SWEEP + ["--out", str(tmp_path / "ray"), "--ray"], check=True, capture_output=True)
     for name in ("sweep.json", "sweep.md"):
         assert (tmp_path / "ray" / name).read_bytes() == (tmp_path / "serial" / name).read_bytes(), name
     # on Ray too, a failing task is one failed outcome and the others come back
-    out = run_tasks(TASK, ["x", "8"], ["b", "good"], backend(True, None), progress=False)
-    assert [o.value for o in out] == [None, 8]
-    assert failures(out) == [BAD]
+    code = ("import json; from trisect.parallel import backend, failures, run_tasks; "
+            "out = run_tasks(int, ['x', '8'], ['b', 'good'], backend(True, None), progress=False); "
+            "print(json.dumps([[o.value for o in out], failures(out)]))")
+    r = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    values, failed = json.loads(r.stdout.strip().splitlines()[-1])
+    assert values == [None, 8] and failed == [BAD]

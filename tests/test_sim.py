@@ -265,7 +265,8 @@ e = manifest.get_scene("default"); mesh, cam = e.load(), e.camera()
 rss0 = int(open("/proc/self/statm").read().split()[1]) * resource.getpagesize()
 ev = evaluate(mesh, cam, load_config(), w, h, clock_mhz=100.0)
 img = shade.shade(frame_of(ev.result, cam, w, h), mesh)
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+# VmHWM, not ru_maxrss: the latter carries over the parent's size across fork + exec
+peak = next(int(l.split()[1]) * 1024 for l in open("/proc/self/status") if l.startswith("VmHWM:"))
 print(json.dumps({"rss0": rss0, "peak": peak, "estimate": ev.estimate.memory_bytes}))
 """
 
