@@ -9,37 +9,15 @@ import harness_util
 import pytest
 from harness_util import SEED, needs_verilator
 
+from trisect.hw import blocks
+
 pytestmark = needs_verilator
 
-# The top's N*/I*/V* parameter of each trisect_cache parameter.
-SHORT = {"LineBytes": "Line", "SizeBytes": "Size", "Ways": "Ways", "Banks": "Banks",
-         "HitLatency": "Hit", "Mshrs": "Mshrs", "Replacement": "Repl"}
-
-
-def configured_caches():
-    """-G values of the three caches from kCacheNode/Index/Vertex of generated/trisect_config.hpp
-    (the values the harness compiles in)."""
-    return {f"{name[0].upper()}{SHORT[k]}": v
-            for name, geo in harness_util.configured_caches().items() for k, v in geo.items()}
-
-
-# name -> (Caches, DataWidth, QueueDepth, RefillBytes). 256-bit data: every configured line is
-# a whole number of beats; 64-bit data: 4- to 16-beat bursts, and an AR queue that refuses
-# requests (4 entries for 4 readers) in the port mode.
-BUILDS = {
-    "port": (0, 256, 32, 64),
-    "port_w64": (0, 64, 4, 128),
-    "caches": (1, 256, 32, 64),
-    "caches_w64": (1, 64, 32, 64),
-}
+BUILDS = blocks.MEM_BUILDS
 
 
 def build(name):
-    caches, width, depth, refill = BUILDS[name]
-    params = dict(Caches=caches, DataWidth=width, QueueDepth=depth, RefillBytes=refill,
-                  **configured_caches())
-    defines = dict(MEM_CACHES=caches, MEM_DATAW=width, MEM_QDEPTH=depth, MEM_REFILL=refill)
-    return harness_util.build(f"mem_{name}", "sim_mem", params, defines)
+    return blocks.build_mem(name, **harness_util.QUIET)
 
 
 def run_json(exe, args, tmp_path, tag):
@@ -63,16 +41,7 @@ def assert_clean(res):
     assert res["lines_checked"] == res["lines"] > 0
 
 
-# Port mode, no extra backpressure: AR cycles and usable cycles exact. Configured DRAM (6
-# cycles, 64 B/cycle: the 32 B/cycle R channel is the limit), a slow bus, a short latency with
-# back-to-back requests.
-EXACT = [[], ["--dram-cap", "25000", "--dram-latency", "20"],
-         ["--dram-cap", "8000", "--dram-latency", "1", "--gap-pct", "0"]]
-# Backpressure: ready stalls and valid gaps, R beats of different IDs interleaved, B reordered;
-# one run with SLVERR responses (error_o sticky, cleared by error_clr_i).
-STALLED = [["--backpressure", "30"], ["--backpressure", "70", "--dram-latency", "2"],
-           ["--backpressure", "20", "--slverr"]]
-
+EXACT, STALLED = blocks.MEM_EXACT, blocks.MEM_STALLED
 TOTAL = {}
 
 
@@ -81,7 +50,7 @@ def test_port_is_cycle_exact_with_the_dram_model(name, tmp_path):
     exe = build(name)
     print(f"seed {SEED}")
     for i, opts in enumerate(EXACT):
-        res = run_json(exe, ["--seed", str(SEED + i), "--random", "25000", *opts], tmp_path, f"{name}{i}")
+        res = run_json(exe, ["--seed", str(SEED + i), "--random", str(blocks.MEM_EXACT_READS), *opts], tmp_path, f"{name}{i}")
         assert_clean(res)
         assert res["ops"]["ar"]["vectors"] == res["lines"] and res["write_bursts"] > 1000
         # same-cycle requests occur, and the one-AR rule never moves a usable cycle
@@ -95,7 +64,7 @@ def test_port_under_backpressure_loses_nothing(name, tmp_path):
     exe = build(name)
     print(f"seed {SEED}")
     for i, opts in enumerate(STALLED):
-        res = run_json(exe, ["--seed", str(SEED + 10 + i), "--random", "15000", *opts], tmp_path, f"{name}_bp{i}")
+        res = run_json(exe, ["--seed", str(SEED + 10 + i), "--random", str(blocks.MEM_STALLED_READS), *opts], tmp_path, f"{name}_bp{i}")
         assert_clean(res)
         if "--slverr" in opts:
             assert res["error_responses"] > 0 and res["error_clears"] > 0, res
@@ -106,8 +75,8 @@ def test_port_under_backpressure_loses_nothing(name, tmp_path):
 def test_three_caches_behind_the_port_match_the_simulator_caches(name, tmp_path):
     exe = build(name)
     print(f"seed {SEED}")
-    for i, opts in enumerate([[], ["--dram-latency", "40", "--span", "24"], ["--dram-cap", "16000"]]):
-        res = run_json(exe, ["--seed", str(SEED + 20 + i), "--random", "40000", *opts], tmp_path, f"{name}{i}")
+    for i, opts in enumerate(blocks.MEM_CACHE_RUNS):
+        res = run_json(exe, ["--seed", str(SEED + 20 + i), "--random", str(blocks.MEM_CACHE_ACCESSES), *opts], tmp_path, f"{name}{i}")
         assert_clean(res)
         assert res["accesses"] >= 40000 and res["fills_checked"] == res["accesses"]
         c = res["counters"]

@@ -5,28 +5,24 @@ Seeds: TRISECT_RTL_SEED (default 1), printed with every run."""
 from __future__ import annotations
 
 import pytest
-from harness_util import SEED, build, configured_caches, needs_verilator, run_json
+from harness_util import QUIET, SEED, needs_verilator, run_json
 
-from trisect.hw import sram
+from trisect.hw import blocks, sram
 
 pytestmark = needs_verilator
 
-# (Words, Width, Ports, ByteMask): one macro; tiled 3 x 3 with masks and two ports; a cache
-# line 16 macros wide; 300 words of a 512-word dual-port macro.
-SRAM_GEOMETRIES = [(512, 32, 1, 1), (1200, 72, 2, 1), (64, 512, 1, 0), (300, 16, 2, 0)]
+SRAM_GEOMETRIES = blocks.SRAM_GEOMETRIES
 
 
 def build_sram(words, width, ports, mask):
-    name = f"sram_{words}x{width}_p{ports}_m{mask}"
-    return build(name, "sim_sram", dict(Words=words, Width=width, Ports=ports, ByteMask=mask),
-                 dict(SRAM_WORDS=words, SRAM_WIDTH=width, SRAM_PORTS=ports, SRAM_MASK=mask))
+    return blocks.build_sram(words, width, ports, mask, **QUIET)
 
 
 @pytest.mark.parametrize("geo", SRAM_GEOMETRIES, ids=[f"{w}x{b}_p{p}_m{m}" for w, b, p, m in SRAM_GEOMETRIES])
 def test_sram_behavioural_and_macros_match_the_model(geo, tmp_path):
     exe = build_sram(*geo)
     print(f"seed {SEED}")
-    res = run_json(exe, ["--seed", str(SEED), "--random", "120000"], tmp_path, "sram")
+    res = run_json(exe, ["--seed", str(SEED), "--random", str(blocks.SRAM_CYCLES)], tmp_path, "sram")
     assert res["mismatches"] == 0 and res["pass"], res["first_mismatch"]
     ops = res["ops"]
     assert ops["read_a"]["vectors"] > 10_000 and ops["write"]["vectors"] > 10_000
@@ -53,35 +49,11 @@ def test_sram_tiling_and_macro_table():
 
 
 # ---- cache ----------------------------------------------------------------------------------
-def small(line, size, ways, banks, hit, mshrs, repl):
-    return dict(LineBytes=line, SizeBytes=size, Ways=ways, Banks=banks, HitLatency=hit,
-                Mshrs=mshrs, Replacement=repl)
-
-
-# name -> (parameters, memory beat width in bits, runs: list of harness options)
-DEFAULT_DRAM = []  # the configured DRAM latency and bandwidth (SimConfig defaults)
-STRESS = ["--dram-latency", "40", "--span", "24"]
-CACHES = {
-    **{k: (v, v["LineBytes"] * 8, [DEFAULT_DRAM, STRESS]) for k, v in configured_caches().items()},
-    # 2 MSHRs, 2 banks, hit latency 2, two beats per line
-    "s_lru": (small(16, 256, 2, 2, 2, 2, 0), 64, [["--dram-cap", "8000", "--dram-latency", "20"],
-                                                  ["--dram-cap", "8000", "--dram-latency", "3", "--span", "40", "--gap-pct", "0"]]),
-    # 3 MSHRs (entry ring rounded to 8), 4 banks
-    "s_fifo": (small(32, 512, 4, 4, 1, 3, 1), 128, [["--dram-cap", "16000", "--dram-latency", "15"],
-                                                    ["--dram-cap", "16000", "--dram-latency", "2", "--span", "30", "--gap-pct", "0"]]),
-    # random replacement (the model's LCG), hit latency 3
-    "s_rand": (small(32, 512, 4, 2, 3, 4, 2), 256, [["--dram-cap", "32000", "--dram-latency", "25"],
-                                                    ["--dram-cap", "32000", "--dram-latency", "2", "--span", "30", "--gap-pct", "0"]]),
-}
+CACHES = blocks.cache_geometries()
 
 
 def build_cache(name):
-    p, memw, _ = CACHES[name]
-    params = dict(p, MemWidth=memw)
-    defines = dict(CACHE_LINE=p["LineBytes"], CACHE_SIZE=p["SizeBytes"], CACHE_WAYS=p["Ways"],
-                   CACHE_BANKS=p["Banks"], CACHE_HIT=p["HitLatency"], CACHE_MSHRS=p["Mshrs"],
-                   CACHE_REPL=p["Replacement"], CACHE_MEMW=memw)
-    return build(f"cache_{name}", "sim_cache", params, defines)
+    return blocks.build_cache(name, **QUIET)
 
 
 @pytest.mark.parametrize("name", list(CACHES))
@@ -90,7 +62,7 @@ def test_cache_is_cycle_exact_with_the_simulator(name, tmp_path):
     print(f"seed {SEED}")
     total, seen = 0, {}
     for i, opts in enumerate(CACHES[name][2]):
-        res = run_json(exe, ["--seed", str(SEED + i), "--random", "60000", *opts], tmp_path, f"{name}{i}")
+        res = run_json(exe, ["--seed", str(SEED + i), "--random", str(blocks.CACHE_ACCESSES), *opts], tmp_path, f"{name}{i}")
         assert res["mismatches"] == 0 and res["pass"], res["first_mismatch"]
         c = res["counters"]
         assert all(v["model"] == v["rtl"] for v in c.values()), c

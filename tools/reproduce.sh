@@ -25,13 +25,14 @@ STEPS=(
   "array|the same with Yosys' array multipliers (Fold 1, Fold 2)|$T synth --mult array --configs fold1,fold2 --jobs $JOBS"
   "sweep|FP-unit pipeline depth sweep and the area floor (synth.md)|$T synth sweep --jobs $JOBS"
   "depth|whole-IU pipeline depth: area, clock, latency (iu_depth.png)|$T synth depth --jobs $JOBS"
+  "blocks|the unit's blocks (control slave, SRAM wrapper, cache, memory port) against their references (docs/registers.md, storage.md, memory.md)|$T rtl blocks"
   "depth_cosim|the depths of 'depth' against the model|$T rtl cosim --config iu_fold2_cull1 --stages 1/1/1/0 --stages 1/2/2/0 --stages 2/1/2/0 --stages 2/2/2/0 --stages 3/3/3/0"
   "gatesim|gate-level SKY130 netlists vs the model (FP units, TU, IU Fold 2 and Fold 1 with culling)|$T synth gatesim --design fp --vectors 100000 && $T synth gatesim --design tu --vectors 100000 && $T synth gatesim --design iu_fold2_cull1 --vectors 100000 && $T synth gatesim --design iu_fold1_cull1 --vectors 100000"
   "fpga|ECP5-85 place and route of the IU and TU node step, 3 seeds, post-synthesis netlists vs the model (docs/fpga.md)|$T fpga --designs iu_fold2_cull1,tu --seeds 3 --jobs $JOBS && $T fpga postsim --designs iu_fold2_cull1 --vectors 100000 && $T fpga postsim --designs tu --vectors 100000"
   "paper|the paper's six-scene experiment, Tables 1 and 3 (docs/simulator.md)|$T bench paper --out out/paper"
   "simsweep|the simulator's design-space sweeps on conference (docs/simulator.md)|$T sweep conference --out out/sweep --no-progress"
 )
-HW="lint cosim resources synth array sweep depth depth_cosim gatesim fpga"
+HW="lint cosim blocks resources synth array sweep depth depth_cosim gatesim fpga"
 
 names() { for s in "${STEPS[@]}"; do echo "${s%%|*}"; done; }
 

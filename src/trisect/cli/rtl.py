@@ -19,7 +19,7 @@ from trisect import outputs
 from trisect._config import IU_CONFIGS
 from trisect.cli.args import add_command, int_in
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UserError
-from trisect.hw import cosim, lint, resources, streams
+from trisect.hw import blocks, cosim, lint, resources, streams
 
 MAX_STAGES = 6  # deepest pipeline the --stages option accepts per FP unit
 MAX_SEED = 2**64 - 1  # the harnesses' seeds are uint64
@@ -44,6 +44,11 @@ def register(subparsers) -> None:
     c.add_argument("--json", metavar="FILE",
                    help="also write every harness's JSON result, in a list, to FILE")
     c.set_defaults(func=_cmd_cosim)
+    b = sub.add_parser("blocks", help="the unit's blocks (control slave, storage wrapper, cache, memory "
+                                      "port) against their C++ references, the runs docs/unit.md quotes")
+    b.add_argument("--seed", type=int_in(0, MAX_SEED), default=1)
+    b.add_argument("--json", metavar="FILE", help="also write every harness's JSON result, in a list, to FILE")
+    b.set_defaults(func=_cmd_blocks)
     r = sub.add_parser("resources", help="FP units per configuration beside the paper's counts")
     r.add_argument("--json", metavar="FILE", help="also write the counts as JSON")
     r.set_defaults(func=_cmd_resources)
@@ -90,10 +95,15 @@ def _cmd_cosim(args) -> int:
     runs = cosim.cosim(full=args.full, seed=args.seed, configs=args.config,
                        with_streams=not args.no_streams, fp_units=not args.no_fp,
                        tu=not args.no_tu, stages=stages)
-    if args.json:
-        outputs.write_json(args.json, [r.result for r in runs])
+    return _verdict(runs, cosim.summary_table(runs), args.json)
+
+
+def _verdict(runs: list, table: str, json_path: str | None) -> int:
+    """The runs' JSON list (--json), their table, every problem, PASS or FAIL."""
+    if json_path:
+        outputs.write_json(json_path, [r.result for r in runs])
     bad = cosim.problems(runs)
-    print("\n" + cosim.summary_table(runs))
+    print("\n" + table)
     for line in bad:
         print(f"FAIL {line}")
     print("== " + ("FAIL" if bad else "PASS"))
@@ -121,6 +131,11 @@ def _cmd_lint(args) -> int:
             print(r.output)
             bad += 1
     return EXIT_FAILURE if bad else EXIT_OK
+
+
+def _cmd_blocks(args) -> int:
+    runs = blocks.run_blocks(args.seed)
+    return _verdict(runs, blocks.summary_table(runs), args.json)
 
 
 def _cmd_capture(args) -> int:

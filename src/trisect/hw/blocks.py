@@ -1,0 +1,146 @@
+"""The co-simulations of the unit's blocks in RTL (docs/unit.md): the control slave
+(docs/registers.md), the storage wrapper and the cache (docs/storage.md) and the memory port
+(docs/memory.md), each harness against its C++ reference, with the runs and counts those docs
+quote. `trisect rtl blocks` runs them all; the tests (tests/test_ctrl_regs.py,
+test_sram_cache.py, test_mem_port.py) run the same tables with their own checks.
+"""
+from __future__ import annotations
+
+import re
+
+from trisect.hw import cosim, sources, verilator
+from trisect.hw.ctrl import build_ctrl, run_ctrl
+
+CTRL_TRANSACTIONS = 1_000_000
+
+# (Words, Width, Ports, ByteMask): one macro; tiled 3 x 3 with masks and two ports; a cache
+# line 16 macros wide; 300 words of a 512-word dual-port macro.
+SRAM_GEOMETRIES = [(512, 32, 1, 1), (1200, 72, 2, 1), (64, 512, 1, 0), (300, 16, 2, 0)]
+SRAM_CYCLES = 120_000
+
+# The -G parameters of trisect_cache, by the CacheParams field of generated/trisect_config.hpp.
+CACHE_PARAMS = {"line_bytes": "LineBytes", "size_bytes": "SizeBytes", "ways": "Ways", "banks": "Banks",
+                "hit_latency": "HitLatency", "mshrs": "Mshrs", "replacement": "Replacement"}
+REPLACEMENT = {"kLru": 0, "kFifo": 1, "kRandom": 2}
+CACHE_ACCESSES = 60_000  # per run; two runs per geometry
+
+
+def configured_caches() -> dict[str, dict[str, int]]:
+    """{"node" | "index" | "vertex": trisect_cache parameters} from kCacheNode/Index/Vertex of
+    generated/trisect_config.hpp (the simulator's values, which the harnesses compile in)."""
+    text = (sources.repo_root() / "generated" / "trisect_config.hpp").read_text()
+    out = {}
+    for name in ("Node", "Index", "Vertex"):
+        body = re.search(rf"kCache{name} = \{{(.*?)\}};", text).group(1)
+        f = {k: (v if v.startswith("k") else v.rstrip("u"))
+             for k, v in re.findall(r"\.(\w+) = (?:Replacement::)?(\w+)", body)}
+        out[name.lower()] = {param: REPLACEMENT[f[field]] if field == "replacement" else int(f[field])
+                             for field, param in CACHE_PARAMS.items()}
+    return out
+
+
+def _small(line, size, ways, banks, hit, mshrs, repl) -> dict[str, int]:
+    return dict(LineBytes=line, SizeBytes=size, Ways=ways, Banks=banks, HitLatency=hit,
+                Mshrs=mshrs, Replacement=repl)
+
+
+CACHE_DEFAULT_DRAM: list[str] = []  # the configured DRAM latency and bandwidth
+CACHE_STRESS = ["--dram-latency", "40", "--span", "24"]
+
+
+def cache_geometries() -> dict[str, tuple[dict, int, list[list[str]]]]:
+    """name -> (parameters, memory beat width in bits, the harness options of each run)."""
+    return {
+        **{k: (v, v["LineBytes"] * 8, [CACHE_DEFAULT_DRAM, CACHE_STRESS]) for k, v in configured_caches().items()},
+        # 2 MSHRs, 2 banks, hit latency 2, two beats per line
+        "s_lru": (_small(16, 256, 2, 2, 2, 2, 0), 64,
+                  [["--dram-cap", "8000", "--dram-latency", "20"],
+                   ["--dram-cap", "8000", "--dram-latency", "3", "--span", "40", "--gap-pct", "0"]]),
+        # 3 MSHRs (entry ring rounded to 8), 4 banks
+        "s_fifo": (_small(32, 512, 4, 4, 1, 3, 1), 128,
+                   [["--dram-cap", "16000", "--dram-latency", "15"],
+                    ["--dram-cap", "16000", "--dram-latency", "2", "--span", "30", "--gap-pct", "0"]]),
+        # random replacement (the model's LCG), hit latency 3
+        "s_rand": (_small(32, 512, 4, 2, 3, 4, 2), 256,
+                   [["--dram-cap", "32000", "--dram-latency", "25"],
+                    ["--dram-cap", "32000", "--dram-latency", "2", "--span", "30", "--gap-pct", "0"]]),
+    }
+
+
+# Memory port: name -> (Caches, DataWidth, QueueDepth, RefillBytes). 256-bit data: every
+# configured line is a whole number of beats; 64-bit data: 4- to 16-beat bursts, and an AR
+# queue that refuses requests (4 entries for 4 readers) in the port mode.
+MEM_BUILDS = {"port": (0, 256, 32, 64), "port_w64": (0, 64, 4, 128),
+              "caches": (1, 256, 32, 64), "caches_w64": (1, 64, 32, 64)}
+# The top's N*/I*/V* parameter of each trisect_cache parameter.
+MEM_CACHE_SHORT = {"LineBytes": "Line", "SizeBytes": "Size", "Ways": "Ways", "Banks": "Banks",
+                   "HitLatency": "Hit", "Mshrs": "Mshrs", "Replacement": "Repl"}
+# Port mode, no extra backpressure (AR cycles and usable cycles exact): the configured DRAM, a
+# slow bus, a short latency with back-to-back requests. Seeds seed + i, 25,000 reads each.
+MEM_EXACT = [[], ["--dram-cap", "25000", "--dram-latency", "20"],
+             ["--dram-cap", "8000", "--dram-latency", "1", "--gap-pct", "0"]]
+MEM_EXACT_READS = 25_000
+# Backpressure (seeds seed + 10 + i, 15,000 reads each); one run with SLVERR responses.
+MEM_STALLED = [["--backpressure", "30"], ["--backpressure", "70", "--dram-latency", "2"],
+               ["--backpressure", "20", "--slverr"]]
+MEM_STALLED_READS = 15_000
+# Three caches behind the port (seeds seed + 20 + i, 40,000 accesses each).
+MEM_CACHE_RUNS = [[], ["--dram-latency", "40", "--span", "24"], ["--dram-cap", "16000"]]
+MEM_CACHE_ACCESSES = 40_000
+
+
+def build_sram(words: int, width: int, ports: int, mask: int, log=print):
+    name = f"sram_{words}x{width}_p{ports}_m{mask}"
+    return verilator.build(name, "sim_sram", params=dict(Words=words, Width=width, Ports=ports, ByteMask=mask),
+                           defines=dict(SRAM_WORDS=words, SRAM_WIDTH=width, SRAM_PORTS=ports, SRAM_MASK=mask),
+                           log=log)
+
+
+def build_cache(name: str, log=print):
+    p, memw, _ = cache_geometries()[name]
+    defines = dict(CACHE_LINE=p["LineBytes"], CACHE_SIZE=p["SizeBytes"], CACHE_WAYS=p["Ways"],
+                   CACHE_BANKS=p["Banks"], CACHE_HIT=p["HitLatency"], CACHE_MSHRS=p["Mshrs"],
+                   CACHE_REPL=p["Replacement"], CACHE_MEMW=memw)
+    return verilator.build(f"cache_{name}", "sim_cache", params=dict(p, MemWidth=memw), defines=defines, log=log)
+
+
+def build_mem(name: str, log=print):
+    caches, width, depth, refill = MEM_BUILDS[name]
+    geo = {f"{c[0].upper()}{MEM_CACHE_SHORT[k]}": v for c, g in configured_caches().items() for k, v in g.items()}
+    params = dict(Caches=caches, DataWidth=width, QueueDepth=depth, RefillBytes=refill, **geo)
+    defines = dict(MEM_CACHES=caches, MEM_DATAW=width, MEM_QDEPTH=depth, MEM_REFILL=refill)
+    return verilator.build(f"mem_{name}", "sim_mem", params=params, defines=defines, log=log)
+
+
+def run_blocks(seed: int = 1, log=print) -> list[cosim.Run]:
+    """Every run the block docs quote, in order: control slave, SRAM, cache, memory port."""
+    runs = [run_ctrl(build_ctrl(log), seed, CTRL_TRANSACTIONS, log=log)]
+    for geo in SRAM_GEOMETRIES:
+        exe = build_sram(*geo, log=log)
+        runs.append(cosim.run_harness(exe, ["--seed", seed, "--random", SRAM_CYCLES], exe.name,
+                                      f"SRAM {geo[0]}x{geo[1]}, {geo[2]} port(s)", log))
+    for name, (_, _, options) in cache_geometries().items():
+        exe = build_cache(name, log)
+        for i, opts in enumerate(options):
+            runs.append(cosim.run_harness(exe, ["--seed", seed + i, "--random", CACHE_ACCESSES, *opts],
+                                          f"{exe.name}_{i}", f"cache {name}, run {i}", log))
+    for name in MEM_BUILDS:
+        exe = build_mem(name, log)
+        if name.startswith("port"):
+            plan = [(seed + i, MEM_EXACT_READS, o, "exact") for i, o in enumerate(MEM_EXACT)]
+            plan += [(seed + 10 + i, MEM_STALLED_READS, o, "backpressure") for i, o in enumerate(MEM_STALLED)]
+        else:
+            plan = [(seed + 20 + i, MEM_CACHE_ACCESSES, o, "caches") for i, o in enumerate(MEM_CACHE_RUNS)]
+        for k, (s, n, opts, what) in enumerate(plan):
+            runs.append(cosim.run_harness(exe, ["--seed", s, "--random", n, *opts], f"{exe.name}_{k}",
+                                          f"memory port {name}, {what} {k}", log))
+    return runs
+
+
+def summary_table(runs: list[cosim.Run]) -> str:
+    rows = ["| harness | vectors | mismatches | pass |", "|---|---:|---:|---|"]
+    for r in runs:
+        res = r.result
+        rows.append(f"| {r.title} | {res['vectors']:,} | {res['mismatches']} | "
+                    f"{'yes' if res['pass'] and r.exit_code == 0 else 'NO'} |")
+    return "\n".join(rows)
