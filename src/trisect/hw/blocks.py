@@ -6,9 +6,8 @@ test_sram_cache.py, test_mem_port.py) run the same tables with their own checks.
 """
 from __future__ import annotations
 
-import re
-
-from trisect.hw import cosim, sources, verilator
+from trisect._config import CONFIG, DESCRIPTORS
+from trisect.hw import cosim, verilator
 from trisect.hw.ctrl import build_ctrl, run_ctrl
 
 CTRL_TRANSACTIONS = 1_000_000
@@ -18,24 +17,21 @@ CTRL_TRANSACTIONS = 1_000_000
 SRAM_GEOMETRIES = [(512, 32, 1, 1), (1200, 72, 2, 1), (64, 512, 1, 0), (300, 16, 2, 0)]
 SRAM_CYCLES = 120_000
 
-# The -G parameters of trisect_cache, by the CacheParams field of generated/trisect_config.hpp.
+# The -G parameters of trisect_cache, by the cache key of config/trisect.toml.
 CACHE_PARAMS = {"line_bytes": "LineBytes", "size_bytes": "SizeBytes", "ways": "Ways", "banks": "Banks",
                 "hit_latency": "HitLatency", "mshrs": "Mshrs", "replacement": "Replacement"}
-REPLACEMENT = {"kLru": 0, "kFifo": 1, "kRandom": 2}
 CACHE_ACCESSES = 60_000  # per run; two runs per geometry
 
 
 def configured_caches() -> dict[str, dict[str, int]]:
-    """{"node" | "index" | "vertex": trisect_cache parameters} from kCacheNode/Index/Vertex of
-    generated/trisect_config.hpp (the simulator's values, which the harnesses compile in)."""
-    text = (sources.repo_root() / "generated" / "trisect_config.hpp").read_text()
+    """{"node" | "index" | "vertex": trisect_cache parameters} of the configured caches (the
+    values the harnesses compile in from the generated C++ header); Replacement is the policy's
+    index among the key's choices, as cfg::Replacement numbers them."""
     out = {}
-    for name in ("Node", "Index", "Vertex"):
-        body = re.search(rf"kCache{name} = \{{(.*?)\}};", text).group(1)
-        f = {k: (v if v.startswith("k") else v.rstrip("u"))
-             for k, v in re.findall(r"\.(\w+) = (?:Replacement::)?(\w+)", body)}
-        out[name.lower()] = {param: REPLACEMENT[f[field]] if field == "replacement" else int(f[field])
-                             for field, param in CACHE_PARAMS.items()}
+    for name, c in CONFIG["cache"].items():
+        choices = DESCRIPTORS[f"cache.{name}.replacement"]["choices"]
+        out[name] = {param: choices.index(c[key]) if key == "replacement" else int(c[key])
+                     for key, param in CACHE_PARAMS.items()}
     return out
 
 

@@ -208,14 +208,13 @@ def run_designs(flow: FpgaFlow, designs: list[Design], seeds: list[int], jobs: i
     """({design name: entry} of the designs whose seeds all ran, failures): every design
     synthesized, then placed and routed at every seed, `jobs` tools at a time (each YoWASP
     tool is single-threaded) or each synthesis and each seed a Ray task."""
-    _, failed = run_points(flow.synth, designs, [d.name for d in designs], jobs, be)
-    bad = {f.split(":", 1)[0] for f in failed}
-    pairs = [(d, s) for d in designs if d.name not in bad for s in seeds]
+    netlists, failed = run_points(flow.synth, designs, [d.name for d in designs], jobs, be)
+    designs = [d for d, n in zip(designs, netlists) if n is not None]
+    pairs = [(d, s) for d in designs for s in seeds]
     per, failed_pnr = run_points(functools.partial(_pnr, flow), pairs,
                                  [f"{d.name} seed {s}" for d, s in pairs], jobs, be)
     failed += failed_pnr
-    bad |= {f.split(" seed ", 1)[0] for f in failed_pnr}
-    designs = [d for d in designs if d.name not in bad]
+    designs = [d for d in designs if all(r is not None for (dd, _), r in zip(pairs, per) if dd is d)]
     out = {}
     for d in designs:
         runs = [r for (dd, _), r in zip(pairs, per) if dd is d]
