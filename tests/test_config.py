@@ -112,6 +112,20 @@ def test_sv_package_holds_the_keys_the_rtl_reads():
     assert declared == [k.camel for k in gen_config.load(TOML) if "rtl" in k.used_by]
 
 
+def test_unit_package_holds_the_sizes_of_the_unit():
+    """Every key the unit's blocks read, at its configured value (a choice as its index); the
+    unit's sizes are not in trisect_pkg, whose digest keys the datapaths' results."""
+    sv = (ROOT / "generated" / "trisect_unit_pkg.sv").read_text()
+    declared = dict(re.findall(r"^  localparam int unsigned (\w+) = (\d+);", sv, re.M))
+    keys = [k for k in gen_config.load(TOML) if "unit" in k.used_by]
+    assert list(declared) == [k.camel for k in keys]
+    for k in keys:
+        want = k.choices.index(k.default) if k.type == "choice" else int(k.default)
+        assert int(declared[k.camel]) == want, k.path
+    assert {"SimThreads", "SimStackEntries", "CacheVertexBanks", "RenderTile"} <= set(declared)
+    assert not {k.camel for k in keys} & {k.camel for k in gen_config.load(TOML) if "rtl" in k.used_by}
+
+
 def test_dump_round_trips():
     assert gen_config.render_all(_dump(tomllib.loads(TOML))) == gen_config.render_all()
 

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Generate the C++ header, the SystemVerilog package and the Python view of
+"""Generate the C++ header, the SystemVerilog packages and the Python view of
 config/trisect.toml (the single source of truth): values, key descriptors, the simulator's
-per-run key table, the derived quantities and the reciprocal table. The SV package holds the
-keys the RTL reads (used_by lists "rtl"); sibling sub-tables with the same keys ([cache.node],
+per-run key table, the derived quantities and the reciprocal table. trisect_pkg holds the
+keys the datapaths' RTL reads (used_by lists "rtl"), trisect_unit_pkg the sizes of the whole
+ray tracing unit's blocks (used_by lists "unit": threads, packets, stacks, caches, tiles); sibling sub-tables with the same keys ([cache.node],
 [cache.index], ...) are emitted through one C++ struct and one Python descriptor per key.
 
     python tools/gen_config.py           # write generated files
@@ -31,12 +32,13 @@ CONFIG = ROOT / "config" / "trisect.toml"
 OUTPUTS = {
     "hpp": ROOT / "generated" / "trisect_config.hpp",
     "sv": ROOT / "generated" / "trisect_pkg.sv",
+    "unit_sv": ROOT / "generated" / "trisect_unit_pkg.sv",
     "py": ROOT / "src" / "trisect" / "_config.py",
 }
 HEADER = "generated from config/trisect.toml by tools/gen_config.py: do not edit"
 U32_MAX = 0xFFFFFFFF
 FIELDS = {"default", "derived", "min", "max", "choices", "pow2", "unit", "used_by", "runtime", "doc"}
-PARTS = ("rtl", "model", "sim", "python")
+PARTS = ("rtl", "unit", "model", "sim", "python")
 
 
 class ConfigFileError(Exception):
@@ -592,6 +594,27 @@ def gen_sv(keys: list[Key], tables) -> str:
     return sv_package("trisect_pkg", [HEADER], out)
 
 
+def gen_unit_sv(keys: list[Key]) -> str:
+    """trisect_unit_pkg: the default sizes of the whole unit's blocks (used_by lists "unit").
+    A choice key becomes the index of its value among the choices (how the RTL takes it, e.g.
+    trisect_cache's Replacement), with the choices in a comment. The frame harness overrides
+    them per named configuration (`-G`), exactly as the simulator's runtime keys are set."""
+    out = ["  // ---- sizes of the unit's blocks (config/trisect.toml, used_by = [\"unit\", ...]) ----"]
+    for k in keys:
+        if "unit" not in k.used_by:
+            continue
+        if k.type == "bool":
+            out.append(sv_localparam("bit", k.camel, f"1'b{int(k.default)}"))
+        elif k.type == "int" and not k.derived:
+            out.append(sv_localparam("int unsigned", k.camel, k.default))
+        elif k.type == "choice":
+            out.append(f"  // {k.camel}: index into {', '.join(map(str, k.choices))}")
+            out.append(sv_localparam("int unsigned", k.camel, k.choices.index(k.default)))
+        else:
+            raise ConfigFileError(f"{k.path}: used_by \"unit\" needs an int, bool or choice key")
+    return sv_package("trisect_unit_pkg", [HEADER], out)
+
+
 def _py_descriptor(k: Key) -> dict:
     return {"type": k.type, "default": k.default, "min": k.min, "max": k.max, "choices": k.choices,
             "pow2": k.pow2, "unit": k.unit, "used_by": k.used_by, "runtime": k.runtime, "doc": k.doc,
@@ -670,7 +693,8 @@ def render_all(text: str | None = None) -> dict[str, str]:
     values = {k.path: k.default for k in keys}
     check_supported(values)
     tables = rec_tables(values)
-    return {"hpp": gen_hpp(keys, tables), "sv": gen_sv(keys, tables), "py": gen_py(keys, tables)}
+    return {"hpp": gen_hpp(keys, tables), "sv": gen_sv(keys, tables), "unit_sv": gen_unit_sv(keys),
+            "py": gen_py(keys, tables)}
 
 
 def main() -> int:

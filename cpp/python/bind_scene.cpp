@@ -277,9 +277,41 @@ class CoreScene {
   double sah_cost_ = 0.0;
 };
 
+// The camera's binary32 frame vectors and the directions of every pixel (row-major), as bits:
+// what the ray generator is programmed with and what it must produce (tests compare
+// trisect.Camera's numpy arithmetic with these).
+nb::dict camera_rays(const std::array<double, 3>& eye, const std::array<double, 3>& target,
+                     const std::array<double, 3>& up, double vfov_deg, long width, long height) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    throw std::invalid_argument("image width and height must be in [1, 16384], got " + std::to_string(width) +
+                                "x" + std::to_string(height));
+  const render::Camera cam(eye, target, up, vfov_deg, std::uint32_t(width), std::uint32_t(height));
+  const render::RayFrame& f = cam.frame();
+  nb::dict d;
+  for (const auto& [name, v] : {std::pair<const char*, const model::Vec3*>{"origin", &f.origin},
+                                {"dir00", &f.dir00}, {"dx", &f.dx}, {"dy", &f.dy}}) {
+    OwnedArray<std::uint32_t> a(3);
+    for (int i = 0; i < 3; ++i) a.data[i] = (*v)[i];
+    d[name] = a.to_numpy({3});
+  }
+  const std::size_t n = std::size_t(width) * std::size_t(height);
+  OwnedArray<std::uint32_t> dirs(3 * n);
+  for (std::uint32_t y = 0; y < std::uint32_t(height); ++y)
+    for (std::uint32_t x = 0; x < std::uint32_t(width); ++x) {
+      const model::Ray r = cam.ray(x, y);
+      for (int i = 0; i < 3; ++i) dirs.data[3 * (std::size_t(y) * std::size_t(width) + x) + i] = r.d[i];
+    }
+  d["directions"] = dirs.to_numpy({n, 3});
+  return d;
+}
+
 }  // namespace
 
 void bind_scene(nb::module_& m) {
+  m.def("camera_rays", &camera_rays, nb::arg("eye"), nb::arg("target"), nb::arg("up"), nb::arg("vfov_deg"),
+        nb::arg("width"), nb::arg("height"),
+        "The camera's binary32 frame vectors (origin, dir00, dx, dy: uint32 (3,)) and the directions of "
+        "every pixel (directions: uint32 (width*height, 3), row-major), as bits (docs/scenes.md).");
   nb::class_<CoreScene>(m, "CoreScene",
                         "Mesh + SAH BVH in the hardware's memory layout, traced with the bit-accurate "
                         "arithmetic. vertices: float32 (n, 3), faces: uint32 (m, 3), both C-contiguous.")

@@ -17,8 +17,8 @@ from trisect.limits import LimitError, check_frame
 __all__ = ["Camera", "CameraError", "MAX_IMAGE_SIDE", "check_image_size"]
 
 MAX_IMAGE_SIDE = 16384
-# Camera.rays: float64 temporaries of the directions (about 7 arrays of 8 B per pixel and
-# component at the peak) and the two float32 (n, 3) results.
+# Camera.rays: float32 temporaries of the directions (a few arrays of 12 B per pixel) and the
+# two (n, 3) results, with room to spare.
 RAY_BYTES_PER_PIXEL = 200
 _FLOAT32_MAX = float(np.finfo(np.float32).max)   # the rays are float32: so must the eye be
 
@@ -32,6 +32,12 @@ def check_image_size(width, height) -> tuple[int, int]:
     if w != width or h != height or not (1 <= w <= MAX_IMAGE_SIDE and 1 <= h <= MAX_IMAGE_SIDE):
         raise LimitError(f"image size {width}x{height} out of range (1..{MAX_IMAGE_SIDE} per side)")
     return w, h
+
+
+def _flush(a: np.ndarray) -> np.ndarray:
+    """float32 subnormals flushed to the zero of their sign (the units read and write them as zero)."""
+    a = np.asarray(a, dtype=np.float32)
+    return np.where(np.abs(a) < np.finfo(np.float32).tiny, np.copysign(np.float32(0), a), a).astype(np.float32)
 
 
 class CameraError(UserError, ValueError):
@@ -112,29 +118,39 @@ class Camera:
         r = [c * s for c in r]
         return np.array(r), np.array(cross(r, f)), np.array(f)
 
+    def frame(self, width: int, height: int) -> dict[str, np.ndarray]:
+        """The four binary32 vectors the ray generator is programmed with, computed in float64
+        exactly as cpp/render/camera.hpp does and rounded once (subnormals flushed): origin,
+        dir00 (through the centre of pixel (0, 0)) and the per-pixel steps dx, dy."""
+        width, height = check_image_size(width, height)
+        right, up, fwd = self.basis()
+        h = math.tan(self.vfov * (math.pi / 360.0))
+        a = float(width) / float(height)
+        sx0 = (1.0 / width - 1.0) * h * a
+        sy0 = (1.0 - 1.0 / height) * h
+        step_x = 2.0 * h * a / width
+        step_y = -2.0 * h / height
+        vec = {"origin": list(self.eye),
+               "dir00": [fwd[i] + sx0 * right[i] + sy0 * up[i] for i in range(3)],
+               "dx": [step_x * right[i] for i in range(3)],
+               "dy": [step_y * up[i] for i in range(3)]}
+        return {k: _flush(np.array(v, dtype=np.float64).astype(np.float32)) for k, v in vec.items()}
+
     def rays(self, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
         """Primary rays through pixel centres, row-major from the top-left pixel: float32
-        origins and unit directions (width*height, 3), bit-identical to the rays that
-        `Scene.render` traces (so embreex and other tracers can be given the same rays)."""
+        origins and directions (width*height, 3), bit-identical to the rays that `Scene.render`
+        traces (so embreex and other tracers can be given the same rays). Per pixel, in
+        binary32 with every result's subnormal flushed (the units' arithmetic):
+        d = (dir00 + x * dx) + y * dy; not normalized (t is in units of |d|)."""
         width, height = check_image_size(width, height)
         check_frame(width, height, RAY_BYTES_PER_PIXEL, "set of camera rays")
-        right, up, fwd = self.basis()
-        th = math.tan(self.vfov * (math.pi / 360.0))
-        aspect = float(width) / float(height)
-        x = np.arange(width, dtype=np.float64)
-        y = np.arange(height, dtype=np.float64)
-        sx = ((2.0 * (x + 0.5) / width - 1.0) * th) * aspect
-        sy = (1.0 - 2.0 * (y + 0.5) / height) * th
-        sx, sy = np.broadcast_arrays(sx[None, :], sy[:, None])
-        d = [(fwd[i] + sx * right[i]) + sy * up[i] for i in range(3)]
-        inv = 1.0 / np.sqrt((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2])
-        d32 = np.stack([(c * inv).astype(np.float32) for c in d], -1).reshape(-1, 3)
-        # flush float32 subnormals to zero of their sign (the hardware reads them as zero)
-        tiny = np.abs(d32) < np.finfo(np.float32).tiny
-        d32[tiny] = np.copysign(np.float32(0), d32[tiny])
-        o = np.asarray(self.eye, dtype=np.float64).astype(np.float32)
-        o[np.abs(o) < np.finfo(np.float32).tiny] *= np.float32(0)
-        return np.broadcast_to(o, d32.shape).copy(), d32
+        f = self.frame(width, height)
+        x = np.arange(width, dtype=np.float32)[None, :, None]
+        y = np.arange(height, dtype=np.float32)[:, None, None]
+        with np.errstate(over="ignore", invalid="ignore"):
+            d = _flush(_flush(f["dir00"] + _flush(x * f["dx"])) + _flush(y * f["dy"]))
+        d = np.ascontiguousarray(d.reshape(-1, 3), dtype=np.float32)
+        return np.broadcast_to(f["origin"], d.shape).copy(), d
 
     def as_dict(self) -> dict:
         return {"eye": list(self.eye), "target": list(self.target), "up": list(self.up), "vfov": self.vfov}

@@ -1,0 +1,40 @@
+// generated from config/trisect.toml by tools/gen_config.py: do not edit
+package trisect_unit_pkg;
+
+  // ---- sizes of the unit's blocks (config/trisect.toml, used_by = ["unit", ...]) ----
+  localparam int unsigned BvhMaxLeafSize = 6;
+  localparam int unsigned BvhNodeBytes = 64;
+  localparam int unsigned BvhIndexBytes = 12;
+  localparam int unsigned BvhVertexBytes = 12;
+  localparam int unsigned TraversalStackDepth = 64;
+  localparam int unsigned RenderTile = 8;
+  localparam int unsigned SimThreads = 8;
+  localparam int unsigned SimPacketWidth = 2;
+  localparam int unsigned SimCullMinRays = 2;
+  localparam int unsigned SimStackEntries = 4;
+  localparam int unsigned CacheNodeSizeBytes = 4096;
+  localparam int unsigned CacheNodeLineBytes = 64;
+  localparam int unsigned CacheNodeWays = 8;
+  localparam int unsigned CacheNodeBanks = 1;
+  // CacheNodeReplacement: index into lru, fifo, random
+  localparam int unsigned CacheNodeReplacement = 0;
+  localparam int unsigned CacheNodeHitLatency = 1;
+  localparam int unsigned CacheNodeMshrs = 8;
+  localparam int unsigned CacheIndexSizeBytes = 1024;
+  localparam int unsigned CacheIndexLineBytes = 32;
+  localparam int unsigned CacheIndexWays = 4;
+  localparam int unsigned CacheIndexBanks = 1;
+  // CacheIndexReplacement: index into lru, fifo, random
+  localparam int unsigned CacheIndexReplacement = 0;
+  localparam int unsigned CacheIndexHitLatency = 1;
+  localparam int unsigned CacheIndexMshrs = 8;
+  localparam int unsigned CacheVertexSizeBytes = 1024;
+  localparam int unsigned CacheVertexLineBytes = 32;
+  localparam int unsigned CacheVertexWays = 4;
+  localparam int unsigned CacheVertexBanks = 2;
+  // CacheVertexReplacement: index into lru, fifo, random
+  localparam int unsigned CacheVertexReplacement = 0;
+  localparam int unsigned CacheVertexHitLatency = 1;
+  localparam int unsigned CacheVertexMshrs = 8;
+
+endpackage
