@@ -17,7 +17,7 @@ import pytest
 from trisect import manifest
 from trisect.bench import paper
 from trisect.cli import main
-from trisect.config import load_config, parse_set
+from trisect.config import load_config, parse_set, simulator_only
 from trisect.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 from trisect.hw import results, sources
 from trisect.hw.synth.designs import normalize_params, target_for
@@ -333,6 +333,28 @@ def test_cli_sim(tmp_path, capsys):
     assert data["counters"]["raygen.rays"] == 64 * 48
     assert data["estimate"]["cycles"] >= data["metrics"]["cycles"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.json", "d.png"]  # no temporary left
+
+
+@pytest.mark.parametrize("argv, setting", [
+    (["--config", "dual-tu"], "sim.traversal_units = 2 (the RTL has 1)"),
+    (["--set", "sim.leaf_overlap=true"], "sim.leaf_overlap = true (the RTL has false)"),
+    (["--set", "sim.units=2"], "sim.units = 2 (the RTL has 1)"),
+])
+def test_simulator_only_settings_get_no_hardware_figure(argv, setting, tmp_path, capsys):
+    """A setting no RTL implements is simulated (cycles, fps) but reported as simulator only,
+    with no area and no normalized fps/mm^2; the hardware's own values are not marked."""
+    st = tmp_path / "s.json"
+    assert main(["sim", "--width", "32", "--height", "24", "--no-progress", "--stats", str(st), *argv]) == EXIT_OK
+    text = capsys.readouterr().out
+    assert text.startswith("SIMULATOR ONLY: " + setting) and "normalized fps/mm^2 " not in text.split("\n", 1)[1]
+    data = json.loads(st.read_text())
+    assert data["simulator_only"] == [setting] and data["area"] is None
+    assert "normalized_fps_per_mm2" not in data["metrics"] and data["metrics"]["fps"] > 0
+    assert simulator_only(load_config()) == [] and simulator_only(load_config("paper")) == []
+    assert main(["sim", "--list-configs"]) == EXIT_OK
+    listing = capsys.readouterr().out
+    assert "dual-tu" in listing and "[simulator only: sim.traversal_units = 2" in listing
+    assert "paper" in listing and "paper " not in [ln[:6] for ln in listing.splitlines() if "simulator only" in ln]
 
 
 def test_cli_sim_bad_input(capsys, tmp_path):

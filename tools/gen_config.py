@@ -37,7 +37,7 @@ OUTPUTS = {
 }
 HEADER = "generated from config/trisect.toml by tools/gen_config.py: do not edit"
 U32_MAX = 0xFFFFFFFF
-FIELDS = {"default", "derived", "min", "max", "choices", "pow2", "unit", "used_by", "runtime", "doc"}
+FIELDS = {"default", "derived", "min", "max", "choices", "pow2", "unit", "used_by", "runtime", "doc", "hardware"}
 PARTS = ("rtl", "unit", "model", "sim", "python")
 
 
@@ -176,6 +176,7 @@ class Key:
     runtime: bool = False
     doc: str = ""
     derived: tuple[str, tuple[str, ...]] | None = None  # (function, argument key paths)
+    hardware: object = None    # the one value the RTL implements; others are simulator only
 
     @property
     def camel(self) -> str:  # SV localparam name, C++ constant name without the k
@@ -219,8 +220,13 @@ def _descriptor(table: tuple[str, ...], name: str, d: dict) -> Key:
     if typ is None:
         raise ConfigFileError(f"{path}: default must be an int, float, bool or string")
     k = Key(type=typ, default=v, min=d.get("min"), max=d.get("max"), choices=tuple(d.get("choices", ())),
-            pow2=bool(d.get("pow2", False)), **common)
+            pow2=bool(d.get("pow2", False)), hardware=d.get("hardware"), **common)
     _check_descriptor(k)
+    if k.hardware is not None:
+        if type(k.hardware) is not type(k.default) or not k.runtime:
+            raise ConfigFileError(f"{path}: hardware must be a value of the key's type, on a runtime key")
+        if k.hardware != k.default:
+            raise ConfigFileError(f"{path}: the default must be the hardware value {k.hardware!r}")
     return k
 
 
@@ -618,7 +624,7 @@ def gen_unit_sv(keys: list[Key]) -> str:
 def _py_descriptor(k: Key) -> dict:
     return {"type": k.type, "default": k.default, "min": k.min, "max": k.max, "choices": k.choices,
             "pow2": k.pow2, "unit": k.unit, "used_by": k.used_by, "runtime": k.runtime, "doc": k.doc,
-            "derived": k.derived}
+            "derived": k.derived, "hardware": k.hardware}
 
 
 def gen_py(keys: list[Key], tables) -> str:

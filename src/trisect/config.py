@@ -47,6 +47,22 @@ def describe_configs() -> dict[str, str]:
     return {n: _read(config_dir() / f"{n}.toml", n).get("description", "") for n in list_configs()}
 
 
+# Keys whose other values the RTL does not implement (config/trisect.toml `hardware`).
+HARDWARE_VALUES = {p: d["hardware"] for p, d in DESCRIPTORS.items() if d.get("hardware") is not None}
+
+
+def simulator_only(cfg: dict) -> list[str]:
+    """The settings of `cfg` that exist only in the simulator ("sim.traversal_units = 2 (the RTL
+    has 1)"), for exploration: no area, clock or normalized figure is reported for them."""
+    out = []
+    for path, hw in HARDWARE_VALUES.items():
+        v = _get(cfg, path)
+        if v != hw:
+            show = (lambda x: str(x).lower()) if isinstance(hw, bool) else str
+            out.append(f"{path} = {show(v)} (the RTL has {show(hw)})")
+    return out
+
+
 def base_config() -> dict:
     """The tables of config/trisect.toml that hold simulator keys, as defaults (a deep copy)."""
     return {s: copy.deepcopy(CONFIG[s]) for s in SECTIONS}

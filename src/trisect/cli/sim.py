@@ -8,7 +8,9 @@ Configuration: config/trisect.toml overlaid by a named configuration (--config N
 .toml path) and by --set SECTION.KEY=VALUE. Clock and block areas: the synthesis results of
 exactly the simulated IU and TU (their Fold, Cull, pipeline depths, tag width); without one
 the run is refused with the `trisect synth` command that produces it, unless --clock-mhz
-gives the clock (then no area is reported). See docs/simulator.md.
+gives the clock (then no area is reported). Settings the RTL does not implement are
+"simulator only" (below): such a run reports cycles and fps but no area and no normalized
+figure. See docs/simulator.md.
 """
 from __future__ import annotations
 
@@ -19,7 +21,7 @@ from pathlib import Path
 from trisect import shade
 from trisect._config import CONFIG
 from trisect.cli.args import add_command, image_size, positive_float
-from trisect.config import describe_configs, load_config, parse_set
+from trisect.config import HARDWARE_VALUES, describe_configs, load_config, parse_set, simulator_only
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.outputs import atomic_group, json_text
 from trisect.render import resolve
@@ -38,7 +40,12 @@ BUDGET_HELP = (f"budget: every run is estimated before it starts (simulated cycl
                f"refused when the estimate exceeds {DEFAULT_MAX_CYCLES:.0e} cycles or {DEFAULT_MAX_MEMORY_GB:g} GB; "
                f"--max-cycles and\n--max-memory-gb raise the limits (docs/simulator.md \"Budget\").")
 
-EPILOG = BUDGET_HELP + """
+SIMULATOR_ONLY_HELP = ("simulator only (for exploration; the RTL implements only the value given): " +
+                       ", ".join(f"{k} (RTL: {str(v).lower() if isinstance(v, bool) else v})"
+                                 for k, v in HARDWARE_VALUES.items()) +
+                       ". A run with another value reports no area or normalized fps/mm^2.")
+
+EPILOG = BUDGET_HELP + "\n\n" + SIMULATOR_ONLY_HELP + """
 
 examples:
   trisect sim                              built-in default scene, default configuration
@@ -103,7 +110,8 @@ def check_output_dirs(*paths: str | None) -> None:
 def run(args) -> int:
     if args.list_configs:
         for name, description in describe_configs().items():
-            print(f"{name:16s} {description}")
+            only = simulator_only(load_config(name))
+            print(f"{name:16s} {description}" + (f" [simulator only: {'; '.join(only)}]" if only else ""))
         return EXIT_OK
     cfg = config_of(args)
     check_output_dirs(args.output, args.stats)
@@ -134,7 +142,8 @@ def run(args) -> int:
             out = {"scene": label, "width": W, "height": H, "camera": camera.as_dict(),
                    "config_name": args.config or "default", "config": ev.cfg,
                    "clock_source": ev.hardware.clock_source, "metrics": m, "area": ev.area,
-                   "area_missing": ev.hardware.missing, "estimate": ev.estimate.as_dict(),
+                   "area_missing": ev.hardware.missing, "simulator_only": list(ev.hardware.simulator_only),
+                   "estimate": ev.estimate.as_dict(),
                    "counters": r["stats"], "bvh_nodes": r["bvh_nodes"], "bvh_depth": r["bvh_depth"],
                    "iu_latency": r["iu_latency"], "cull_latency": r["cull_latency"],
                    "wall_seconds": r["wall_seconds"]}

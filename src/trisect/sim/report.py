@@ -20,7 +20,10 @@ def format_report(label: str, ev: Evaluation) -> str:
         f"(per ray: {m['per_ray']['node_steps']:.1f} steps, {m['per_ray']['tests']:.1f} tests)",
     ]
     a = ev.area
-    if a is not None:
+    if ev.hardware.simulator_only:
+        lines.insert(0, "SIMULATOR ONLY: " + "; ".join(ev.hardware.simulator_only) +
+                     ": no RTL implements this configuration, so no area or normalized fps/mm^2")
+    elif a is not None:
         lines.append(f"  area {a['total_mm2']:.3f} mm^2 (logic {a['logic_mm2']:.3f}, SRAM {a['sram_mm2']:.3f}; "
                      f"{a['area_source']}) -> normalized fps/mm^2 {m['normalized_fps_per_mm2']:.3f}")
     else:

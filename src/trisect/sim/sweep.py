@@ -91,7 +91,8 @@ def row(label: str, ev: Evaluation, triangles: int) -> dict:
             "bus": m["utilization"]["dram_bus"], "node_hit": m["hit_rate"]["node"],
             "vertex_hit": m["hit_rate"]["vertex"], "culls_per_ray": m["per_ray"]["culls"],
             "area_mm2": a["total_mm2"] if a else None, "norm": m.get("normalized_fps_per_mm2"),
-            "triangles": triangles, "area_missing": ev.hardware.missing}
+            "triangles": triangles, "area_missing": ev.hardware.missing,
+            "simulator_only": list(ev.hardware.simulator_only)}
 
 
 @dataclass
@@ -182,14 +183,18 @@ def run_sweeps(points: list[Point], width: int, height: int, *, clock_mhz: float
             log(f"  {o.label.split(' ', 1)[1]:>16s}: FAILED: {o.error}")
             return
         r = o.value["row"]
-        if r["area_missing"] and r["area_missing"] not in said:
+        if r["simulator_only"]:
+            if (sweep, "simulator only") not in said:
+                said.add((sweep, "simulator only"))
+                log("  (points marked 'sim only' use settings no RTL implements: no area or normalized figure)")
+        elif r["area_missing"] and r["area_missing"] not in said:
             said.add(r["area_missing"])
             log(f"  (area n/a where there is no synthesis result: {r['area_missing']})")
         area = "n/a" if r["area_mm2"] is None else f"{r['area_mm2']:.2f}"
         norm = "n/a" if r["norm"] is None else f"{r['norm']:.3f}"
         log(f"  {r['point']:>16s}: {r['cycles']:>10,d} cycles {r['clock_mhz']:6.1f} MHz {r['fps']:8.2f} fps "
             f"{r['mb_s']:8.1f} MB/s TU {r['tu']:.0%} IU {r['iu']:.0%} bus {r['bus']:.0%} area {area} "
-            f"norm {norm} ({o.value['sim_s']:.1f} s)")
+            f"norm {norm} ({o.value['sim_s']:.1f} s)" + (" sim only" if r["simulator_only"] else ""))
 
     fn = functools.partial(run_point, progress=progress) if not backend.ray else run_point
     outcomes = run_tasks(fn, tasks, [f"{t.sweep} {t.label}" for t in tasks], backend, on_done=done,
@@ -210,11 +215,17 @@ def markdown(tables: dict[str, list[dict]], title: str) -> str:
         md += [f"## {w}", "", "| point | cycles | MHz | fps | MB/s | TU | IU | bus | node hit | area mm^2 | "
                "norm fps/mm^2 |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
-            md.append(f"| {r['point']} | {r['cycles']:,} | {r['clock_mhz']:.1f} | {r['fps']:.2f} | {r['mb_s']:.1f} | "
+            md.append(f"| {r['point']}{' (sim only)' if r['simulator_only'] else ''} | {r['cycles']:,} | {r['clock_mhz']:.1f} | {r['fps']:.2f} | {r['mb_s']:.1f} | "
                       f"{r['tu']:.1%} | {r['iu']:.1%} | {r['bus']:.1%} | {r['node_hit']:.1%} | "
                       f"{num(r['area_mm2'], '.2f')} | {num(r['norm'], '.3f')} |")
         md.append("")
-    missing = sorted({r["area_missing"] for rows in tables.values() for r in rows if r["area_missing"]})
+    only = sorted({"; ".join(r["simulator_only"]) for rows in tables.values() for r in rows if r["simulator_only"]})
+    if only:
+        md += ["Points marked (sim only) use settings no RTL implements (config/trisect.toml `hardware`); "
+               "they are for exploration, with no area or normalized figure:", ""]
+        md += [f"* {m}" for m in only] + [""]
+    missing = sorted({r["area_missing"] for rows in tables.values() for r in rows
+                      if r["area_missing"] and not r["simulator_only"]})
     if missing:
         md += ["Points with area n/a have no synthesis result (the clock was given with --clock-mhz):", ""]
         md += [f"* {m}" for m in missing] + [""]
