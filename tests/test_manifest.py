@@ -1,5 +1,6 @@
 """The scene manifest: well-formed, one camera per scene, and (when ../shared is present) the
-mesh files exist with the expected triangle counts."""
+mesh files exist with the expected triangle counts and each paper scene's main camera fills
+the frame."""
 from __future__ import annotations
 
 from importlib import resources
@@ -7,7 +8,8 @@ from importlib import resources
 import pytest
 
 from trisect import manifest
-from trisect.scene import SceneError
+from trisect.bench import paper
+from trisect.scene import Scene, SceneError
 
 SIX = ("office", "conference", "bunny", "sponza", "sibenik", "dragon")
 
@@ -33,6 +35,28 @@ def test_mesh_files_match_manifest(name):
     cam = e.camera()
     if name in ("office", "conference", "sponza", "sibenik"):   # interiors: the eye is inside
         assert all(lo[i] < cam.eye[i] < hi[i] for i in range(3)), (name, cam.eye, lo, hi)
+
+
+# A reduced frame keeps the check fast; its coverage is within 0.001 of 512x384's (docs/scenes.md).
+COVERAGE_SIZE = (128, 96)
+MIN_COVERAGE = 0.5
+
+
+@pytest.mark.parametrize("name", SIX)
+def test_main_camera_fills_the_frame(name):
+    """The paper's scenes fill the frame; a main camera that shows the object small would make
+    its fps and MB/s a measure of the camera rather than of the scene (`trisect bench paper`)."""
+    e = manifest.get_scene(name)
+    if not e.path.exists():
+        pytest.skip(f"mesh data missing: {e.path} (put ../shared beside the checkout or set TRISECT_DATA)")
+    frame = Scene.from_mesh(e.load()).render(e.camera(), *COVERAGE_SIZE)
+    assert paper.coverage(frame.hit) >= MIN_COVERAGE, (name, paper.coverage(frame.hit))
+
+
+@pytest.mark.parametrize("name", ["bunny", "dragon"])
+def test_earlier_object_cameras_kept(name):
+    """The framing cameras that were `main` before the frame-filling ones stay as `wide`."""
+    assert list(manifest.get_scene(name).cameras) == ["main", "wide"]
 
 
 def test_missing_data_is_a_clear_error(tmp_path, monkeypatch):

@@ -431,3 +431,21 @@ def test_paper_targets_say_by_how_much_and_why():
     res[0].update(area=None, area_missing="no synthesis result for trisect_iu")
     t = {x["target"]: x for x in paper.conference_targets(res)}
     assert t["normalized fps/mm^2"]["met"] is None and "no synthesis result" in t["normalized fps/mm^2"]["note"]
+
+
+def test_paper_report_gives_each_scenes_coverage():
+    """The per-scene table has the camera's screen coverage beside the work it caused."""
+    assert paper.coverage(np.array([[True, False], [True, True]])) == 0.75
+    with pytest.raises(ValueError, match="empty frame"):
+        paper.coverage(np.zeros((0, 4), bool))
+    m = {"fps": 20.0, "external_mb_per_s": 100.0, "cycles": 10**6, "clock_mhz": 100.0, "mrays_per_s": 3.9,
+         "tests_per_s": 2e7, "node_steps_per_s": 5e7, "external_bytes": 5 * 10**6,
+         "utilization": {"traversal": 0.9, "intersection": 0.8, "dram_bus": 0.1},
+         "hit_rate": {"node": 0.99, "index": 0.98, "vertex": 0.97},
+         "ratio_traversal_intersection_culling": [2.5, 1.0, 0.0]}
+    res = [{"scene": "bunny", "triangles": 69451, "metrics": m, "area": None, "area_missing": "no synthesis",
+            "clock_source": "given", "bvh_nodes": 15355, "bvh_depth": 17, "sim_seconds": 1.0,
+            "hit_fraction": 0.6075}]
+    md = paper.markdown(res, "default", [], 512, 384)
+    assert "| scene | coverage | cycles/frame |" in md
+    assert "| bunny | 60.8% | 1,000,000 |" in md

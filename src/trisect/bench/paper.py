@@ -4,8 +4,11 @@ The six scenes of ../shared/data/meshes at 512x384 with the manifest's cameras t
 simulator; a report (Markdown + JSON + PNG plots) with Table 1 (fps, external MB/s) and Table 3
 (normalized fps/mm^2 = fps x pixels / (1024 x 768) / area at 130 nm) beside the paper's values
 (SPEC.md), per-scene cycles, Mrays/s, tests/s, node steps/s, utilizations, hit rates and the
-traversal : intersection : culling ratio. The paper's human body, tree and skull could not be
-obtained; sponza, sibenik and dragon stand in for them (SPEC 2.5).
+traversal : intersection : culling ratio, and each camera's screen coverage (the fraction of
+the primary rays that hit the scene, `hit_fraction` in the JSON as in `trisect render --stats`):
+frame rate and bandwidth follow the camera as much as the mesh, so a row is only comparable to
+the paper's when both frames are filled alike. The paper's human body, tree and skull could not
+be obtained; sponza, sibenik and dragon stand in for them (SPEC 2.5).
 
 Targets checked on conference (issue 4): simulation <= TARGET_WALL_S wall (aim AIM_WALL_S,
 ratio to embreex's single-thread time for the same rays printed); normalized fps/mm^2 >=
@@ -45,6 +48,14 @@ TARGET_WALL_S = 30.0
 AIM_WALL_S = 5.0
 
 
+def coverage(hit: np.ndarray) -> float:
+    """Screen coverage of a frame: the fraction of its primary rays that hit the scene. A
+    frame half background does half the work, so fps and MB/s are read beside it."""
+    if hit.size == 0:
+        raise ValueError("coverage of an empty frame")
+    return float(np.count_nonzero(hit) / hit.size)
+
+
 def simulate_scene(name: str, cfg: dict, width: int, height: int, *, clock_mhz: float | None, budget: Budget,
                    embree: bool, repeat: int, log: Callable[[str], None]) -> dict:
     """One scene: the evaluation, `repeat` runs for the timing median (each must give the
@@ -70,7 +81,7 @@ def simulate_scene(name: str, cfg: dict, width: int, height: int, *, clock_mhz: 
            "estimate": ev.estimate.as_dict(), "counters": r["stats"], "bvh_nodes": r["bvh_nodes"],
            "bvh_depth": r["bvh_depth"], "sim_seconds": float(np.median(walls)), "sim_seconds_runs": walls,
            "build_seconds": r["build_seconds"], "load_seconds": load_s,
-           "hit_fraction": float(np.count_nonzero(r["hit"]) / (width * height))}
+           "hit_fraction": coverage(r["hit"])}
     if embree:
         o, d = cam.rays(width, height)
         e = Embree(mesh.vertices, mesh.faces)
@@ -81,8 +92,8 @@ def simulate_scene(name: str, cfg: dict, width: int, height: int, *, clock_mhz: 
             ts.append(time.perf_counter() - t1)
         res["embree_trace_seconds"] = float(np.median(ts))
     norm = m.get("normalized_fps_per_mm2")
-    log(f"  {name:11s} {res['triangles']:>7d} tris: {m['cycles']:>10,d} cycles, {m['fps']:7.2f} fps, "
-        f"{m['external_mb_per_s']:7.1f} MB/s, IU {m['utilization']['intersection']:.1%}, "
+    log(f"  {name:11s} {res['triangles']:>7d} tris, coverage {res['hit_fraction']:4.0%}: {m['cycles']:>10,d} "
+        f"cycles, {m['fps']:7.2f} fps, {m['external_mb_per_s']:7.1f} MB/s, IU {m['utilization']['intersection']:.1%}, "
         f"TU {m['utilization']['traversal']:.1%}, norm {'n/a' if norm is None else f'{norm:.3f}/mm2'}, "
         f"sim {res['sim_seconds']:.2f} s ({m['cycles'] / res['sim_seconds'] / 1e6:.1f} Mcycles/s)"
         + (f", embreex 1 thread {res['embree_trace_seconds']:.2f} s" if embree else ""))
@@ -121,16 +132,17 @@ def markdown(results: list[dict], cfg_name: str, targets: list[dict], width: int
         ratio = ours / p["norm"] if p["norm"] and ours is not None else None
         L.append(f"| {r['scene']} | {_fmt(ours, 3)} | {_fmt(p['norm'], 3)} | {_fmt(ratio)}{'x' if ratio else ''} |")
     L += ["", "## Per scene", "",
-          "| scene | cycles/frame | Mrays/s | M tests/s | M node steps/s | TU util | IU util | DRAM bus | "
+          "| scene | coverage | cycles/frame | Mrays/s | M tests/s | M node steps/s | TU util | IU util | DRAM bus | "
           "node/index/vertex hit | trav : int : cull | MB/frame | BVH nodes/depth | sim s |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         m = r["metrics"]
         u, h = m["utilization"], m["hit_rate"]
         tr, it, cu = m["ratio_traversal_intersection_culling"]
-        L.append(f"| {r['scene']} | {m['cycles']:,} | {m['mrays_per_s']:.2f} | {m['tests_per_s'] / 1e6:.1f} | "
-                 f"{m['node_steps_per_s'] / 1e6:.1f} | {u['traversal']:.1%} | {u['intersection']:.1%} | "
-                 f"{u['dram_bus']:.1%} | {h['node']:.1%} / {h['index']:.1%} / {h['vertex']:.1%} | "
+        L.append(f"| {r['scene']} | {r['hit_fraction']:.1%} | {m['cycles']:,} | {m['mrays_per_s']:.2f} | "
+                 f"{m['tests_per_s'] / 1e6:.1f} | {m['node_steps_per_s'] / 1e6:.1f} | {u['traversal']:.1%} | "
+                 f"{u['intersection']:.1%} | {u['dram_bus']:.1%} | "
+                 f"{h['node']:.1%} / {h['index']:.1%} / {h['vertex']:.1%} | "
                  f"{tr:.2f} : {it:.0f} : {cu:.3f} | {m['external_bytes'] / 1e6:.2f} | "
                  f"{r['bvh_nodes']:,} / {r['bvh_depth']} | {r['sim_seconds']:.2f} |")
     L += ["", "## Targets (conference)", "", "| target | measured | goal | met | note |", "|---|---|---|---|---|"]
