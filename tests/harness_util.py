@@ -17,6 +17,19 @@ SEED = int(os.environ.get("TRISECT_RTL_SEED", "1"))
 ROOT = sources.repo_root()
 QUIET = {"log": lambda *a: None}
 
+# The default suite compiles two builds per block harness (the configured geometry and one
+# corner); TRISECT_FULL_TESTS=1 compiles every build of the block tables (`trisect rtl blocks`
+# runs them all at full length in any case).
+FULL = os.environ.get("TRISECT_FULL_TESTS") == "1"
+
+
+def suite_builds(names, quick) -> list:
+    """The build names the suite compiles: `quick` (a subset of `names`), or all with FULL."""
+    names = list(names)
+    assert set(quick) <= set(names), (quick, names)
+    return names if FULL else [n for n in names if n in quick]
+
+
 needs_verilator = pytest.mark.skipif(shutil.which("verilator") is None,
                                      reason="verilator not installed (apt-get install verilator)")
 

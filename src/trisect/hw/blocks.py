@@ -1,14 +1,21 @@
 """The co-simulations of the unit's blocks in RTL (docs/unit.md): the control slave
-(docs/registers.md), the storage wrapper and the cache (docs/storage.md) and the memory port
-(docs/memory.md), each harness against its C++ reference, with the runs and counts those docs
-quote. `trisect rtl blocks` runs them all; the tests (tests/test_ctrl_regs.py,
-test_sram_cache.py, test_mem_port.py) run the same tables with their own checks.
+(docs/registers.md), the storage wrapper, the cache, the leaf fetch and the traversal stack
+(docs/storage.md), the memory port and the result writer (docs/memory.md), the ray generator
+(docs/unit.md) and the traversal control (docs/rtl.md), each harness against its C++
+reference, with the runs and counts those docs quote. `trisect rtl blocks` runs them all; the
+tests (tests/test_ctrl_regs.py, test_sram_cache.py, test_mem_port.py, test_result_wr.py,
+test_leaf_fetch.py, test_stack.py, test_raygen.py, test_tu_ctrl.py) run the same tables, two
+builds per block unless TRISECT_FULL_TESTS=1, with their own checks.
 """
 from __future__ import annotations
 
-from trisect._config import CONFIG, DESCRIPTORS
 from trisect.hw import cosim, verilator
+from trisect.hw.caches import CACHE_SHORT, configured_caches
 from trisect.hw.ctrl import build_ctrl, run_ctrl
+from trisect.hw.leaf import run_leaf
+from trisect.hw.raygen import run_raygen
+from trisect.hw.stack import run_stack
+from trisect.hw.tu_ctrl import run_tu_ctrl
 
 CTRL_TRANSACTIONS = 1_000_000
 
@@ -17,22 +24,7 @@ CTRL_TRANSACTIONS = 1_000_000
 SRAM_GEOMETRIES = [(512, 32, 1, 1), (1200, 72, 2, 1), (64, 512, 1, 0), (300, 16, 2, 0)]
 SRAM_CYCLES = 120_000
 
-# The -G parameters of trisect_cache, by the cache key of config/trisect.toml.
-CACHE_PARAMS = {"line_bytes": "LineBytes", "size_bytes": "SizeBytes", "ways": "Ways", "banks": "Banks",
-                "hit_latency": "HitLatency", "mshrs": "Mshrs", "replacement": "Replacement"}
 CACHE_ACCESSES = 60_000  # per run; two runs per geometry
-
-
-def configured_caches() -> dict[str, dict[str, int]]:
-    """{"node" | "index" | "vertex": trisect_cache parameters} of the configured caches (the
-    values the harnesses compile in from the generated C++ header); Replacement is the policy's
-    index among the key's choices, as cfg::Replacement numbers them."""
-    out = {}
-    for name, c in CONFIG["cache"].items():
-        choices = DESCRIPTORS[f"cache.{name}.replacement"]["choices"]
-        out[name] = {param: choices.index(c[key]) if key == "replacement" else int(c[key])
-                     for key, param in CACHE_PARAMS.items()}
-    return out
 
 
 def _small(line, size, ways, banks, hit, mshrs, repl) -> dict[str, int]:
@@ -69,8 +61,6 @@ def cache_geometries() -> dict[str, tuple[dict, int, list[list[str]]]]:
 MEM_BUILDS = {"port": (0, 256, 32, 64), "port_w64": (0, 64, 4, 128),
               "caches": (1, 256, 32, 64), "caches_w64": (1, 64, 32, 64)}
 # The top's N*/I*/V* parameter of each trisect_cache parameter.
-MEM_CACHE_SHORT = {"LineBytes": "Line", "SizeBytes": "Size", "Ways": "Ways", "Banks": "Banks",
-                   "HitLatency": "Hit", "Mshrs": "Mshrs", "Replacement": "Repl"}
 # Port mode, no extra backpressure (AR cycles and usable cycles exact): the configured DRAM, a
 # slow bus, a short latency with back-to-back requests. Seeds seed + i, 25,000 reads each.
 MEM_EXACT = [[], ["--dram-cap", "25000", "--dram-latency", "20"],
@@ -83,6 +73,49 @@ MEM_STALLED_READS = 15_000
 # Three caches behind the port (seeds seed + 20 + i, 40,000 accesses each).
 MEM_CACHE_RUNS = [[], ["--dram-latency", "40", "--span", "24"], ["--dram-cap", "16000"]]
 MEM_CACHE_ACCESSES = 40_000
+
+
+# Result writer (docs/memory.md "Result writer"): name -> (DataWidth, MaxBursts, QueueDepth).
+# 256-bit: two records per beat (the unit's port); 128-bit: one record per beat, fewer bursts
+# outstanding; 512-bit: four records per beat, a two-entry queue and two bursts (the input
+# stalls often).
+RESULT_BUILDS = {"w256": (256, 8, 4), "w128": (128, 4, 3), "w512": (512, 2, 2)}
+# (build, seed offset, records, options): without backpressure the timing is checked cycle by
+# cycle against ResultPath (verif/result/result_ref.hpp); every run checks the image, the
+# writer's outputs against WriterRef, counters, misaligned frames, resets and clears in the
+# middle of frames. >= 10^6 records in all.
+RESULT_RUNS = [
+    ("w256", 0, 200_000, []),                                             # mixed orders
+    ("w256", 1, 100_000, ["--order", "p2", "--gap-pct", "0"]),            # 2x2 packets back to back
+    ("w256", 2, 100_000, ["--order", "p4", "--gap-pct", "0"]),            # 4x4 packets back to back
+    ("w256", 3, 100_000, ["--order", "random", "--dram-latency", "40"]),  # long B latency: MaxBursts binds
+    ("w256", 4, 150_000, ["--backpressure", "30"]),
+    ("w256", 5, 100_000, ["--backpressure", "70", "--spills", "10"]),   # AW shared with spills
+    ("w256", 6, 60_000, ["--slverr", "--spills", "20"]),                 # BRESP errors
+    ("w256", 7, 60_000, ["--disrupt-pct", "60", "--gap-pct", "0"]),      # resets / clears mid-frame
+    ("w128", 8, 100_000, []),
+    ("w128", 9, 50_000, ["--backpressure", "30", "--order", "p2"]),
+    ("w512", 10, 60_000, ["--gap-pct", "0"]),
+    ("w512", 11, 40_000, ["--backpressure", "70", "--order", "p4"]),
+]
+
+
+def build_result(name: str, log=print):
+    width, bursts, depth = RESULT_BUILDS[name]
+    return verilator.build(f"result_{name}", "sim_result",
+                           params=dict(DataWidth=width, MaxBursts=bursts, QueueDepth=depth),
+                           defines=dict(RES_DATAW=width, RES_MAXB=bursts, RES_QDEPTH=depth), log=log)
+
+
+def run_result(seed: int = 1, log=print) -> list[cosim.Run]:
+    """The result writer's runs (RESULT_RUNS)."""
+    runs, exes = [], {}
+    for k, (name, off, n, opts) in enumerate(RESULT_RUNS):
+        exe = exes.get(name) or exes.setdefault(name, build_result(name, log))
+        what = " ".join(opts) or "defaults"
+        runs.append(cosim.run_harness(exe, ["--seed", seed + off, "--random", n, *opts], f"{exe.name}_{k}",
+                                      f"result writer {name}, {what}", log))
+    return runs
 
 
 def build_sram(words: int, width: int, ports: int, mask: int, log=print):
@@ -102,14 +135,15 @@ def build_cache(name: str, log=print):
 
 def build_mem(name: str, log=print):
     caches, width, depth, refill = MEM_BUILDS[name]
-    geo = {f"{c[0].upper()}{MEM_CACHE_SHORT[k]}": v for c, g in configured_caches().items() for k, v in g.items()}
+    geo = {f"{c[0].upper()}{CACHE_SHORT[k]}": v for c, g in configured_caches().items() for k, v in g.items()}
     params = dict(Caches=caches, DataWidth=width, QueueDepth=depth, RefillBytes=refill, **geo)
     defines = dict(MEM_CACHES=caches, MEM_DATAW=width, MEM_QDEPTH=depth, MEM_REFILL=refill)
     return verilator.build(f"mem_{name}", "sim_mem", params=params, defines=defines, log=log)
 
 
 def run_blocks(seed: int = 1, log=print) -> list[cosim.Run]:
-    """Every run the block docs quote, in order: control slave, SRAM, cache, memory port."""
+    """Every run the block docs quote, in order: control slave, SRAM, cache, memory port, result
+    writer, leaf fetch, ray generator, stack, traversal control."""
     runs = [run_ctrl(build_ctrl(log), seed, CTRL_TRANSACTIONS, log=log)]
     for geo in SRAM_GEOMETRIES:
         exe = build_sram(*geo, log=log)
@@ -130,6 +164,11 @@ def run_blocks(seed: int = 1, log=print) -> list[cosim.Run]:
         for k, (s, n, opts, what) in enumerate(plan):
             runs.append(cosim.run_harness(exe, ["--seed", s, "--random", n, *opts], f"{exe.name}_{k}",
                                           f"memory port {name}, {what} {k}", log))
+    runs += run_result(seed, log)
+    runs += run_leaf(seed, log=log)  # leaf fetch and triangle buffer (trisect.hw.leaf.RUNS)
+    runs += run_raygen(seed, log=log)  # ray generator (trisect.hw.raygen.RAYGEN_RUNS)
+    runs += run_stack(seed, log=log)  # traversal stack (trisect.hw.stack.GEOMETRIES x RUNS)
+    runs += run_tu_ctrl(seed, log=log)  # traversal control (trisect.hw.tu_ctrl.BUILDS x RUNS)
     return runs
 
 
