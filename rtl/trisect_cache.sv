@@ -159,13 +159,14 @@ module trisect_cache #(
   logic               has_invalid, victim_ok, lcg_step;
   logic [WayBits-1:0] victim;
   logic [63:0]        lcg_next;
-  logic [WayBits-1:0] rand_start;
+  logic [WayBits-1:0] rand_start, rand_way;
   assign lcg_next   = lcg_q * LcgMul + LcgInc;
   assign rand_start = lcg_next[33 +: WayBits];
   always_comb begin
     has_invalid = 1'b0;
     victim_ok   = 1'b0;
     victim      = '0;
+    rand_way    = '0;
     for (int w = int'(Ways) - 1; w >= 0; w--) begin
       if (!valid_q[set][w]) begin
         has_invalid = 1'b1;
@@ -176,9 +177,12 @@ module trisect_cache #(
       victim_ok = 1'b1;
     end else if (Replacement == 2) begin
       for (int k = int'(Ways) - 1; k >= 0; k--) begin
-        if (!pend_q[set][rand_start + WayBits'(k)]) begin
+        // The way index wraps at Ways: computed into a WayBits-wide variable first (an index
+        // sum is evaluated wider than its self-determined width by the Verilator we use).
+        rand_way = rand_start + WayBits'(k);
+        if (!pend_q[set][rand_way]) begin
           victim_ok = 1'b1;
-          victim    = rand_start + WayBits'(k);
+          victim    = rand_way;
         end
       end
     end else begin
