@@ -20,7 +20,7 @@ inline constexpr std::uint32_t kIdMagicMask = 0xffffffff;
 
 // VERSION: register-map version: MAJOR changes break drivers, MINOR ones add registers
 inline constexpr std::uint32_t kVersion = 0x004;
-inline constexpr std::uint32_t kVersionReset = 0x00000001;
+inline constexpr std::uint32_t kVersionReset = 0x00000002;
 inline constexpr unsigned kVersionMinorLsb = 0;  // ro: minor version
 inline constexpr std::uint32_t kVersionMinorMask = 0x0000ffff;
 inline constexpr unsigned kVersionMajorLsb = 16;  // ro: major version
@@ -55,8 +55,9 @@ enum class ErrorCode : std::uint32_t {
   kMisalignedBase = 3,  // start: a base address is not a multiple of its alignment
   kStackOverflow = 4,  // unit: the BVH is deeper than the traversal stack
   kAxiError = 5,  // unit: the memory master received SLVERR or DECERR
+  kSceneIndex = 6,  // unit: a node reference, triangle range or vertex index outside SCENE_NODES / SCENE_TRIANGLES / SCENE_VERTICES (or a leaf larger than the unit's maximum leaf size)
 };
-inline constexpr unsigned kNumErrorCodes = 6;
+inline constexpr unsigned kNumErrorCodes = 7;
 
 // The configuration block: word i at kCfgBase + 4 i, value bits `mask`, reset 0.
 struct CfgWord {
@@ -64,7 +65,7 @@ struct CfgWord {
   std::uint32_t offset, mask;
 };
 inline constexpr std::uint32_t kCfgBase = 0x040;
-inline constexpr unsigned kNumCfgWords = 24;
+inline constexpr unsigned kNumCfgWords = 27;
 inline constexpr CfgWord kCfgWords[kNumCfgWords] = {
     {"FRAME_WIDTH", 0x040, 0x0000ffff},
     {"FRAME_HEIGHT", 0x044, 0x0000ffff},
@@ -90,6 +91,9 @@ inline constexpr CfgWord kCfgWords[kNumCfgWords] = {
     {"RESULT_BASE_HI", 0x094, 0xffffffff},
     {"SCENE_NODES", 0x098, 0xffffffff},
     {"SCENE_TRIANGLES", 0x09c, 0xffffffff},
+    {"STACK_BASE_LO", 0x0a0, 0xffffffff},
+    {"STACK_BASE_HI", 0x0a4, 0xffffffff},
+    {"SCENE_VERTICES", 0x0a8, 0xffffffff},
 };
 inline constexpr unsigned kCfgWordFrameWidth = 0;
 inline constexpr unsigned kCfgWordFrameHeight = 1;
@@ -115,6 +119,9 @@ inline constexpr unsigned kCfgWordResultBaseLo = 20;
 inline constexpr unsigned kCfgWordResultBaseHi = 21;
 inline constexpr unsigned kCfgWordSceneNodes = 22;
 inline constexpr unsigned kCfgWordSceneTriangles = 23;
+inline constexpr unsigned kCfgWordStackBaseLo = 24;
+inline constexpr unsigned kCfgWordStackBaseHi = 25;
+inline constexpr unsigned kCfgWordSceneVertices = 26;
 
 // A configuration register as the unit sees it in cfg_o: bits [lsb, lsb + width), from
 // word `word` (and word + 1 for a 64-bit value); `align` bytes (1: any value).
@@ -123,29 +130,31 @@ struct CfgField {
   unsigned lsb, width, word, align;
   bool is_float;
 };
-inline constexpr unsigned kCfgBits = 736;
-inline constexpr unsigned kNumCfgFields = 20;
+inline constexpr unsigned kCfgBits = 832;
+inline constexpr unsigned kNumCfgFields = 22;
 inline constexpr CfgField kCfgFields[kNumCfgFields] = {
-    {"FRAME_WIDTH", 720, 16, 0, 1, false},
-    {"FRAME_HEIGHT", 704, 16, 1, 1, false},
-    {"ORIGIN_X", 672, 32, 2, 1, true},
-    {"ORIGIN_Y", 640, 32, 3, 1, true},
-    {"ORIGIN_Z", 608, 32, 4, 1, true},
-    {"DIR00_X", 576, 32, 5, 1, true},
-    {"DIR00_Y", 544, 32, 6, 1, true},
-    {"DIR00_Z", 512, 32, 7, 1, true},
-    {"DIR_DX_X", 480, 32, 8, 1, true},
-    {"DIR_DX_Y", 448, 32, 9, 1, true},
-    {"DIR_DX_Z", 416, 32, 10, 1, true},
-    {"DIR_DY_X", 384, 32, 11, 1, true},
-    {"DIR_DY_Y", 352, 32, 12, 1, true},
-    {"DIR_DY_Z", 320, 32, 13, 1, true},
-    {"NODE_BASE", 256, 64, 14, 64, false},
-    {"TRI_INDEX_BASE", 192, 64, 16, 4, false},
-    {"VERTEX_BASE", 128, 64, 18, 4, false},
-    {"RESULT_BASE", 64, 64, 20, 16, false},
-    {"SCENE_NODES", 32, 32, 22, 1, false},
-    {"SCENE_TRIANGLES", 0, 32, 23, 1, false},
+    {"FRAME_WIDTH", 816, 16, 0, 1, false},
+    {"FRAME_HEIGHT", 800, 16, 1, 1, false},
+    {"ORIGIN_X", 768, 32, 2, 1, true},
+    {"ORIGIN_Y", 736, 32, 3, 1, true},
+    {"ORIGIN_Z", 704, 32, 4, 1, true},
+    {"DIR00_X", 672, 32, 5, 1, true},
+    {"DIR00_Y", 640, 32, 6, 1, true},
+    {"DIR00_Z", 608, 32, 7, 1, true},
+    {"DIR_DX_X", 576, 32, 8, 1, true},
+    {"DIR_DX_Y", 544, 32, 9, 1, true},
+    {"DIR_DX_Z", 512, 32, 10, 1, true},
+    {"DIR_DY_X", 480, 32, 11, 1, true},
+    {"DIR_DY_Y", 448, 32, 12, 1, true},
+    {"DIR_DY_Z", 416, 32, 13, 1, true},
+    {"NODE_BASE", 352, 64, 14, 64, false},
+    {"TRI_INDEX_BASE", 288, 64, 16, 4, false},
+    {"VERTEX_BASE", 224, 64, 18, 4, false},
+    {"RESULT_BASE", 160, 64, 20, 16, false},
+    {"SCENE_NODES", 128, 32, 22, 1, false},
+    {"SCENE_TRIANGLES", 96, 32, 23, 1, false},
+    {"STACK_BASE", 32, 64, 24, 1, false},
+    {"SCENE_VERTICES", 0, 32, 26, 1, false},
 };
 inline constexpr unsigned kFieldFrameWidth = 0;
 inline constexpr unsigned kFieldFrameHeight = 1;
@@ -167,6 +176,8 @@ inline constexpr unsigned kFieldVertexBase = 16;
 inline constexpr unsigned kFieldResultBase = 17;
 inline constexpr unsigned kFieldSceneNodes = 18;
 inline constexpr unsigned kFieldSceneTriangles = 19;
+inline constexpr unsigned kFieldStackBase = 20;
+inline constexpr unsigned kFieldSceneVertices = 21;
 
 enum class CntSource { kCycle, kBusy, kInput };
 // Counter i: LO word at kCntBase + 8 i, HI word 4 bytes above; `input` indexes cnt_inc_i

@@ -19,7 +19,7 @@ package trisect_regs_pkg;
 
   // VERSION: register-map version: MAJOR changes break drivers, MINOR ones add registers
   localparam reg_addr_t AddrVersion = 12'h004;
-  localparam reg_data_t VersionReset = 32'h00000001;
+  localparam reg_data_t VersionReset = 32'h00000002;
   localparam int unsigned VersionMinorLsb = 0, VersionMinorWidth = 16;  // ro: minor version
   localparam int unsigned VersionMajorLsb = 16, VersionMajorWidth = 16;  // ro: major version
 
@@ -44,21 +44,23 @@ package trisect_regs_pkg;
     ErrEmptyScene = 4'd2,  // start: SCENE_NODES or SCENE_TRIANGLES is 0 (no root node to fetch)
     ErrMisalignedBase = 4'd3,  // start: a base address is not a multiple of its alignment
     ErrStackOverflow = 4'd4,  // unit: the BVH is deeper than the traversal stack
-    ErrAxiError = 4'd5  // unit: the memory master received SLVERR or DECERR
+    ErrAxiError = 4'd5,  // unit: the memory master received SLVERR or DECERR
+    ErrSceneIndex = 4'd6  // unit: a node reference, triangle range or vertex index outside SCENE_NODES / SCENE_TRIANGLES / SCENE_VERTICES (or a leaf larger than the unit's maximum leaf size)
   } error_code_e;
 
   // Configuration block: word i at CfgBase + 4 i; only the bits of CfgWordMask are stored.
   localparam reg_addr_t CfgBase = 12'h040;
-  localparam int unsigned NumCfgWords = 24;
+  localparam int unsigned NumCfgWords = 27;
   typedef enum int unsigned {
     CfgWordFrameWidth, CfgWordFrameHeight, CfgWordOriginX, CfgWordOriginY, CfgWordOriginZ,
     CfgWordDir00X, CfgWordDir00Y, CfgWordDir00Z, CfgWordDirDxX, CfgWordDirDxY, CfgWordDirDxZ,
     CfgWordDirDyX, CfgWordDirDyY, CfgWordDirDyZ, CfgWordNodeBaseLo, CfgWordNodeBaseHi,
     CfgWordTriIndexBaseLo, CfgWordTriIndexBaseHi, CfgWordVertexBaseLo, CfgWordVertexBaseHi,
-    CfgWordResultBaseLo, CfgWordResultBaseHi, CfgWordSceneNodes, CfgWordSceneTriangles
+    CfgWordResultBaseLo, CfgWordResultBaseHi, CfgWordSceneNodes, CfgWordSceneTriangles,
+    CfgWordStackBaseLo, CfgWordStackBaseHi, CfgWordSceneVertices
   } cfg_word_e;
   // word NumCfgWords-1 first (packed array)
-  localparam logic [NumCfgWords-1:0][31:0] CfgWordMask = {32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'h0000ffff, 32'h0000ffff};
+  localparam logic [NumCfgWords-1:0][31:0] CfgWordMask = {32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'h0000ffff, 32'h0000ffff};
   localparam int unsigned NodeBaseAlign = 64;  // bytes (config/trisect.toml bvh.node_bytes)
   localparam int unsigned TriIndexBaseAlign = 4;  // bytes
   localparam int unsigned VertexBaseAlign = 4;  // bytes
@@ -86,6 +88,8 @@ package trisect_regs_pkg;
     logic [63:0] result_base;  // byte address of the result buffer (one 16-byte record per pixel, row-major)
     logic [31:0] scene_nodes;  // nodes in the node array (bounds the unit's node fetches)
     logic [31:0] scene_triangles;  // triangles in the triangle-index array
+    logic [63:0] stack_base;  // byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start
+    logic [31:0] scene_vertices;  // vertices in the vertex array (bounds the vertex indices the unit follows)
   } cfg_t;
 
   function automatic cfg_t cfg_from_words(input logic [NumCfgWords-1:0][31:0] w);
@@ -110,6 +114,8 @@ package trisect_regs_pkg;
     c.result_base = {w[CfgWordResultBaseHi], w[CfgWordResultBaseLo]};
     c.scene_nodes = w[CfgWordSceneNodes][31:0];
     c.scene_triangles = w[CfgWordSceneTriangles][31:0];
+    c.stack_base = {w[CfgWordStackBaseHi], w[CfgWordStackBaseLo]};
+    c.scene_vertices = w[CfgWordSceneVertices][31:0];
     return c;
   endfunction
 
@@ -131,7 +137,7 @@ package trisect_regs_pkg;
     CntVertexCacheMisses = 9,  // input; cnt_inc_i[7]: vertex cache misses
     CntVertexCacheBankConflicts = 10,  // input; cnt_inc_i[8]: vertex cache bank conflicts
     CntDramReadBytes = 11,  // input; cnt_inc_i[9]: bytes read by the memory master
-    CntDramWriteBytes = 12,  // input; cnt_inc_i[10]: bytes written by the memory master (results)
+    CntDramWriteBytes = 12,  // input; cnt_inc_i[10]: bytes written by the memory master (result records and stack spills)
     CntTuSteps = 13,  // input; cnt_inc_i[11]: traversal node steps
     CntIuTests = 14,  // input; cnt_inc_i[12]: ray-triangle tests
     CntIuCulls = 15,  // input; cnt_inc_i[13]: frustum culling tests

@@ -11,7 +11,7 @@ DATA_BITS = 32
 # (offset, name, access, reset, value mask, doc)
 WORDS = (
     (0x000, 'ID', 'RO', 0x54524953, 0xffffffff, 'identifies the unit'),
-    (0x004, 'VERSION', 'RO', 0x00000001, 0xffffffff, 'register-map version: MAJOR changes break drivers, MINOR ones add registers'),
+    (0x004, 'VERSION', 'RO', 0x00000002, 0xffffffff, 'register-map version: MAJOR changes break drivers, MINOR ones add registers'),
     (0x008, 'CTRL', 'RW/W1P', 0x00000000, 0x00000007, 'starts a frame, resets the unit, enables the interrupt'),
     (0x00c, 'STATUS', 'RO/W1C', 0x00000000, 0x00000f07, 'frame state; DONE and ERROR are also cleared by an accepted START'),
     (0x040, 'FRAME_WIDTH', 'RW', 0x00000000, 0x0000ffff, 'pixels per row'),
@@ -38,6 +38,9 @@ WORDS = (
     (0x094, 'RESULT_BASE_HI', 'RW', 0x00000000, 0xffffffff, 'byte address of the result buffer (one 16-byte record per pixel, row-major) (bits 63:32)'),
     (0x098, 'SCENE_NODES', 'RW', 0x00000000, 0xffffffff, "nodes in the node array (bounds the unit's node fetches)"),
     (0x09c, 'SCENE_TRIANGLES', 'RW', 0x00000000, 0xffffffff, 'triangles in the triangle-index array'),
+    (0x0a0, 'STACK_BASE_LO', 'RW', 0x00000000, 0xffffffff, 'byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start (bits 31:0)'),
+    (0x0a4, 'STACK_BASE_HI', 'RW', 0x00000000, 0xffffffff, 'byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start (bits 63:32)'),
+    (0x0a8, 'SCENE_VERTICES', 'RW', 0x00000000, 0xffffffff, 'vertices in the vertex array (bounds the vertex indices the unit follows)'),
     (0x100, 'CYCLES_LO', 'RO', 0x00000000, 0xffffffff, 'clock cycles since the last START (busy and idle) (low half; latches HI)'),
     (0x104, 'CYCLES_HI', 'RO', 0x00000000, 0xffffffff, 'clock cycles since the last START (busy and idle) (high half, as latched)'),
     (0x108, 'BUSY_CYCLES_LO', 'RO', 0x00000000, 0xffffffff, "cycles with STATUS.BUSY set: the frame's cycles (low half; latches HI)"),
@@ -62,8 +65,8 @@ WORDS = (
     (0x154, 'VERTEX_CACHE_BANK_CONFLICTS_HI', 'RO', 0x00000000, 0xffffffff, 'vertex cache bank conflicts (high half, as latched)'),
     (0x158, 'DRAM_READ_BYTES_LO', 'RO', 0x00000000, 0xffffffff, 'bytes read by the memory master (low half; latches HI)'),
     (0x15c, 'DRAM_READ_BYTES_HI', 'RO', 0x00000000, 0xffffffff, 'bytes read by the memory master (high half, as latched)'),
-    (0x160, 'DRAM_WRITE_BYTES_LO', 'RO', 0x00000000, 0xffffffff, 'bytes written by the memory master (results) (low half; latches HI)'),
-    (0x164, 'DRAM_WRITE_BYTES_HI', 'RO', 0x00000000, 0xffffffff, 'bytes written by the memory master (results) (high half, as latched)'),
+    (0x160, 'DRAM_WRITE_BYTES_LO', 'RO', 0x00000000, 0xffffffff, 'bytes written by the memory master (result records and stack spills) (low half; latches HI)'),
+    (0x164, 'DRAM_WRITE_BYTES_HI', 'RO', 0x00000000, 0xffffffff, 'bytes written by the memory master (result records and stack spills) (high half, as latched)'),
     (0x168, 'TU_STEPS_LO', 'RO', 0x00000000, 0xffffffff, 'traversal node steps (low half; latches HI)'),
     (0x16c, 'TU_STEPS_HI', 'RO', 0x00000000, 0xffffffff, 'traversal node steps (high half, as latched)'),
     (0x170, 'IU_TESTS_LO', 'RO', 0x00000000, 0xffffffff, 'ray-triangle tests (low half; latches HI)'),
@@ -83,7 +86,7 @@ REGISTERS = {
         'MAGIC': {'lsb': 0, 'width': 32, 'access': 'ro', 'reset': 0x54524953, 'doc': 'ASCII "TRIS" (0x54 \'T\' in the top byte)'},
     }},
     'VERSION': {'offset': 0x004, 'doc': 'register-map version: MAJOR changes break drivers, MINOR ones add registers', 'fields': {
-        'MINOR': {'lsb': 0, 'width': 16, 'access': 'ro', 'reset': 0x1, 'doc': 'minor version'},
+        'MINOR': {'lsb': 0, 'width': 16, 'access': 'ro', 'reset': 0x2, 'doc': 'minor version'},
         'MAJOR': {'lsb': 16, 'width': 16, 'access': 'ro', 'reset': 0x0, 'doc': 'major version'},
     }},
     'CTRL': {'offset': 0x008, 'doc': 'starts a frame, resets the unit, enables the interrupt', 'fields': {
@@ -106,6 +109,7 @@ ERROR_CODES = {
     'MISALIGNED_BASE': {'value': 3, 'check': 'start', 'doc': 'a base address is not a multiple of its alignment'},
     'STACK_OVERFLOW': {'value': 4, 'check': 'unit', 'doc': 'the BVH is deeper than the traversal stack'},
     'AXI_ERROR': {'value': 5, 'check': 'unit', 'doc': 'the memory master received SLVERR or DECERR'},
+    'SCENE_INDEX': {'value': 6, 'check': 'unit', 'doc': "a node reference, triangle range or vertex index outside SCENE_NODES / SCENE_TRIANGLES / SCENE_VERTICES (or a leaf larger than the unit's maximum leaf size)"},
 }
 
 # offsets: (LO, HI) for a 64-bit register
@@ -130,6 +134,8 @@ CONFIG = {
     'RESULT_BASE': {'offsets': (0x090, 0x094,), 'width': 64, 'align': 16, 'float': False, 'doc': 'byte address of the result buffer (one 16-byte record per pixel, row-major)'},
     'SCENE_NODES': {'offsets': (0x098,), 'width': 32, 'align': 1, 'float': False, 'doc': "nodes in the node array (bounds the unit's node fetches)"},
     'SCENE_TRIANGLES': {'offsets': (0x09c,), 'width': 32, 'align': 1, 'float': False, 'doc': 'triangles in the triangle-index array'},
+    'STACK_BASE': {'offsets': (0x0a0, 0x0a4,), 'width': 64, 'align': 1, 'float': False, 'doc': 'byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start'},
+    'SCENE_VERTICES': {'offsets': (0x0a8,), 'width': 32, 'align': 1, 'float': False, 'doc': 'vertices in the vertex array (bounds the vertex indices the unit follows)'},
 }
 
 COUNTER_INC_WIDTH = 8
@@ -146,7 +152,7 @@ COUNTERS = {
     'VERTEX_CACHE_MISSES': {'offsets': (0x148, 0x14c), 'source': 'input', 'input': 7, 'stat': 'vertex_cache.misses', 'doc': 'vertex cache misses'},
     'VERTEX_CACHE_BANK_CONFLICTS': {'offsets': (0x150, 0x154), 'source': 'input', 'input': 8, 'stat': 'vertex_cache.bank_conflicts', 'doc': 'vertex cache bank conflicts'},
     'DRAM_READ_BYTES': {'offsets': (0x158, 0x15c), 'source': 'input', 'input': 9, 'stat': 'dram.bytes', 'doc': 'bytes read by the memory master'},
-    'DRAM_WRITE_BYTES': {'offsets': (0x160, 0x164), 'source': 'input', 'input': 10, 'stat': None, 'doc': 'bytes written by the memory master (results)'},
+    'DRAM_WRITE_BYTES': {'offsets': (0x160, 0x164), 'source': 'input', 'input': 10, 'stat': None, 'doc': 'bytes written by the memory master (result records and stack spills)'},
     'TU_STEPS': {'offsets': (0x168, 0x16c), 'source': 'input', 'input': 11, 'stat': 'tu.steps', 'doc': 'traversal node steps'},
     'IU_TESTS': {'offsets': (0x170, 0x174), 'source': 'input', 'input': 12, 'stat': 'iu.tests', 'doc': 'ray-triangle tests'},
     'IU_CULLS': {'offsets': (0x178, 0x17c), 'source': 'input', 'input': 13, 'stat': 'iu.culls', 'doc': 'frustum culling tests'},

@@ -14,7 +14,7 @@ import numpy as np
 from trisect.errors import UserError
 from trisect.limits import LimitError, check_frame
 
-__all__ = ["Camera", "CameraError", "MAX_IMAGE_SIDE", "check_image_size"]
+__all__ = ["Camera", "CameraError", "MAX_IMAGE_SIDE", "check_image_size", "directions"]
 
 MAX_IMAGE_SIDE = 16384
 # Camera.rays: float32 temporaries of the directions (a few arrays of 12 B per pixel) and the
@@ -38,6 +38,16 @@ def _flush(a: np.ndarray) -> np.ndarray:
     """float32 subnormals flushed to the zero of their sign (the units read and write them as zero)."""
     a = np.asarray(a, dtype=np.float32)
     return np.where(np.abs(a) < np.finfo(np.float32).tiny, np.copysign(np.float32(0), a), a).astype(np.float32)
+
+
+def directions(frame: dict, x, y) -> np.ndarray:
+    """The ray generator's per-pixel arithmetic on a frame of `Camera.frame` (binary32, every
+    result's subnormal flushed): d = (dir00 + x * dx) + y * dy for pixel coordinates x, y
+    (integers or arrays of them, broadcast; the direction is the last axis)."""
+    fx = np.asarray(x, dtype=np.float32)[..., None]
+    fy = np.asarray(y, dtype=np.float32)[..., None]
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _flush(_flush(frame["dir00"] + _flush(fx * frame["dx"])) + _flush(fy * frame["dy"]))
 
 
 class CameraError(UserError, ValueError):
@@ -145,10 +155,7 @@ class Camera:
         width, height = check_image_size(width, height)
         check_frame(width, height, RAY_BYTES_PER_PIXEL, "set of camera rays")
         f = self.frame(width, height)
-        x = np.arange(width, dtype=np.float32)[None, :, None]
-        y = np.arange(height, dtype=np.float32)[:, None, None]
-        with np.errstate(over="ignore", invalid="ignore"):
-            d = _flush(_flush(f["dir00"] + _flush(x * f["dx"])) + _flush(y * f["dy"]))
+        d = directions(f, np.arange(width)[None, :], np.arange(height)[:, None])
         d = np.ascontiguousarray(d.reshape(-1, 3), dtype=np.float32)
         return np.broadcast_to(f["origin"], d.shape).copy(), d
 

@@ -6,6 +6,7 @@ source checkout and `verilator` on PATH.
     trisect rtl cosim [--full]          # FP-unit, IU and TU-step harnesses against the C++ model
     trisect rtl resources               # FP units instantiated per configuration vs paper
     trisect rtl capture SCENE -o FILE   # ray/triangle pairs from a rendered scene
+    trisect rtl frame [SCENE]           # a whole frame through the RTL unit trisect_rtu
 
 Harness builds are cached in build/rtl/<name> (rebuilt when a source or flag changes); each
 harness run leaves its log and JSON result in build/rtl/runs/.
@@ -13,13 +14,19 @@ harness run leaves its log and JSON result in build/rtl/runs/.
 from __future__ import annotations
 
 import argparse
+import sys
+import time
 from pathlib import Path
 
-from trisect import outputs
-from trisect._config import IU_CONFIGS
-from trisect.cli.args import add_command, int_in
+from trisect import outputs, shade
+from trisect._config import CONFIG, IU_CONFIGS
+from trisect.cli.args import add_command, image_size, int_in
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UserError
+from trisect.config import load_config, simulator_only
 from trisect.hw import blocks, cosim, lint, resources, streams
+from trisect.hw import frame as fr
+from trisect.render import resolve
+from trisect.scene import Scene
 
 MAX_STAGES = 6  # deepest pipeline the --stages option accepts per FP unit
 MAX_SEED = 2**64 - 1  # the harnesses' seeds are uint64
@@ -45,7 +52,8 @@ def register(subparsers) -> None:
                    help="also write every harness's JSON result, in a list, to FILE")
     c.set_defaults(func=_cmd_cosim)
     b = sub.add_parser("blocks", help="the unit's blocks (control slave, storage wrapper, cache, memory "
-                                      "port) against their C++ references, the runs docs/unit.md quotes")
+                                      "port, result writer, leaf fetch, ray generator, stack, traversal "
+                                      "control) against their C++ references, the runs docs/unit.md quotes")
     b.add_argument("--seed", type=int_in(0, MAX_SEED), default=1)
     b.add_argument("--json", metavar="FILE", help="also write every harness's JSON result, in a list, to FILE")
     b.set_defaults(func=_cmd_blocks)
@@ -61,6 +69,7 @@ def register(subparsers) -> None:
     ca.add_argument("--rays", type=int_in(1, MAX_RAYS), default=10_000)
     ca.add_argument("--seed", type=int_in(0, MAX_SEED), default=1)
     ca.set_defaults(func=_cmd_capture)
+    _register_frame(sub)
     p.set_defaults(func=_usage(p))
 
 
@@ -142,3 +151,163 @@ def _cmd_capture(args) -> int:
     n = streams.capture_stream(args.scene, args.rays, Path(args.output), args.seed)
     print(f"{n} ray/triangle pairs -> {args.output}")
     return EXIT_OK
+
+
+# ---- trisect rtl frame ---------------------------------------------------------------------
+
+FRAME_DOC = """Builds the RTL ray tracing unit (rtl/trisect_rtu.sv, core-file target sim_rtu) with
+Verilator, puts the scene's memory image (docs/bvh.md "Memory image") into a C++ memory behind
+its AXI4 port with the simulator's DRAM latency and bandwidth, programs the camera and the
+scene over AXI4-Lite, runs to done, reads every pixel's hit record from the result buffer and
+compares it with `trisect render` (same camera and size): hit, t, u, v bit for bit and the
+triangle (the unit's BVH-order index mapped through the image's tri_id). Writes the PNG shaded
+from the unit's records and, with --stats, a JSON of every counter (cycles, busy cycles, cache
+hits / misses / bank conflicts, bytes read and written, node steps, tests, rays), the AXI
+traffic, wall time and simulated cycles per second.
+
+The build is cached in build/rtl/frame_<digest> (a few minutes the first time); --config NAME
+builds the unit with that configuration's sizes (-G overrides of the top's parameters) and runs
+its DRAM timing. docs/unit.md "Frame in Verilator"."""
+
+FRAME_EPILOG = """examples:
+  trisect rtl frame                              default scene, 512x384 -> default_rtl.png
+  trisect rtl frame --width 32 --height 24       a small frame (seconds once built)
+  trisect rtl frame conference --stats conf.json -o conf_rtl.png
+  trisect rtl frame --config tiny-caches --backpressure 30 --extra-latency 40
+  trisect rtl frame --reset-at 5000              reset mid-frame, restart: the same records
+  trisect rtl frame --width 32 --height 24 --wave 0:2000 --wave-file f.fst
+
+Outputs are written only when the run is complete (temporary files renamed into place); Ctrl-C
+stops the harness at once and leaves no output.
+
+exit codes: 0 every pixel identical and the frame done; 1 differing pixels, an error status,
+a hang (--max-cycles) or a harness failure; 2 bad input (unknown scene or configuration, a
+configuration the RTL does not implement, no RTL top yet, verilator missing); 130 interrupted."""
+
+
+def _register_frame(sub) -> None:
+    f = sub.add_parser("frame", help="a whole frame through the RTL unit in Verilator, compared with trisect render",
+                       description=FRAME_DOC, epilog=FRAME_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    f.add_argument("scene", nargs="?", default="default",
+                   help="manifest scene name or mesh file (.obj/.ply, optionally .gz); default: the built-in scene")
+    f.add_argument("--camera", metavar="NAME", help="camera from the manifest (default: the scene's first)")
+    f.add_argument("--width", type=image_size, default=CONFIG["render"]["width"], help="image width (default %(default)s)")
+    f.add_argument("--height", type=image_size, default=CONFIG["render"]["height"],
+                   help="image height (default %(default)s)")
+    f.add_argument("--config", metavar="NAME", help="named configuration (or a .toml path; trisect sim --list-configs): "
+                   "the unit's sizes as -G parameters, its DRAM timing")
+    f.add_argument("-o", "--output", metavar="PNG", help="output image from the unit's records (default: SCENE_rtl.png)")
+    f.add_argument("--stats", metavar="JSON", help="write every counter, cycles, cycles/s and the comparison as JSON")
+    f.add_argument("--no-compare", action="store_true", help="do not render the reference frame")
+    f.add_argument("--clock-mhz", type=float, metavar="F", help="unit clock for the DRAM timing in cycles "
+                   "(default: the configuration's sim.clock_mhz)")
+    f.add_argument("--dram-latency", type=int_in(1, 10**7), metavar="CYCLES", help="DRAM latency in cycles (overrides)")
+    f.add_argument("--dram-bytes-per-cycle", type=float, metavar="B", help="DRAM bandwidth cap in bytes per cycle (overrides)")
+    f.add_argument("--backpressure", type=int_in(0, 90), default=0, metavar="PCT",
+                   help="random ready stalls / valid gaps on every AXI channel, percent of cycles")
+    f.add_argument("--extra-latency", type=int_in(0, 10**6), default=0, metavar="CYCLES",
+                   help="random extra latency per burst, up to CYCLES")
+    f.add_argument("--jitter-seed", type=int_in(1, MAX_SEED), default=1, metavar="S",
+                   help="seed of the random stalls and latencies (printed)")
+    f.add_argument("--reset-at", type=int_in(1, 2**62), metavar="CYCLE",
+                   help="reset the unit CYCLE cycles into the frame, then restart it (the records must not change)")
+    f.add_argument("--max-cycles", type=int_in(1, 2**62), metavar="N",
+                   help="hang guard: fail after N cycles without done or error (default 20000 per pixel + 2e6)")
+    f.add_argument("--wave", metavar="FROM:TO", help="FST waveform of these cycles (a build with --trace-fst)")
+    f.add_argument("--wave-file", metavar="FST", help="waveform file (default SCENE_rtl.fst)")
+    f.add_argument("--no-progress", action="store_true", help="no progress bar")
+    f.set_defaults(func=_cmd_frame)
+
+
+def _cmd_frame(args) -> int:
+
+    wave = None
+    if args.wave:
+        a, _, b = args.wave.partition(":")
+        if not (a.isdigit() and b.isdigit()) or int(b) < int(a):
+            raise UserError(f"--wave expects FROM:TO cycles with FROM <= TO, got {args.wave!r}")
+        wave = (int(a), int(b))
+    try:
+        cfg = load_config(args.config)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    only = simulator_only(cfg)
+    if only:
+        raise UserError(f"configuration {args.config}: the RTL does not implement {'; '.join(only)} "
+                        "(simulator only: use trisect sim)")
+    params = fr.parameters_for(cfg)
+    lat, cap = fr.dram_timing(cfg, args.clock_mhz)
+    if args.dram_latency:
+        lat = args.dram_latency
+    if args.dram_bytes_per_cycle:
+        cap = max(1, round(args.dram_bytes_per_cycle * 1000))
+    for p in (args.output, args.stats, args.wave_file):
+        if p and not Path(p).resolve().parent.is_dir():
+            raise UserError(f"{p}: output directory {Path(p).parent} does not exist")
+    mesh, camera, label = resolve(args.scene, args.camera)
+    out = Path(args.output or f"{label}_rtl.png")
+    scene = Scene.from_mesh(mesh)
+    exe = fr.build_frame(params, trace=wave is not None)
+    W, H = args.width, args.height
+    print(f"{label}: {W}x{H}, {scene.num_triangles} triangles, {scene.bvh_stats['bvh_nodes']} BVH nodes; "
+          f"configuration {args.config or 'default'}{' (' + ', '.join(f'{k}={v}' for k, v in params.items()) + ')' if params else ''}; "
+          f"DRAM {lat} cycles, {cap / 1000:g} B/cycle"
+          + (f"; AXI jitter seed {args.jitter_seed}: {args.backpressure} % stalls, up to {args.extra_latency} extra cycles"
+             if args.backpressure or args.extra_latency else ""))
+    from tqdm import tqdm
+
+    bar = tqdm(total=W * H, unit="px", desc=f"rtl frame {label}", leave=False, delay=0.5,
+               disable=True if args.no_progress else None, file=sys.stderr)
+
+    def progress(cycles: int, done: int, total: int) -> None:
+        bar.update(done - bar.n)
+        bar.set_postfix_str(f"{cycles:,} cycles", refresh=False)
+
+    try:
+        run = fr.run_frame(scene, camera, W, H, params=params, exe=exe, dram=(lat, cap),
+                           backpressure=args.backpressure, extra_latency=args.extra_latency,
+                           jitter_seed=args.jitter_seed, reset_at=args.reset_at or 0, max_cycles=args.max_cycles,
+                           wave=wave, wave_file=Path(args.wave_file or f"{label}_rtl.fst") if wave else None,
+                           progress=progress, log=lambda *a: None, label=f"frame_{label}")
+    finally:
+        bar.close()
+    res = run.result
+    cmp = None
+    if not args.no_compare and run.records is not None:
+        t0 = time.perf_counter()
+        ref = scene.render(camera, W, H)
+        cmp = fr.compare(run, ref, camera.frame(W, H))
+        ref_s = time.perf_counter() - t0
+    with outputs.atomic_group() as group:
+        if run.records is not None:
+            shade.save_png(shade.shade(fr.as_frame(run, scene, camera), scene), group.path(out), atomic=False)
+        if args.stats:
+            outputs.write_json(group.path(args.stats), fr.stats_json(run, cmp, label, params, args.config, (lat, cap)))
+    c = res["counters"]
+    status = res["status"] + (f" {run.error}" if res["status"] == "error" else "")
+    print(f"{label}: {status} in {res['cycles']:,} cycles (busy {c.get('BUSY_CYCLES', 0):,}); "
+          f"{res['records_written']:,}/{W * H:,} records; wall {run.seconds:.1f} s, "
+          f"{res['cycles_per_second']:,.0f} simulated cycles/s")
+    if c:
+        print(f"  rays {c.get('RAYS', 0):,}, hits {c.get('RESULT_HITS', 0):,}, node steps {c.get('TU_STEPS', 0):,}, "
+              f"tests {c.get('IU_TESTS', 0):,}; node cache {c.get('NODE_CACHE_HITS', 0):,} hits / "
+              f"{c.get('NODE_CACHE_MISSES', 0):,} misses, index {c.get('INDEX_CACHE_HITS', 0):,} / "
+              f"{c.get('INDEX_CACHE_MISSES', 0):,}, vertex {c.get('VERTEX_CACHE_HITS', 0):,} / "
+              f"{c.get('VERTEX_CACHE_MISSES', 0):,}; DRAM read {c.get('DRAM_READ_BYTES', 0):,} B, "
+              f"written {c.get('DRAM_WRITE_BYTES', 0):,} B")
+    bad = not res["pass"] or run.exit_code != 0
+    if res["first_mismatch"]:
+        print(f"  harness: {res['protocol_errors']} problems, first: {res['first_mismatch']['detail']}")
+    if cmp is not None:
+        print(f"{cmp.differing} differing pixels of {cmp.pixels:,} against trisect render ({ref_s:.1f} s)"
+              + (f": {cmp.not_written} not written, hit {cmp.hit_differs}, triangle {cmp.triangle_differs}, "
+                 f"t {cmp.t_differs}, u/v {cmp.uv_differs}" if cmp.differing else ""))
+        for e in cmp.examples[:5]:
+            print(f"  pixel ({e['x']}, {e['y']}): unit t={e['unit']['t']!r} u={e['unit']['u']!r} v={e['unit']['v']!r} "
+                  f"triangle {e['unit']['triangle']} (BVH {e['unit']['bvh_triangle']:#x}); render hit={e['render']['hit']} "
+                  f"t={e['render']['t']!r} u={e['render']['u']!r} v={e['render']['v']!r} triangle {e['render']['triangle']}")
+        bad |= cmp.differing > 0
+    files = (([str(out)] if run.records is not None else []) + ([args.stats] if args.stats else [])
+             + ([args.wave_file or f"{label}_rtl.fst"] if wave else []))
+    print(f"-> {', '.join(files) or 'no output'}; harness log {run.log}")
+    return EXIT_FAILURE if bad else EXIT_OK

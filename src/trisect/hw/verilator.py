@@ -46,12 +46,14 @@ def param_args(params: dict[str, int]) -> list[str]:
 def build(name: str, target: str, *, params: dict[str, int] | None = None,
           defines: dict[str, int] | None = None, sv: list[Path] | None = None,
           cpp: list[Path] | None = None, top: str | None = None, netlist: bool = False,
-          log=print) -> Path:
+          opt: str = "-O1", flags: list[str] | tuple = (), ldflags: str = "", log=print) -> Path:
     """`verilator --cc --exe --build` of core-file `target` into build/rtl/<name>; returns the
     executable. `params` become -G parameters, `defines` -D macros of the C++; `sv` (e.g. a
     gate-level netlist) or `cpp` (another driver) replace the target's SystemVerilog or C++
     sources, `top` its toplevel. `netlist`: the sources are a cell netlist, compiled without
-    optimization (gcc -O0 compiles its C++ about 4x faster; a run of a netlist is short)."""
+    optimization (gcc -O0 compiles its C++ about 4x faster; a run of a netlist is short).
+    `opt` is Verilator's optimization level, `flags` more Verilator options (e.g. --trace-fst),
+    `ldflags` more linker flags."""
     root = sources.repo_root()
     out = build_root() / name
     exe = out / name
@@ -64,11 +66,11 @@ def build(name: str, target: str, *, params: dict[str, int] | None = None,
                        *(f"-D{k}={v}" for k, v in (defines or {}).items())])
     # --x-assign/--x-initial unique: registers without reset start random (seeded by the
     # harness), so an undefined value that reaches an output is a mismatch.
-    cmd = [verilator(), "--cc", "--exe", "--build", "-O1", "--x-assign", "unique",
-           "--x-initial", "unique", "--assert", "-Wno-fatal", "-j", "2",
+    cmd = [verilator(), "--cc", "--exe", "--build", opt, "--x-assign", "unique",
+           "--x-initial", "unique", "--assert", "-Wno-fatal", "-j", "2", *flags,
            *(["-MAKEFLAGS", "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"] if netlist else []),
            *param_args(params or {}), "--Mdir", str(out), "--top-module", top, "-o", name,
-           *map(str, sv), *map(str, cpp), "-CFLAGS", cflags, "-LDFLAGS", "-pthread"]
+           *map(str, sv), *map(str, cpp), "-CFLAGS", cflags, "-LDFLAGS", " ".join(["-pthread", *ldflags.split()])]
     h = hashlib.sha256("\0".join([version(), *cmd]).encode())
     h.update(sources.rtl_digest(target).encode())
     for f in [*sv, *cpp]:  # replacements are not part of the target's digest
