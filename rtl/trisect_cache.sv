@@ -34,17 +34,24 @@ module trisect_cache #(
   localparam int unsigned LineBits   = LineBytes * 8,
   localparam int unsigned Sets       = SizeBytes / LineBytes / Ways,
   localparam int unsigned OffBits    = $clog2(LineBytes),
-  localparam int unsigned SetBits    = $clog2(Sets),
-  localparam int unsigned WayBits    = $clog2(Ways),
-  localparam int unsigned BankBits   = (Banks > 1) ? $clog2(Banks) : 1,
+  // One set (fully associative) or one way (direct mapped): the index is 0 bits wide, its
+  // signals 1 bit wide and held at 0.
+  localparam int unsigned SetLog     = $clog2(Sets),
+  localparam int unsigned SetBits    = (SetLog > 0) ? SetLog : 1,
+  localparam int unsigned WayLog     = $clog2(Ways),
+  localparam int unsigned WayBits    = (WayLog > 0) ? WayLog : 1,
+  localparam int unsigned BankLog    = $clog2(Banks),
+  localparam int unsigned BankBits   = (Banks > 1) ? BankLog : 1,
   localparam int unsigned LineAddr   = AddrBits - OffBits,
-  localparam int unsigned TagBits    = LineAddr - SetBits,
+  localparam int unsigned TagBits    = LineAddr - SetLog,
   // Fill entries: Mshrs in flight plus at most Mshrs waiting for their write slot (ring, 2^k).
   localparam int unsigned Entries    = 1 << $clog2(2 * Mshrs),
   localparam int unsigned EntBits    = $clog2(Entries),
   localparam int unsigned Beats      = LineBits / MemWidth,
   localparam int unsigned BeatBits   = (Beats > 1) ? $clog2(Beats) : 1,
-  localparam int unsigned RowBits    = $clog2(Sets / Banks * Ways),
+  localparam int unsigned RowLog     = $clog2(Sets / Banks * Ways),
+  localparam int unsigned RowBits    = (RowLog > 0) ? RowLog : 1,  // trisect_sram's AddrBits
+  localparam int unsigned BankRows   = (RowLog > 0) ? Sets / Banks * Ways : 2,
   localparam int unsigned TailBits   = EntBits + 2
 ) (
   input  logic                  clk_i,
@@ -78,18 +85,27 @@ module trisect_cache #(
   localparam logic [63:0] LcgMul = 64'd6364136223846793005;
   localparam logic [63:0] LcgInc = 64'd1442695040888963407;
   localparam logic [63:0] LcgSeed = 64'h2545F4914F6CDD1D;
+  localparam int unsigned AgeBits = $clog2(HitLatency + 1);
+
+  // Register arrays are written whole from a next-state value (or one element outside a
+  // loop): Verilator refuses a delayed assignment to an array element in a loop it does not
+  // unroll (more than 64 iterations: Mshrs > 32, Ways or Sets > 64).
+  function automatic logic [Ways-1:0][WayBits-1:0] age_init();
+    for (int unsigned w = 0; w < Ways; w++) age_init[w] = WayBits'(w);
+  endfunction
+  localparam logic [Ways-1:0][WayBits-1:0] AgeInit = age_init();
 
   // ---- state ----
   logic [Sets-1:0][Ways-1:0] valid_q, pend_q;
   logic [TagBits-1:0]        tag_q [Sets][Ways];
-  logic [WayBits-1:0]        age_q [Sets][Ways];  // LRU/FIFO order, 0 = newest (a permutation)
+  logic [Ways-1:0][WayBits-1:0] age_q [Sets];  // LRU/FIFO order, 0 = newest (a permutation)
   logic [63:0]               lcg_q;
 
   logic [Entries-1:0]        e_valid_q, e_usable_q, e_mdone_q, e_full_q, e_pulse_q;
   logic [SetBits-1:0]        e_set_q [Entries];
   logic [WayBits-1:0]        e_way_q [Entries];
   logic [TailBits-1:0]       e_wait_q [Entries];
-  logic [$clog2(HitLatency+1)-1:0] e_age_q [Entries];
+  logic [AgeBits-1:0]        e_age_q [Entries];
   logic [Entries-1:0][LineBits-1:0] e_data_q;
   logic [EntBits-1:0]        alloc_ptr_q, done_ptr_q, mdone_ptr_q, beat_ptr_q;
   logic [BeatBits-1:0]       beat_cnt_q;
@@ -103,8 +119,12 @@ module trisect_cache #(
   assign line = req_addr_i[AddrBits-1:OffBits];
   logic unused_offset;
   assign unused_offset = ^req_addr_i[OffBits-1:0];  // a response is the whole line
-  assign set  = line[SetBits-1:0];
-  assign tag  = line[LineAddr-1:SetBits];
+  if (Sets > 1) begin : gen_set_idx
+    assign set = line[SetLog-1:0];
+  end else begin : gen_one_set_idx
+    assign set = '0;
+  end
+  assign tag  = line[LineAddr-1:SetLog];
   if (Banks > 1) begin : gen_bank_idx
     assign bank = line[BankBits-1:0];
   end else begin : gen_one_bank_idx
@@ -113,6 +133,15 @@ module trisect_cache #(
 
   function automatic logic [BankBits-1:0] set_bank(input logic [SetBits-1:0] s);
     return BankBits'(s & SetBits'(Banks - 1));
+  endfunction
+
+  // Data row of (set, way) in its bank: {set / Banks, way}, no way bits when direct mapped.
+  function automatic logic [RowBits-1:0] bank_row(input logic [SetBits-1:0] s,
+                                                  input logic [WayBits-1:0] w);
+    logic [SetBits-1:0] s_hi;
+    s_hi = s >> BankLog;
+    if (WayLog == 0) return RowBits'(s_hi);
+    return RowBits'({s_hi, w});
   endfunction
 
   // Fill write of each bank this cycle (at most one: write slots of a bank are distinct).
@@ -160,8 +189,10 @@ module trisect_cache #(
   logic [WayBits-1:0] victim;
   logic [63:0]        lcg_next;
   logic [WayBits-1:0] rand_start, rand_way;
+  // The way indices wrap at Ways (WayBits is 1 for one way: the mask keeps them at 0).
+  localparam logic [WayBits-1:0] WayMask = WayBits'(Ways - 1);
   assign lcg_next   = lcg_q * LcgMul + LcgInc;
-  assign rand_start = lcg_next[33 +: WayBits];
+  assign rand_start = lcg_next[33 +: WayBits] & WayMask;
   always_comb begin
     has_invalid = 1'b0;
     victim_ok   = 1'b0;
@@ -179,7 +210,7 @@ module trisect_cache #(
       for (int k = int'(Ways) - 1; k >= 0; k--) begin
         // The way index wraps at Ways: computed into a WayBits-wide variable first (an index
         // sum is evaluated wider than its self-determined width by the Verilator we use).
-        rand_way = rand_start + WayBits'(k);
+        rand_way = (rand_start + WayBits'(k)) & WayMask;
         if (!pend_q[set][rand_way]) begin
           victim_ok = 1'b1;
           victim    = rand_way;
@@ -222,6 +253,20 @@ module trisect_cache #(
                !has_invalid && (!victim_ok || mem_req_ready_i);
     touch    = do_miss || (accept && hit && Replacement == 0);
   end
+
+  // Replacement order of the request's set after a touch: the touched way becomes the newest.
+  logic [WayBits-1:0]           touch_way;
+  logic [Ways-1:0][WayBits-1:0] age_row, age_row_d;
+  always_comb begin
+    touch_way = do_miss ? victim : hit_way;
+    age_row   = age_q[set];
+    age_row_d = age_row;
+    for (int unsigned w = 0; w < Ways; w++) begin
+      if (age_row[w] < age_row[touch_way]) age_row_d[w] = age_row[w] + 1'b1;
+    end
+    age_row_d[touch_way] = '0;
+  end
+
   assign req_ready_o    = accept;
   assign mem_req_addr_o = line;
 
@@ -239,10 +284,13 @@ module trisect_cache #(
   logic [Entries-1:0]  mdone_now, usable_next;
   logic [EntBits:0]    n_usable;
   logic [TailBits-1:0] e_wait_d [Entries];
-  logic [TailBits-1:0] tail_d [Banks];
+  logic [AgeBits-1:0]  e_age_d [Entries];
+  logic [TailBits-1:0] tail_d [Banks], tail_n [Banks];
   always_comb begin
     for (int unsigned i = 0; i < Entries; i++) begin
-      mdone_now[EntBits'(mdone_ptr_q + EntBits'(i))] = i < 32'(mem_rdone_i);
+      // The entry index wraps at Entries: into an EntBits-wide variable first (see rand_way).
+      automatic logic [EntBits-1:0] e = mdone_ptr_q + EntBits'(i);
+      mdone_now[e] = i < 32'(mem_rdone_i);
     end
     for (int unsigned e = 0; e < Entries; e++) begin
       usable_next[e] = e_valid_q[e] && !e_usable_q[e] && (e_mdone_q[e] || mdone_now[e]) &&
@@ -262,13 +310,27 @@ module trisect_cache #(
         n_usable    = n_usable + 1'b1;
       end
     end
+    // Usable fills count down to their write slot.
+    for (int unsigned e = 0; e < Entries; e++) begin
+      if (e_usable_q[e] && e_wait_q[e] != '0) e_wait_d[e] = e_wait_q[e] - 1'b1;
+    end
+    for (int unsigned b = 0; b < Banks; b++) tail_n[b] = (tail_d[b] > 0) ? tail_d[b] - 1'b1 : '0;
+  end
+
+  // Cycles since issue, up to HitLatency (the model's floor ready >= issue + HitLatency).
+  always_comb begin
+    for (int unsigned e = 0; e < Entries; e++) begin
+      e_age_d[e] = e_age_q[e];
+      if (e_valid_q[e] && 32'(e_age_q[e]) < HitLatency) e_age_d[e] = e_age_q[e] + 1'b1;
+    end
+    if (do_miss) e_age_d[alloc_ptr_q] = AgeBits'(1);
   end
 
   // ---- registers ----
   always_ff @(posedge clk_i) begin
     if (!rst_ni) begin
-      valid_q     <= '0;
-      pend_q      <= '0;
+      valid_q     <= (Sets * Ways)'(0);  // not '0: see rsp_data_o
+      pend_q      <= (Sets * Ways)'(0);
       lcg_q       <= LcgSeed;
       e_valid_q   <= '0;
       e_usable_q  <= '0;
@@ -280,25 +342,16 @@ module trisect_cache #(
       mdone_ptr_q <= '0;
       beat_ptr_q  <= '0;
       beat_cnt_q  <= '0;
-      for (int unsigned s = 0; s < Sets; s++) begin
-        for (int unsigned w = 0; w < Ways; w++) age_q[s][w] <= WayBits'(w);
-      end
-      for (int unsigned b = 0; b < Banks; b++) tail_q[b] <= '0;
+      age_q       <= '{default: AgeInit};
+      tail_q      <= '{default: '0};
     end else begin
       if (lcg_step) lcg_q <= lcg_next;
-      // Replacement order: the touched way becomes the newest.
-      if (touch && Replacement != 2) begin
-        for (int unsigned w = 0; w < Ways; w++) begin
-          if (age_q[set][w] < age_q[set][do_miss ? victim : hit_way]) age_q[set][w] <= age_q[set][w] + 1'b1;
-        end
-        age_q[set][do_miss ? victim : hit_way] <= '0;
-      end
-      for (int unsigned b = 0; b < Banks; b++) tail_q[b] <= (tail_d[b] > 0) ? tail_d[b] - 1'b1 : '0;
+      if (touch && Replacement != 2) age_q[set] <= age_row_d;
+      tail_q    <= tail_n;
       e_pulse_q <= usable_next;
+      e_wait_q  <= e_wait_d;
+      e_age_q   <= e_age_d;
       for (int unsigned e = 0; e < Entries; e++) begin
-        e_wait_q[e] <= e_wait_d[e];
-        if (e_usable_q[e] && e_wait_q[e] != '0) e_wait_q[e] <= e_wait_q[e] - 1'b1;
-        if (e_valid_q[e] && 32'(e_age_q[e]) < HitLatency) e_age_q[e] <= e_age_q[e] + 1'b1;
         if (mdone_now[e]) e_mdone_q[e] <= 1'b1;
         if (usable_next[e]) begin
           e_usable_q[e] <= 1'b1;
@@ -324,7 +377,6 @@ module trisect_cache #(
         e_usable_q[alloc_ptr_q] <= 1'b0;
         e_mdone_q[alloc_ptr_q]  <= 1'b0;
         e_full_q[alloc_ptr_q]   <= 1'b0;
-        e_age_q[alloc_ptr_q]    <= 1;
         alloc_ptr_q <= alloc_ptr_q + 1'b1;
       end
     end
@@ -356,10 +408,10 @@ module trisect_cache #(
     assign hit_rd = do_hit && bank == BankBits'(b);
     assign wr_set = e_set_q[wr_ent[b]];
     assign wr_way = e_way_q[wr_ent[b]];
-    // Row = {set within the bank, way}.
-    assign row = wr_bank[b] ? RowBits'({wr_set >> $clog2(Banks), wr_way})
-                            : RowBits'({set >> $clog2(Banks), hit_way});
-    trisect_sram #(.Words(Sets / Banks * Ways), .Width(LineBits), .Ports(1), .ByteMask(0)) u_data (
+    assign row = wr_bank[b] ? bank_row(wr_set, wr_way) : bank_row(set, hit_way);
+    // A bank of one line (Sets = Banks, one way) still takes two words: trisect_sram's minimum
+    // (the macros hold 256 or more either way); row 1 is never used.
+    trisect_sram #(.Words(BankRows), .Width(LineBits), .Ports(1), .ByteMask(0)) u_data (
       .clk_i,
       .a_req_i  (hit_rd || wr_bank[b]),
       .a_we_i   (wr_bank[b]),
@@ -399,14 +451,51 @@ module trisect_cache #(
   end
   assign rsp_valid_o = h_valid_q[HitLatency-1];
   assign rsp_id_o    = rsp_valid_o ? h_id_q[HitLatency-1] : '0;
-  assign rsp_data_o  = rsp_valid_o ? h_data[HitLatency-1] : '0;
+  // LineBits'(0), not '0: Verilator reads a fill over 8k bits as a suspicious replication.
+  assign rsp_data_o  = rsp_valid_o ? h_data[HitLatency-1] : LineBits'(0);
+
+  // ---- geometry, refused at elaboration: the simulator's rules (check_cache_geometry in
+  // cpp/sim/config.cpp) and the RTL's own (Banks <= Sets, whole beats, a tag bit) ----
+  function automatic bit is_pow2(input int unsigned v);
+    return v != 0 && (v & (v - 1)) == 0;
+  endfunction
+  localparam bit Pow2Ok  = is_pow2(LineBytes) && is_pow2(SizeBytes) && is_pow2(Ways) && is_pow2(Banks);
+  localparam bit SetsOk  = 64'(SizeBytes) >= 64'(LineBytes) * 64'(Ways);
+  localparam bit BanksOk = !SetsOk || Banks <= Sets;
+  localparam bit BeatOk  = MemWidth != 0 && LineBits >= MemWidth && LineBits % MemWidth == 0;
+  localparam bit TimeOk  = HitLatency >= 1 && Mshrs >= 1 && Replacement <= 2;
+  localparam bit TagOk   = OffBits + SetLog < AddrBits;
+  localparam bit GeometryOk = Pow2Ok && SetsOk && BanksOk && BeatOk && TimeOk && TagOk;
+  if (!Pow2Ok) begin : gen_err_pow2
+    $error("trisect_cache: LineBytes (%0d), SizeBytes (%0d), Ways (%0d) and Banks (%0d) must be powers of two",
+           LineBytes, SizeBytes, Ways, Banks);
+  end
+  if (!SetsOk) begin : gen_err_sets
+    $error("trisect_cache: SizeBytes (%0d) must be >= LineBytes * Ways (%0d): at least one set",
+           SizeBytes, LineBytes * Ways);
+  end
+  // The simulator allows Banks up to the number of lines; here a bank holds whole sets (bank =
+  // set mod Banks), with more banks than sets the ways of a set would spread over banks by tag.
+  if (!BanksOk) begin : gen_err_banks
+    $error("trisect_cache: Banks (%0d) must not exceed the sets, SizeBytes / (LineBytes * Ways) = %0d (not built in RTL)",
+           Banks, Sets);
+  end
+  if (!BeatOk) begin : gen_err_beat
+    $error("trisect_cache: the line (LineBytes %0d = %0d bits) must be a whole number of MemWidth (%0d-bit) beats",
+           LineBytes, LineBits, MemWidth);
+  end
+  if (!TimeOk) begin : gen_err_time
+    $error("trisect_cache: HitLatency (%0d) and Mshrs (%0d) must be >= 1, Replacement (%0d) 0 lru, 1 fifo, 2 random",
+           HitLatency, Mshrs, Replacement);
+  end
+  if (!TagOk) begin : gen_err_tag
+    $error("trisect_cache: AddrBits (%0d) leaves no tag bit above line offset and set index", AddrBits);
+  end
 
 `ifndef SYNTHESIS
+  // Harness builds run Verilator with -Wno-fatal, which lets an elaboration $error pass.
   initial begin
-    assert (Sets >= 2 && Ways >= 2 && Sets >= Banks && Sets % Banks == 0)
-      else $error("trisect_cache: needs Sets >= 2, Ways >= 2, Sets a multiple of Banks");
-    assert (LineBits % MemWidth == 0) else $error("trisect_cache: MemWidth must divide the line");
-    assert (Replacement <= 2) else $error("trisect_cache: Replacement 0 lru, 1 fifo, 2 random");
+    assert (GeometryOk) else $error("trisect_cache: geometry not supported (see the elaboration error)");
   end
   always_ff @(posedge clk_i) begin
     if (rst_ni) begin

@@ -1,5 +1,5 @@
 """The result writer (rtl/trisect_result_wr.sv) as writer 1 of trisect_mem_port in Verilator,
-behind a C++ AXI4 slave, against the cycle models of verif/result/result_ref.hpp
+behind a C++ AXI4 slave, against the cycle models of cpp/sim/result_ref.hpp
 (docs/memory.md "Result writer"). The runs are trisect.hw.blocks.RESULT_RUNS at a fifth of
 their records (the `trisect rtl blocks` table runs them whole). Every harness is built through
 trisect.hw.verilator.build and judged by its JSON result (schema trisect.cosim/1). Seeds:
@@ -89,7 +89,7 @@ def test_harness_rejects_bad_options(bad):
 # AXI in 5, B in 5 + L, done_o from 6 + L (docs/memory.md "Result writer", timing).
 REF_PROGRAM = r"""
 #include <cstdio>
-#include "result_ref.hpp"
+#include "sim/result_ref.hpp"
 int main() {
   using namespace trisect::result;
   const unsigned L = 6;
@@ -118,11 +118,11 @@ int main() {
 
 @pytest.mark.skipif(shutil.which("g++") is None, reason="no g++")
 def test_reference_model_is_header_only_and_follows_the_documented_timing(tmp_path):
-    """verif/result/result_ref.hpp compiles alone (no Verilator: cpp/sim can include it) and
+    """cpp/sim/result_ref.hpp compiles alone (no Verilator: cpp/sim can include it) and
     gives the documented cycles for the smallest frame."""
     src, exe = tmp_path / "ref.cpp", tmp_path / "ref"
     src.write_text(REF_PROGRAM)
-    p = subprocess.run(["g++", "-std=c++20", "-Wall", "-Wextra", "-Werror", "-O1", f"-I{ROOT / 'verif' / 'result'}",
+    p = subprocess.run(["g++", "-std=c++20", "-Wall", "-Wextra", "-Werror", "-O1", f"-I{ROOT / 'cpp'}",
                         str(src), "-o", str(exe)], capture_output=True, text=True, timeout=120, check=False)
     assert p.returncode == 0, p.stderr
     p = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30, check=False)

@@ -100,8 +100,13 @@ def test_metrics_are_consistent():
     s = r["stats"]
     assert m["fps"] == pytest.approx(100e6 / s["cycles"])
     assert 0 < m["utilization"]["traversal"] <= 1 and 0 < m["utilization"]["intersection"] <= 1
-    assert s["dram.bytes"] == sum(s[f"{c}_cache.fill_bytes"] for c in ("node", "index", "vertex")) + \
-        s["sched.stack_bytes"]
+    fills = sum(s[f"{c}_cache.fill_bytes"] for c in ("node", "index", "vertex"))
+    if "dram.read_bytes" in s:  # the unit engine (docs/simulator.md "Following the RTL")
+        # reads: cache fills + stack refill bursts; writes: 16-byte records + spills
+        assert s["dram.bytes"] == s["dram.read_bytes"] + s["dram.write_bytes"]
+        assert s["dram.read_bytes"] >= fills and s["dram.write_bytes"] >= 16 * 96 * 64
+    else:
+        assert s["dram.bytes"] == fills + s["sched.stack_bytes"]
     for c in ("node", "index", "vertex"):
         assert s[f"{c}_cache.accesses"] == s[f"{c}_cache.hits"] + s[f"{c}_cache.misses"] + s[f"{c}_cache.merged"]
     with pytest.raises(ValueError, match="simulated at"):

@@ -1,4 +1,11 @@
-"""The simulator's IU against the RTL IU (rtl/trisect_iu.sv), cycle for cycle.
+"""The simulator against the RTL, cycle for cycle.
+
+0. Whole frames (docs/simulator.md "Following the RTL"): small frames through the unit
+   rtl/trisect_rtu.sv in Verilator (`trisect rtl frame`'s harness) and through the
+   simulator's core at the same DRAM timing (the configuration's sim.clock_mhz) report the
+   same frame cycles and the same value of every counter both have (test_frame_*).
+
+The simulator's IU against the RTL IU (rtl/trisect_iu.sv):
 
 1. The IU co-simulation harness (verif/iu), back to back with a cull every 7th request: the
    RTL accepts exactly one request every Fold cycles with a constant latency (its JSON
@@ -17,10 +24,17 @@ import subprocess
 
 import pytest
 
+import harness_util
+
+import trisect
+from harness_util import QUIET, ROOT
 from trisect import _core
 from trisect._config import iu_config_name
-from trisect.config import core_dict, load_config
-from trisect.hw import cosim, verilator
+from trisect.config import core_dict, load_config, simulator_only
+from trisect.hw import cosim, sources, verilator
+from trisect.hw import frame as fr
+from trisect.render import resolve
+from trisect.sim.run import simulate
 
 pytestmark = pytest.mark.skipif(shutil.which("verilator") is None,
                                 reason="verilator not on PATH: the RTL IU cannot be built")
@@ -128,3 +142,60 @@ def test_iu_timed_stream_same_cycles_as_rtl(fold, tmp_path):
     bad = [(i, a, o, m) for i, (a, o, m) in enumerate(zip(acc, out, model)) if (a, o) != tuple(m)]
     assert not bad, ("first differences (request, rtl accept, rtl out, sim (accept, out)): "
                      f"{bad[:5]}")
+
+# ---- whole frames: trisect rtl frame vs trisect sim ----
+
+needs_frame = pytest.mark.skipif(not (ROOT / "rtl" / "trisect_rtu.sv").exists() or "sim_rtu" not in sources.targets(),
+                                 reason="the RTL top rtl/trisect_rtu.sv and its core-file target sim_rtu do not exist")
+
+# The unit's counter registers and the simulator's statistics of the same quantity.
+COUNTERS = {
+    "NODE_CACHE_HITS": "node_cache.hits", "NODE_CACHE_MISSES": "node_cache.misses",
+    "NODE_CACHE_BANK_CONFLICTS": "node_cache.bank_conflicts",
+    "INDEX_CACHE_HITS": "index_cache.hits", "INDEX_CACHE_MISSES": "index_cache.misses",
+    "INDEX_CACHE_BANK_CONFLICTS": "index_cache.bank_conflicts",
+    "VERTEX_CACHE_HITS": "vertex_cache.hits", "VERTEX_CACHE_MISSES": "vertex_cache.misses",
+    "VERTEX_CACHE_BANK_CONFLICTS": "vertex_cache.bank_conflicts",
+    "DRAM_READ_BYTES": "dram.read_bytes", "DRAM_WRITE_BYTES": "dram.write_bytes",
+    "TU_STEPS": "tu.steps", "IU_TESTS": "iu.tests", "IU_CULLS": "iu.culls",
+    "RAYS": "raygen.rays", "RESULT_HITS": "result.hits",
+}
+
+# fold1 is a second build of the unit (minutes cold): with TRISECT_FULL_TESTS=1 only.
+CASES = [("default", "default", 32, 24), ("office", "default", 32, 24), ("bunny", "default", 32, 16),
+         *([("default", "fold1", 32, 24)] if harness_util.FULL else [])]
+
+
+def _frame_compare(scene_name: str, config: str | None, w: int, h: int):
+    cfg = load_config(None if config == "default" else config)
+    assert not simulator_only(cfg)
+    mesh, camera, _ = resolve(scene_name, None)
+    params = fr.parameters_for(cfg)
+    run = fr.run_frame(trisect.Scene.from_mesh(mesh), camera, w, h, params=params, dram=fr.dram_timing(cfg),
+                       exe=fr.build_frame(params, **QUIET), label=f"test_sim_rtl_{scene_name}_{config}", **QUIET)
+    assert run.status == "done" and run.result["pass"], run.result.get("first_mismatch")
+    sim = simulate(mesh, camera, cfg, w, h)["stats"]
+    rtl = run.result["counters"]
+    got = {"cycles": (run.result["cycles"], sim["cycles"])}
+    got.update({k: (rtl[k], sim[v]) for k, v in COUNTERS.items()})
+    return got
+
+
+@needs_frame
+@pytest.mark.parametrize("scene_name,config,w,h", CASES)
+def test_frame_simulator_equals_rtl(scene_name, config, w, h):
+    got = _frame_compare(scene_name, config, w, h)
+    for k, (r, s) in got.items():
+        print(f"{k:28s} rtl {r:>10} sim {s:>10}")
+    differ = {k: v for k, v in got.items() if v[0] != v[1]}
+    assert not differ, f"{scene_name} {config} {w}x{h}: RTL vs simulator {differ}"
+    assert got["TU_STEPS"][0] > 0 and got["IU_TESTS"][0] > 0 and got["cycles"][0] > 1000
+
+
+def test_frame_comparison_is_not_vacuous():
+    """Another frame size gives other cycles: equal numbers above are not a constant."""
+    cfg = load_config(None)
+    mesh, camera, _ = resolve("default", None)
+    a = simulate(mesh, camera, cfg, 32, 24)["stats"]["cycles"]
+    b = simulate(mesh, camera, cfg, 32, 16)["stats"]["cycles"]
+    assert a != b

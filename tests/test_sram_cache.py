@@ -5,7 +5,7 @@ Seeds: TRISECT_RTL_SEED (default 1), printed with every run."""
 from __future__ import annotations
 
 import pytest
-from harness_util import QUIET, SEED, needs_verilator, run_json
+from harness_util import QUIET, SEED, needs_verilator, run_json, suite_builds
 
 from trisect.hw import blocks, sram
 
@@ -56,7 +56,7 @@ def build_cache(name):
     return blocks.build_cache(name, **QUIET)
 
 
-@pytest.mark.parametrize("name", list(CACHES))
+@pytest.mark.parametrize("name", suite_builds(CACHES, ["node", "vertex", "s_lru", "s_rand", "tiny_node", "dm_fifo"]))
 def test_cache_is_cycle_exact_with_the_simulator(name, tmp_path):
     exe = build_cache(name)
     print(f"seed {SEED}")
@@ -73,6 +73,44 @@ def test_cache_is_cycle_exact_with_the_simulator(name, tmp_path):
     assert total >= 100_000
     # the runs together reach every outcome
     assert all(seen[k] > 0 for k in ("hits", "misses", "merged", "fill_conflicts", "mshr_stalls")), seen
+
+
+def test_cache_table_has_direct_mapped_and_one_set_geometries():
+    """The named configuration tiny-caches (direct mapped) is in the table as its toml says,
+    and direct-mapped builds cover every replacement policy (the policy then has no choice,
+    but each value must build and keep the model's LCG in step), plus one-set and one-row-per-bank
+    corners."""
+    named = blocks.named_caches("tiny-caches")
+    assert all(v["Ways"] == 1 for v in named.values()), named
+    params = [p for p, _, _ in CACHES.values()]
+    assert all(v in params for v in named.values()), (named, params)
+    assert {p["Replacement"] for p in params if p["Ways"] == 1} == {0, 1, 2}
+    sets = {p["SizeBytes"] // (p["LineBytes"] * p["Ways"]) for p in params}
+    assert 1 in sets
+    assert any(p["SizeBytes"] // (p["LineBytes"] * p["Ways"]) == p["Banks"] > 1 and p["Ways"] == 1 for p in params)
+
+
+@pytest.mark.parametrize("geo,message", [
+    (dict(LineBytes=32, SizeBytes=256, Ways=4, Banks=4), "must not exceed the sets"),
+    (dict(LineBytes=32, SizeBytes=256, Ways=1, MemWidth=512), "whole number of MemWidth"),
+    (dict(LineBytes=64, SizeBytes=256, Ways=8), "at least one set"),
+    (dict(Ways=3), "powers of two"),
+    (dict(Replacement=3), "0 lru, 1 fifo, 2 random"),
+])
+def test_cache_refuses_an_unsupported_geometry_at_elaboration(geo, message):
+    from trisect.hw import lint
+
+    res = lint.lint("cache_refuse", "trisect_cache", geo)
+    assert not res.clean and "USERERROR" in res.output and message in res.output, res.output[-2000:]
+
+
+def test_cache_direct_mapped_corners_lint_clean():
+    from trisect.hw import lint
+
+    for name in ("tiny_node", "dm_rand", "one_line"):
+        p, memw, _ = CACHES[name]
+        res = lint.lint(f"cache_{name}", "trisect_cache", dict(p, MemWidth=memw))
+        assert res.clean, res.output[-2000:]
 
 
 def test_cache_harness_catches_a_timing_bug(tmp_path):

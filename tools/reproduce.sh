@@ -61,10 +61,13 @@ for s in "${STEPS[@]}"; do
   echo "== $n: $what"
   echo "   $cmd   (log $LOG/$n.log)"
   t0=$(date +%s)
-  if bash -c "$cmd" >"$LOG/$n.log" 2>&1; then
+  rc=0
+  bash -c "$cmd" >"$LOG/$n.log" 2>&1 || rc=$?
+  if [ "$rc" -eq 0 ]; then
     summary+=("$(printf '%-12s ok      %5ss' "$n" $(( $(date +%s) - t0 )))")
+  elif [ "$rc" -eq 3 ]; then  # a benchmark ran and wrote its figures, but missed a target
+    summary+=("$(printf '%-12s ran     %5ss  (a target missed: grep MISSED %s)' "$n" $(( $(date +%s) - t0 )) "$LOG/$n.log")")
   else
-    rc=$?
     tail -20 "$LOG/$n.log" >&2
     echo "reproduce: step '$n' failed (exit $rc); full log $LOG/$n.log" >&2
     exit 1

@@ -202,6 +202,7 @@ nb::dict iu_timing(const nb::dict& config) {
   out["tu_latency"] = cfg.tu_latency();
   out["dram_latency_cycles"] = cfg.dram_latency_cycles();
   out["dram_bytes_per_cycle"] = double(cfg.dram_millibytes_per_cycle()) / 1000.0;
+  out["dram_millibytes_per_cycle"] = cfg.dram_millibytes_per_cycle();
   return out;
 }
 

@@ -77,7 +77,8 @@ Cache::Access Cache::access(std::uint64_t now, std::uint64_t addr) {
   ++accesses;
   ++misses;
   fill_bytes += cfg_.line_bytes;
-  const std::uint64_t ready = std::max(dram_.read(now, cfg_.line_bytes), now + cfg_.hit_latency);
+  const std::uint64_t mem = reader_ ? reader_(now, cfg_.line_bytes) : dram_.read(now, cfg_.line_bytes);
+  const std::uint64_t ready = std::max(mem, now + cfg_.hit_latency);
   victim->tag = line;
   victim->fill_done = ready;
   victim->stamp = ++clock_;

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,10 @@ class Cache {
   };
 
   Cache(const CacheConfig& cfg, Dram& dram);
+  // The line reads of misses go to `reader(now, bytes)` (returns the first cycle the line is
+  // usable) instead of the Dram: the unit engine's memory port (sim/unit.cpp).
+  using Reader = std::function<std::uint64_t(std::uint64_t now, std::uint32_t bytes)>;
+  void set_reader(Reader r) { reader_ = std::move(r); }
   // One access to the line holding byte address `addr`.
   Access access(std::uint64_t now, std::uint64_t addr);
   void register_stats(StatRegistry& reg, const std::string& prefix);
@@ -48,6 +53,7 @@ class Cache {
   };
   CacheConfig cfg_;
   Dram& dram_;
+  Reader reader_;
   std::uint32_t line_shift_, set_mask_, bank_mask_;
   std::vector<Way> ways_;                  // sets x ways
   std::vector<std::uint64_t> bank_cycle_;  // last cycle each bank took an access (+1; 0 = never)

@@ -18,6 +18,7 @@
 #include "sim/cache.hpp"
 #include "sim/dram.hpp"
 #include "sim/stats.hpp"
+#include "sim/unit.hpp"
 #include "sim/units.hpp"
 
 namespace trisect::sim {
@@ -775,7 +776,10 @@ SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays
                         std::uint32_t height, const SimConfig& cfg, const Progress& progress,
                         const Interrupt& interrupt) {
   cfg.validate();  // before any component is built from it
-  Simulator s(bvh, rays, width, height, cfg);
+  Simulator s(bvh, rays, width, height, cfg);  // checks the arguments
+  // The configurations the RTL implements run on the unit engine (the RTL's timing, cycle
+  // for cycle: sim/unit.hpp); the simulator-only ones on the exploration engine below.
+  if (unit_engine_unsupported(cfg).empty()) return simulate_unit(bvh, rays, width, height, cfg, progress, interrupt);
   return s.run(progress, interrupt);
 }
 

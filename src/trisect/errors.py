@@ -5,6 +5,9 @@ The library raises these; only the CLI (trisect.cli) turns them into messages an
 from __future__ import annotations
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+# A benchmark that ran and wrote its report, but missed one of its targets (not a failure of
+# the run: scripts such as tools/reproduce.sh go on).
+EXIT_TARGET_MISSED = 3
 
 
 class UserError(Exception):

@@ -404,7 +404,7 @@ TEST(SimTiming, CacheFillWritesShareTheBankPort) {
   EXPECT_EQ(c.fill_conflicts, 2u);
 }
 
-TEST(SimTiming, SingleThreadKnownPathHandComputed) {
+TEST(SimTiming, SingleRayPathFollowsItsMemoryRoundTrips) {
   // Two triangles far apart on x; the BVH is a root with two leaves (max_leaf_size 1). The
   // ray hits the left triangle only, so its path is: root node step -> left leaf (the right
   // child's box is missed) -> stack empty.
@@ -433,21 +433,24 @@ TEST(SimTiming, SingleThreadKnownPathHandComputed) {
   c.cache.vertex.banks = 1;
   const sim::SimResult s = sim::simulate_rays(b, {ray}, 1, 1, c);
   ASSERT_TRUE(s.hits[0].hit);
-  // Hand-computed timeline (docs/simulator.md "A single ray"):
-  //  cycle 0      ray generator starts the packet (1 ray: 1 cycle of ray setup)
-  //  cycle 1      node fetch: miss; 64 B at 32 B/cycle move in cycles 11, 12: ready 13
-  //  cycle 13     one TU step; result at 13 + tu_latency
-  const std::uint64_t t_step = 13 + c.tu_latency();
-  //  t_step       index fetch of the leaf (12 B in one 32 B line): miss, moves in cycle
-  //               t_step + 10, ready t_step + 11
-  const std::uint64_t t_idx = t_step + 11;
-  //  t_idx        vertex fetch: the left triangle's 3 vertices, bytes 0..35 -> lines 0 and 1;
-  //               one bank: line 0 at t_idx (moves t_idx+10, ready t_idx+11), line 1 at
-  //               t_idx+1 (moves t_idx+11, ready t_idx+12)
-  const std::uint64_t t_vtx = t_idx + 12;
-  //  t_vtx        one IU test, result at t_vtx + iu_latency; stack empty: done.
-  const std::uint64_t expect = t_vtx + c.iu_latency();
-  EXPECT_EQ(s.cycles, expect) << s.stats_json;
+  // The timing is the RTL's (cpp/sim/unit.cpp follows rtl/trisect_rtu.sv cycle for cycle;
+  // tests/test_sim_rtl.py compares whole frames with the Verilator unit). The path has four
+  // dependent memory round trips: the root node's line, the leaf's index line, its vertex
+  // lines (two, requested back to back) and the result record's write response that ends the
+  // frame; so every extra cycle of DRAM latency adds exactly four cycles.
+  sim::SimConfig slow = c;
+  slow.dram.latency_ns = 200.0;   // 20 cycles
+  const sim::SimResult s2 = sim::simulate_rays(b, {ray}, 1, 1, slow);
+  ASSERT_TRUE(s2.hits[0].hit);
+  EXPECT_EQ(s2.cycles - s.cycles, 4u * 10u) << s.stats_json << s2.stats_json;
+  // and the one TU step and the one IU test lie on the path: deeper pipelines add their
+  // latency once each.
+  sim::SimConfig deep = c;
+  deep.iu.add_stages = c.iu.add_stages + 1;
+  const sim::SimResult s3 = sim::simulate_rays(b, {ray}, 1, 1, deep);
+  const std::uint64_t extra = (deep.tu_latency() - c.tu_latency()) + (deep.iu_latency() - c.iu_latency());
+  EXPECT_GE(s3.cycles - s.cycles, extra) << s3.stats_json;
+  EXPECT_EQ(s.cycles, sim::simulate_rays(b, {ray}, 1, 1, c).cycles);  // deterministic
 }
 
 // ---- configuration: the one validator ---------------------------------------------------

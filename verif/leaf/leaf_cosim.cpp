@@ -31,7 +31,7 @@
 #include "cosim_util.hpp"
 #include "cache_ref.hpp"
 #include "harness.hpp"
-#include "leaf_ref.hpp"
+#include "sim/leaf_ref.hpp"
 #include "sim/cache.hpp"
 #include "sim/config.hpp"
 #include "sim/dram.hpp"

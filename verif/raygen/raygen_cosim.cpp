@@ -35,7 +35,7 @@
 #include "bvh/traverse.hpp"
 #include "cosim_util.hpp"
 #include "harness.hpp"
-#include "raygen_ref.hpp"
+#include "sim/raygen_ref.hpp"
 #include "render/camera.hpp"
 #include "verilated.h"
 

@@ -1,7 +1,7 @@
 // trisect_result_wr co-simulation (docs/memory.md "Result writer"): the result writer as
 // writer 1 of trisect_mem_port (verif/result/trisect_result_cosim_top.sv), behind it a C++
 // AXI4 slave with a byte-addressed memory (random AW / W ready stalls and B delays with
-// --backpressure), against the cycle models of verif/result/result_ref.hpp.
+// --backpressure), against the cycle models of cpp/sim/result_ref.hpp.
 //
 // Stimulus: frames of random size (odd widths included) at random 16-byte aligned bases,
 // each record a random hit or a miss (t = +inf, prim = 0xffffffff), offered in the order rays
@@ -36,7 +36,7 @@
 #include "Vtrisect_result_cosim_top.h"
 #include "cosim_util.hpp"
 #include "harness.hpp"
-#include "result_ref.hpp"
+#include "sim/result_ref.hpp"
 #include "sim/config.hpp"
 #include "verilated.h"
 #include "wide.hpp"

@@ -7,7 +7,7 @@
 //
 // Checks, every cycle: every output of the stack (request ready, response, the reader and
 // writer client requests, spill beats and strobes, error, idle) against the cycle reference
-// verif/stack/stack_ref.hpp fed with the inputs the stack saw (the requests and the memory
+// cpp/sim/stack_ref.hpp fed with the inputs the stack saw (the requests and the memory
 // port's client-side outputs). Every pop's result against a plain per-thread LIFO (golden),
 // the sticky overflow error against the golden rule. Memory: writes become visible at their B
 // (so a refill read ahead of a spill's B reads stale bytes), an AR that overlaps a write not yet
@@ -29,7 +29,7 @@
 #include "Vtrisect_stack_cosim_top.h"
 #include "cosim_util.hpp"
 #include "harness.hpp"
-#include "stack_ref.hpp"
+#include "sim/stack_ref.hpp"
 #include "verilated.h"
 #include "wide.hpp"
 

@@ -2,7 +2,7 @@
 // "Traversal stack"): the stack in front of trisect_mem_port (reader 0 = the stack refill with
 // its fixed burst, writer 0 = the spills), the AXI4 master on the ports for the harness's C++
 // slave. The client interfaces between the two are brought out (c_*) so the harness can feed
-// the cycle reference (verif/stack/stack_ref.hpp) the inputs the stack saw.
+// the cycle reference (cpp/sim/stack_ref.hpp) the inputs the stack saw.
 module trisect_stack_cosim_top #(
   parameter int unsigned Threads    = 8,
   parameter int unsigned P          = 4,

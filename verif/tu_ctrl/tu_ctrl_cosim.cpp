@@ -1,5 +1,5 @@
 // trisect_tu_ctrl co-simulation (docs/rtl.md "Traversal control"): the traversal control with
-// its node step against the cycle model verif/tu_ctrl/tu_ctrl_ref.hpp, every output compared
+// its node step against the cycle model cpp/sim/tu_ctrl_ref.hpp, every output compared
 // every cycle (req_ready_o; the ray-state read: valid, thread, ray; the visit result: valid
 // and every field, all zero while invalid). The harness is the scheduler: Threads threads,
 // each with P rays in a ray-state store (bvh::setup_ray on the reference arithmetic and a
@@ -48,7 +48,7 @@
 #include "bvh/traverse.hpp"
 #include "cosim_util.hpp"
 #include "harness.hpp"
-#include "tu_ctrl_ref.hpp"
+#include "sim/tu_ctrl_ref.hpp"
 #include "verilated.h"
 #include "wide.hpp"
 

@@ -18,7 +18,7 @@ from trisect.cli.sim import (
     check_output_dirs,
     config_of,
 )
-from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
+from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_TARGET_MISSED, UserError
 from trisect.outputs import atomic_group, write_json
 
 MAX_THREADS = 1024  # the C++ checks start one std::thread each: far more cannot start at all
@@ -104,7 +104,7 @@ def run_paper(args) -> int:
         met = "not checked" if t["met"] is None else ("ok" if t["met"] else "MISSED")
         print(f"  target {t['target']}: {t['measured']} (goal {t['goal']}) {met} - {t['note']}")
     print(f"wrote {out / 'report.md'}, {out / 'report.json'}, " + ", ".join(str(f) for f in files))
-    return EXIT_OK if all(t["met"] is True for t in targets) else EXIT_FAILURE
+    return EXIT_OK if all(t["met"] is True for t in targets) else EXIT_TARGET_MISSED
 
 
 def register(sub) -> None:
@@ -135,7 +135,9 @@ def register(sub) -> None:
     e.set_defaults(func=run_embree)
 
     q = add_command(bench, "paper", "simulator on the six scenes: the paper's Tables 1 and 3 side by side, targets",
-                    paper.__doc__, BUDGET_HELP)
+                    paper.__doc__, BUDGET_HELP + "\n\nexit codes: 0 every target met, 1 failure, 2 bad input, "
+                    "3 the report is written but a target was missed (the lines 'target ...: MISSED' say which "
+                    "and why), 130 interrupted.")
     q.add_argument("--out", default="out/paper", help="report directory (default %(default)s)")
     q.add_argument("--scenes", default=",".join(paper.SCENES), help="comma-separated subset (default: all six)")
     q.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])

@@ -27,6 +27,7 @@ from trisect.hw import blocks, cosim, lint, resources, streams
 from trisect.hw import frame as fr
 from trisect.render import resolve
 from trisect.scene import Scene
+from trisect.sim.hardware import hardware
 
 MAX_STAGES = 6  # deepest pipeline the --stages option accepts per FP unit
 MAX_SEED = 2**64 - 1  # the harnesses' seeds are uint64
@@ -200,7 +201,7 @@ def _register_frame(sub) -> None:
     f.add_argument("--stats", metavar="JSON", help="write every counter, cycles, cycles/s and the comparison as JSON")
     f.add_argument("--no-compare", action="store_true", help="do not render the reference frame")
     f.add_argument("--clock-mhz", type=float, metavar="F", help="unit clock for the DRAM timing in cycles "
-                   "(default: the configuration's sim.clock_mhz)")
+                   "(default: the synthesized clock trisect sim uses for this configuration)")
     f.add_argument("--dram-latency", type=int_in(1, 10**7), metavar="CYCLES", help="DRAM latency in cycles (overrides)")
     f.add_argument("--dram-bytes-per-cycle", type=float, metavar="B", help="DRAM bandwidth cap in bytes per cycle (overrides)")
     f.add_argument("--backpressure", type=int_in(0, 90), default=0, metavar="PCT",
@@ -236,7 +237,10 @@ def _cmd_frame(args) -> int:
         raise UserError(f"configuration {args.config}: the RTL does not implement {'; '.join(only)} "
                         "(simulator only: use trisect sim)")
     params = fr.parameters_for(cfg)
-    lat, cap = fr.dram_timing(cfg, args.clock_mhz)
+    # The DRAM's ns and GB/s in cycles of the unit clock trisect sim uses (the synthesized
+    # fmax), so that the two count the same cycles.
+    clock = args.clock_mhz or hardware(cfg).clock_mhz
+    lat, cap = fr.dram_timing(cfg, clock)
     if args.dram_latency:
         lat = args.dram_latency
     if args.dram_bytes_per_cycle:

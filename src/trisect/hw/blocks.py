@@ -10,7 +10,9 @@ builds per block unless TRISECT_FULL_TESTS=1, with their own checks.
 from __future__ import annotations
 
 from trisect.hw import cosim, verilator
-from trisect.hw.caches import CACHE_SHORT, configured_caches
+from trisect._config import DESCRIPTORS
+from trisect.config import load_config
+from trisect.hw.caches import CACHE_PARAMS, CACHE_SHORT, configured_caches
 from trisect.hw.ctrl import build_ctrl, run_ctrl
 from trisect.hw.leaf import run_leaf
 from trisect.hw.raygen import run_raygen
@@ -52,7 +54,43 @@ def cache_geometries() -> dict[str, tuple[dict, int, list[list[str]]]]:
         "s_rand": (_small(32, 512, 4, 2, 3, 4, 2), 256,
                    [["--dram-cap", "32000", "--dram-latency", "25"],
                     ["--dram-cap", "32000", "--dram-latency", "2", "--span", "30", "--gap-pct", "0"]]),
+        # Direct mapped: the named configuration tiny-caches (node; index = vertex), one line
+        # per beat as the configured builds.
+        **{f"tiny_{k}": (v, v["LineBytes"] * 8, [CACHE_DEFAULT_DRAM, CACHE_STRESS])
+           for k, v in named_caches("tiny-caches").items() if k in ("node", "index")},
+        # direct mapped, FIFO, 4 banks of 2 rows, hit latency 2, 3 MSHRs, two beats per line
+        "dm_fifo": (_small(32, 256, 1, 4, 2, 3, 1), 128,
+                    [["--dram-cap", "16000", "--dram-latency", "15"],
+                     ["--dram-cap", "16000", "--dram-latency", "2", "--span", "20", "--gap-pct", "0"]]),
+        # direct mapped, random, one row per bank (Sets = Banks = 4), hit latency 3, 1 MSHR
+        "dm_rand": (_small(16, 64, 1, 4, 3, 1, 2), 64,
+                    [["--dram-cap", "8000", "--dram-latency", "12"],
+                     ["--dram-cap", "8000", "--dram-latency", "2", "--span", "10", "--gap-pct", "0"]]),
+        # one set (fully associative), LRU, 2 MSHRs
+        "fa_lru": (_small(16, 64, 4, 1, 1, 2, 0), 128,
+                   [["--dram-cap", "16000", "--dram-latency", "10"],
+                    ["--dram-cap", "16000", "--dram-latency", "2", "--span", "8", "--gap-pct", "0"]]),
+        # one line (one set, one way), random, hit latency 2
+        "one_line": (_small(32, 32, 1, 1, 2, 2, 2), 256,
+                     [["--dram-cap", "32000", "--dram-latency", "6"],
+                      ["--dram-cap", "32000", "--dram-latency", "2", "--span", "2", "--gap-pct", "0"]]),
+        # over 64 ways (loops Verilator does not unroll), 32 MSHRs = 64 fill entries (the most
+        # the harness's 64-bit fill_valid_o takes), FIFO, 2 banks
+        "wide": (_small(16, 4096, 128, 2, 1, 32, 1), 128,
+                 [["--dram-cap", "16000", "--dram-latency", "60"],
+                  ["--dram-cap", "16000", "--dram-latency", "2", "--span", "300", "--gap-pct", "0"]]),
     }
+
+
+def named_caches(config: str) -> dict[str, dict[str, int]]:
+    """configured_caches() of a named configuration (src/trisect/data/configs/NAME.toml)."""
+    cfg = load_config(config)["cache"]
+    out = {}
+    for name, c in cfg.items():
+        choices = DESCRIPTORS[f"cache.{name}.replacement"]["choices"]
+        out[name] = {param: choices.index(c[key]) if key == "replacement" else int(c[key])
+                     for key, param in CACHE_PARAMS.items()}
+    return out
 
 
 # Memory port: name -> (Caches, DataWidth, QueueDepth, RefillBytes). 256-bit data: every
@@ -81,7 +119,7 @@ MEM_CACHE_ACCESSES = 40_000
 # stalls often).
 RESULT_BUILDS = {"w256": (256, 8, 4), "w128": (128, 4, 3), "w512": (512, 2, 2)}
 # (build, seed offset, records, options): without backpressure the timing is checked cycle by
-# cycle against ResultPath (verif/result/result_ref.hpp); every run checks the image, the
+# cycle against ResultPath (cpp/sim/result_ref.hpp); every run checks the image, the
 # writer's outputs against WriterRef, counters, misaligned frames, resets and clears in the
 # middle of frames. >= 10^6 records in all.
 RESULT_RUNS = [

@@ -15,8 +15,8 @@ CacheNodeSizeBytes, IuFold, ...); a named configuration (src/trisect/data/config
 """
 from __future__ import annotations
 
+import copy
 import hashlib
-import math
 import re
 import tempfile
 import time
@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from trisect import _regs
+from trisect import _core, _regs
+from trisect.config import core_dict
 from trisect.camera import directions
 from trisect.scene import Frame
 from trisect._config import CONFIG, DESCRIPTORS
@@ -108,12 +109,14 @@ def parameters_for(cfg: dict, known: dict[str, str] | None = None) -> dict[str, 
 
 
 def dram_timing(cfg: dict, clock_mhz: float | None = None) -> tuple[int, int]:
-    """(latency cycles, millibytes per cycle) of the configuration's DRAM at the unit clock,
-    as cpp/sim/config.cpp computes them."""
-    mhz = clock_mhz or cfg["sim"]["clock_mhz"]
-    lat = max(1, int(math.ceil(cfg["dram"]["latency_ns"] * mhz / 1000.0 - 1e-9)))
-    cap = max(1, int(round(cfg["dram"]["bandwidth_gbps"] * 1e6 / mhz)))
-    return lat, cap
+    """(latency cycles, millibytes per cycle) of the configuration's DRAM at the unit clock
+    `clock_mhz` (default the configuration's sim.clock_mhz): cpp/sim/config.cpp's conversion,
+    so the frame's memory is the simulator's."""
+    c = copy.deepcopy(cfg)
+    if clock_mhz is not None:
+        c["sim"]["clock_mhz"] = float(clock_mhz)
+    t = _core.sim_timing(core_dict(c))
+    return int(t["dram_latency_cycles"]), int(t["dram_millibytes_per_cycle"])
 
 
 def stack_bytes(params: dict[str, int]) -> int:

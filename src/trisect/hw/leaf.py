@@ -1,6 +1,6 @@
 """The leaf fetch and triangle buffer (rtl/trisect_leaf_fetch.sv) in Verilator between an index
 and a vertex trisect_cache behind trisect_mem_port, against its cycle model
-verif/leaf/leaf_ref.hpp (docs/storage.md "Leaf fetch and triangle buffer"): builds and the run
+cpp/sim/leaf_ref.hpp (docs/storage.md "Leaf fetch and triangle buffer"): builds and the run
 table that `trisect rtl blocks` and tests/test_leaf_fetch.py use."""
 from __future__ import annotations
 

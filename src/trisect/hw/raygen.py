@@ -1,5 +1,5 @@
 """The ray generator rtl/trisect_raygen.sv in Verilator against render::primary_ray +
-bvh::setup_ray (bit for bit) and its cycle model verif/raygen/raygen_ref.hpp (cycle by
+bvh::setup_ray (bit for bit) and its cycle model cpp/sim/raygen_ref.hpp (cycle by
 cycle), docs/unit.md "Ray generation in hardware". The builds and the runs that
 `trisect rtl blocks` makes (trisect.hw.blocks), the timing formulas the docs quote, and the
 tests' table (tests/test_raygen.py)."""

@@ -1,5 +1,5 @@
 """The traversal stack store (rtl/trisect_stack.sv, docs/storage.md "Traversal stack") in
-Verilator in front of trisect_mem_port, against its cycle reference verif/stack/stack_ref.hpp:
+Verilator in front of trisect_mem_port, against its cycle reference cpp/sim/stack_ref.hpp:
 the geometries, the build and the run table that `trisect rtl blocks` and tests/test_stack.py
 use."""
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The traversal control around the node step (rtl/trisect_tu_ctrl.sv, docs/rtl.md "Traversal
-control") in Verilator against its cycle model verif/tu_ctrl/tu_ctrl_ref.hpp: the builds and
+control") in Verilator against its cycle model cpp/sim/tu_ctrl_ref.hpp: the builds and
 the run table that `trisect rtl blocks` and tests/test_tu_ctrl.py use."""
 from __future__ import annotations
 

@@ -82,6 +82,10 @@ def build(name: str, target: str, *, params: dict[str, int] | None = None,
         if exe.exists() and stamp.exists() and stamp.read_text() == h.hexdigest():
             return exe
         stamp.unlink(missing_ok=True)
+        # Inputs changed: compile from scratch. make's dependency files of the last build may
+        # name headers that no longer exist (make then stops), and objects are cheap to redo.
+        for f in [*out.glob("*.d"), *out.glob("*.o"), *out.glob("*.a")]:
+            f.unlink()
         log(f"  building {name} (verilator, cached in {out.relative_to(root)})")
         t0 = time.perf_counter()
         try:
