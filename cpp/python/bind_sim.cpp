@@ -25,6 +25,7 @@
 #include "render/camera.hpp"
 #include "sim/config.hpp"
 #include "sim/sim.hpp"
+#include "sim/unit.hpp"
 #include "sim/units.hpp"
 #include "trisect_config.hpp"
 
@@ -244,6 +245,11 @@ void bind_sim(nb::module_& m) {
   m.def("sim_iu_schedule", &iu_schedule, nb::arg("config"), nb::arg("requests"),
         "The simulator's intersection unit on a timed stream [(offer_cycle, is_cull)]: "
         "[(accept_cycle, result_cycle)].");
+  m.def("sim_rtl_unsupported",
+        [](const nb::dict& config) { return sim::unit_engine_unsupported(config_from_dict(config)); },
+        nb::arg("config"),
+        "Why the RTL unit (and so the simulator's unit engine, which follows it cycle for cycle) does not "
+        "implement this configuration, or '' when it does: such a configuration is simulator only.");
   m.def("sim_timing", &iu_timing, nb::arg("config"),
         "Timing the simulator derives from a configuration dict: IU latency (accept to result "
         "valid) and issue occupancy per test / cull, TU latency, DRAM latency and bytes per cycle.");

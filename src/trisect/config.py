@@ -60,6 +60,10 @@ def simulator_only(cfg: dict) -> list[str]:
         if v != hw:
             show = (lambda x: str(x).lower()) if isinstance(hw, bool) else str
             out.append(f"{path} = {show(v)} (the RTL has {show(hw)})")
+    if not out:  # the rest of what the RTL unit does not build (cpp/sim/unit.cpp says what)
+        why = _core.sim_rtl_unsupported(core_dict(cfg))
+        if why:
+            out.append(f"{why} (not in the RTL unit)")
     return out
 
 
