@@ -1,5 +1,5 @@
 """The leaf fetch and triangle buffer (rtl/trisect_leaf_fetch.sv) between an index and a vertex
-trisect_cache behind trisect_mem_port, against its cycle model verif/leaf/leaf_ref.hpp on two
+trisect_cache behind trisect_mem_port, against its cycle model cpp/sim/leaf_ref.hpp on two
 trisect::sim::Cache (docs/storage.md "Leaf fetch and triangle buffer"): every cache request and
 outcome, every leaf-ready cycle, every triangle read back bit for bit, the caches' counters.
 The runs are trisect.hw.leaf.RUNS scaled down (the full table is `trisect rtl blocks`).

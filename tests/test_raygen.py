@@ -1,6 +1,6 @@
 """The ray generator (rtl/trisect_raygen.sv) in Verilator against render::primary_ray +
 bvh::setup_ray<fp::RefArith> (every ray bit for bit) and its cycle model
-verif/raygen/raygen_ref.hpp (every output every cycle), docs/unit.md "Ray generation in
+cpp/sim/raygen_ref.hpp (every output every cycle), docs/unit.md "Ray generation in
 hardware". Two builds (Lanes 3 and Lanes 1) of the table trisect.hw.raygen.RAYGEN_BUILDS,
 judged by their JSON results (schema trisect.cosim/1). Seeds: TRISECT_RTL_SEED (default 1)."""
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The traversal stack store (rtl/trisect_stack.sv) in front of trisect_mem_port and a C++ AXI4
-slave, compared every cycle with its cycle reference (verif/stack/stack_ref.hpp) and every pop
+slave, compared every cycle with its cycle reference (cpp/sim/stack_ref.hpp) and every pop
 with a plain LIFO (docs/storage.md "Traversal stack"). The run table is trisect.hw.stack's, at a
 sixth of its request count. Seeds: TRISECT_RTL_SEED (default 1), printed with every run."""
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The traversal control around the node step (rtl/trisect_tu_ctrl.sv) in Verilator against its
-cycle model verif/tu_ctrl/tu_ctrl_ref.hpp (docs/rtl.md "Traversal control"): every output
+cycle model cpp/sim/tu_ctrl_ref.hpp (docs/rtl.md "Traversal control"): every output
 every cycle, the documented timing, and in the BVH runs the hit records of a packet traversal
 driven by the RTL's results against bvh::trace. The builds and the run table are
 trisect.hw.tu_ctrl's (the tests run a tenth of the node steps `trisect rtl blocks` runs).
