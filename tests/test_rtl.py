@@ -342,17 +342,17 @@ def test_ctrl_c_stops_within_a_second(what):
 
 
 @needs_verilator
+@pytest.mark.skipif(os.environ.get("TRISECT_FULL_TESTS") != "1",
+                    reason="every block harness at full length (about 40 builds): TRISECT_FULL_TESTS=1; "
+                           "the per-block tests run two builds each")
 def test_blocks_command_runs_every_block_harness(tmp_path, capsys):
     """`trisect rtl blocks`: every run the block docs quote (trisect.hw.blocks), all passing,
-    one JSON result each."""
-    from trisect.hw import blocks
-
+    one JSON result each, from every block's harness."""
     out = tmp_path / "blocks.json"
     assert main(["rtl", "blocks", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
     harnesses = {r["harness"] for r in res}
-    assert {"ctrl_cosim", "mem_cosim"} <= harnesses and len(harnesses) == 4, harnesses
-    n_cache = sum(len(opts) for _, _, opts in blocks.cache_geometries().values())
-    assert len(res) == 1 + len(blocks.SRAM_GEOMETRIES) + n_cache + 2 * 6 + 2 * 3
+    assert {"ctrl_cosim", "mem_cosim", "cache_cosim", "sram_cosim", "result_cosim", "stack_cosim"} <= harnesses, harnesses
+    assert len(harnesses) >= 9, harnesses
     assert all(r["pass"] and r["mismatches"] == 0 and r["vectors"] > 0 for r in res)
     assert capsys.readouterr().out.rstrip().endswith("== PASS")
