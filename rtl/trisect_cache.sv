@@ -287,6 +287,10 @@ module trisect_cache #(
   logic [AgeBits-1:0]  e_age_d [Entries];
   logic [TailBits-1:0] tail_d [Banks], tail_n [Banks];
   always_comb begin
+    // Defaults first: the loops below write every entry, but through a rotated index that
+    // synthesis cannot prove covers them all (it would infer a loop through the old value).
+    mdone_now = '0;
+    for (int unsigned e = 0; e < Entries; e++) e_wait_d[e] = e_wait_q[e];
     for (int unsigned i = 0; i < Entries; i++) begin
       // The entry index wraps at Entries: into an EntBits-wide variable first (see rand_way).
       automatic logic [EntBits-1:0] e = mdone_ptr_q + EntBits'(i);
@@ -303,7 +307,6 @@ module trisect_cache #(
       automatic logic [EntBits-1:0] e = done_ptr_q + EntBits'(i);
       automatic logic [BankBits-1:0] b = set_bank(e_set_q[e]);
       automatic logic [TailBits-1:0] w = (tail_d[b] > 1) ? tail_d[b] : TailBits'(1);
-      e_wait_d[e] = e_wait_q[e];
       if (usable_next[e]) begin
         e_wait_d[e] = w - 1;  // counted from the ready cycle (next cycle)
         tail_d[b]   = w + 1;

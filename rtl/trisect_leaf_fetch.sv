@@ -1,5 +1,5 @@
 // Leaf fetch and triangle buffer of the ray tracing unit (docs/storage.md "Leaf fetch and
-// triangle buffer"; reference model verif/leaf/leaf_ref.hpp, cycle by cycle).
+// triangle buffer"; reference model cpp/sim/leaf_ref.hpp, cycle by cycle).
 //
 // A leaf request (thread, first triangle, count) takes one of Slots leaf slots. The slot goes
 // through two request stages, each a FIFO of slots served one request per cycle:

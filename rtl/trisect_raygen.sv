@@ -26,7 +26,7 @@
 // no ray is lost under any ray_ready_i pattern; the FIFO entry is allocated at issue and
 // takes the pixel fields then (EarlyWidth), the computed fields at the push.
 //
-// Cycle behaviour (verif/raygen/raygen_ref.hpp models it exactly): start_i in cycle s (idle)
+// Cycle behaviour (cpp/sim/raygen_ref.hpp models it exactly): start_i in cycle s (idle)
 // -> busy_o from s + 1; ray k is issued in cycle s + 1 + k * Beats when the credit allows
 // (with OutDepth = 0 it always does while ray_ready_i is held high); a ray issued in cycle a
 // is valid on the output from cycle a + Beats + Tp (the cycle after its push); pops one ray

@@ -23,6 +23,7 @@ from interrupt_util import assert_clean_interrupt, interrupt_once_a_tool_runs, r
 from trisect import cli
 from trisect._config import CONFIG, IU_CONFIGS
 from trisect.cli.synth import parse_configs
+from trisect.errors import UserError
 from trisect.hw import results, sources
 from trisect.hw.synth import analysis, area, designs, liberty as lm, process, report, tools
 from trisect.hw.synth.flow import Flow
@@ -158,7 +159,8 @@ def test_sta_writes_json_of_the_worst_path(tmp_path):
     (tmp_path / "tiny.v").write_text(TINY_NETLIST)
     script = string.Template((REPO / "synth" / "scripts" / "sta.tcl").read_text()).substitute(
         lib=L.full_path, netlist=tmp_path / "tiny.v", wrap_top="tiny_wrap", period_ns="5",
-        driver=L.cfg["driver"], driver_pin=L.cfg["driver_pin"], load_pf="0.006", json=tmp_path / "sta.json")
+        driver=L.cfg["driver"], driver_pin=L.cfg["driver_pin"], load_pf="0.006", json=tmp_path / "sta.json",
+        read_macros="", find_period=0)
     (tmp_path / "sta.tcl").write_text(script)
     subprocess.run(["sta", "-no_init", "-no_splash", "-exit", str(tmp_path / "sta.tcl")],
                    capture_output=True, check=True, timeout=120)
@@ -233,6 +235,8 @@ def test_fp_units_gate_level_equivalence(tmp_path):
     ["synth", "module"],
     ["synth", "module", "--module", "trisect_iu", "-P", "Depth=3"],
     ["synth", "module", "--module", "trisect_iu", "-P", "Fold"],
+    ["synth", "unit", "-P", "Fold=2"],
+    ["synth", "unit", "--lib", "tsmc7"],
     ["synth", "depth", "--depths", "2/2"],
     ["synth", "depth", "--depths", "0/2/3"],
     ["synth", "depth", "--depths", "2/2/3,2/2/3"],
@@ -415,3 +419,151 @@ def test_design_names_and_parameters_come_from_the_configuration():
                          "TagBits": iu["tag_bits"]}
     assert parse_configs("fold1") == [n for n in IU_CONFIGS if IU_CONFIGS[n]["Fold"] == 1]
     assert parse_configs("all") == [*IU_CONFIGS, "tu"]
+
+
+# --------------------------------------------------------------------------------------
+# The whole unit (trisect_rtu, SRAMs as OpenRAM macro black boxes; docs/synthesis.md
+# "The whole unit"). Its synthesis is a command (`trisect synth unit`, ~1 h on 2 loaded
+# cores), not a test: here the design, the black-box area and macro liberty, the flow on one
+# trisect_sram of macros, and the stored entries' per-block report.
+
+UNIT_BLOCKS = ("u_ctrl", "u_raygen", "u_mem", "u_node_cache", "u_index_cache", "u_vertex_cache",
+               "u_leaf", "u_tu_ctrl", "u_stack", "u_iu", "u_result", "u_sched")
+
+
+def test_unit_design_takes_the_configured_sizes_and_the_macro_define():
+    from trisect.cli.synth import parse_params
+    d = designs.rtu_design()
+    assert (d.top, d.target, d.name) == (sources.toplevel("synth_rtu"), "synth_rtu", "rtu")
+    assert d.defines == ("TRISECT_SRAM_MACROS",) and d.blackboxes
+    sim, cache, iu = CONFIG["sim"], CONFIG["cache"], CONFIG["iu"]
+    p = d.params
+    assert (p["SimThreads"], p["SimPacketWidth"], p["SimStackEntries"]) == (
+        sim["threads"], sim["packet_width"], sim["stack_entries"])
+    assert p["CacheNodeSizeBytes"] == cache["node"]["size_bytes"]
+    assert p["CacheVertexBanks"] == cache["vertex"]["banks"]
+    assert (p["IuFold"], p["IuCull"], p["IuTagBits"]) == (iu["fold"], int(iu["cull"]), iu["tag_bits"])
+    assert p["MemDataWidth"] == 256 and p["RaygenLanes"] == 3  # literals of the top
+    small = designs.rtu_design(parse_params(["SimThreads=2", "CacheNodeWays=4"]))
+    assert small.name == "rtu_CacheNodeWays4_SimThreads2" and small.params["SimThreads"] == 2
+    with pytest.raises(UserError, match="no parameter Fold"):
+        designs.rtu_design({"Fold": 2})
+    # the other designs keep their targets and get no define (their cache stamps unchanged)
+    assert designs.iu_design(designs.configured_iu_name()).defines == ()
+    assert designs.target_for("trisect_fp_mul") == "synth_iu"
+    assert designs.target_for("trisect_result_wr") == "synth_rtu"  # a block of the unit
+    assert parse_configs("rtu") == ["rtu"] and "rtu" not in parse_configs("all")
+
+
+def test_blackboxes_are_counted_per_block_at_their_area_and_kept_out_of_logic(tmp_path):
+    """analyze_area on a hand-written netlist: two blocks, one with two macros (one of them
+    one level down), one with cells only; the macros priced apart, per block and in total."""
+    def inst(kind, name):  # as Yosys writes them: connections on the following lines
+        return f"  {kind} {name} (\n    .clk_i(clk_i)\n  );\n"
+
+    def mod(name, *body):
+        return f"module {name}(clk_i);\n  input clk_i;\n" + "".join(body) + "endmodule\n"
+
+    (tmp_path / "n.v").write_text(
+        mod("top", inst("\\blk$top.u_a ", "u_a"), inst("\\blk2$top.u_b ", "u_b"), inst("cellA", "g0"))
+        + mod("\\blk$top.u_a ", inst("macroX", "m0"), inst("\\sub$top.u_a.u_s ", "u_s"), inst("cellF", "f0"))
+        + mod("\\sub$top.u_a.u_s ", inst("macroY", "m1"))
+        + mod("\\blk2$top.u_b ", inst("cellA", "g1"), inst("cellA", "g2")))
+    cells = {"cellA": type("C", (), {"area": 2.0})(), "cellF": type("C", (), {"area": 10.0})()}
+    L = type("L", (), {"lib": type("Lib", (), {"cells": cells})(), "seq_cells": {"cellF"},
+                       "nand2_area": 2.0})()
+    a = area.analyze_area(tmp_path / "n.v", L, "top", {"macroX": 1000.0, "macroY": 300.0})
+    assert a["area_um2"] == 16.0 and a["flops"] == 1 and a["cells"] == 4
+    assert a["macros"] == {"count": 2, "area_um2": 1300.0, "per_type": {"macroX": 1, "macroY": 1}}
+    assert a["total_area_um2"] == 1316.0
+    pa, pb = a["per_instance"]["u_a"], a["per_instance"]["u_b"]
+    assert (pa["area_um2"], pa["macros"]["count"], pa["macros"]["area_um2"]) == (10.0, 2, 1300.0)
+    assert (pb["area_um2"], pb["macros"]["count"]) == (4.0, 0)
+    assert a["per_instance"]["(top-level logic)"]["area_um2"] == 2.0
+    # without black boxes declared, a macro is an unmapped cell (the IU's flow is unchanged)
+    with pytest.raises(process.ToolFailed, match="unmapped cell type macro"):
+        area.analyze_area(tmp_path / "n.v", L, "top")
+
+
+def test_macro_liberty_has_every_black_box_at_its_lef_area(tmp_path):
+    from trisect.hw import sram
+    from trisect.hw.synth import macros
+    ports = macros.blackbox_ports(REPO / macros.BLACKBOX_FILE)
+    table = sram.macros()
+    assert set(ports) == set(table) == set(macros.DATASHEET)
+    for mode in macros.TIMING_MODES:
+        path = tmp_path / f"{mode}.lib"
+        path.write_text(macros.liberty(REPO, mode))
+        lib = lm.read_liberty(path)
+        assert {n: c.area for n, c in lib.cells.items()} == pytest.approx(
+            {n: m.area_um2 for n, m in table.items()})
+        text = path.read_text()
+        assert ("falling_edge" in text) == ("setup_rising" in text) == (mode == "datasheet")
+    dp = ports["sky130_sram_2kbyte_1rw1r_32x512_8"]
+    assert [(p.direction, p.width) for p in dp if p.name in ("addr1", "dout1")] == [("input", 9), ("output", 32)]
+    with pytest.raises(UserError, match="macro timing"):
+        macros.liberty(REPO, "typical")
+
+
+@pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))
+def test_flow_on_a_memory_of_macros(tmp_path):
+    """The unit's flow on one trisect_sram of the synth_rtu target (Macros = 1 by the define):
+    black boxes kept through mapping, counted by the RTL's tiling rule at their LEF area,
+    timed unconstrained and with the datasheet arcs (read data from the falling edge: the
+    period search lands where the worst slack is zero)."""
+    from trisect.hw import sram
+    words, width = 600, 40
+    d = designs.Design(name="sram_macros", top="trisect_sram", target="synth_rtu",
+                       params={"Words": words, "Width": width, "Ports": 2},
+                       defines=designs.target_defines("synth_rtu"))
+    flow = Flow(REPO, tmp_path / "build", period_ns=5.0)
+    e = flow.run(d, ["sky130hd"])["sky130hd"]
+    tiling = sram.tiling(words, width, 2)
+    assert e["macros"]["per_type"] == {tiling.macro.name: tiling.count} and tiling.count == 4
+    assert e["macros"]["area_um2"] == pytest.approx(tiling.area_um2, abs=0.1)
+    assert e["total_area_um2"] == pytest.approx(e["area_um2"] + tiling.area_um2, abs=0.1)
+    assert 0 < e["area_um2"] < 20_000 and e["defines"] == ["TRISECT_SRAM_MACROS"]
+    assert not e["macros"]["estimated"]
+    mt = e["macro_timing"]
+    assert "u_macro/dout" in mt["paths"]["critical_path"]["from"]  # a read path
+    assert abs(mt["paths"]["slack_ns"]) < 1e-3
+    assert mt["fmax_mhz"] == pytest.approx(1000 / max(mt["paths"]["critical_path_ns"],
+                                                      mt["macro_min_period_ns"]), rel=1e-3)
+    # without macro timing no path starts at a macro: the logic alone is faster
+    assert "u_macro" not in e["critical_path"]["from"]
+    assert e["fmax_mhz"] > mt["paths"]["fmax_mhz"]
+
+
+def _unit_entries():
+    data = results.load("synth.json")
+    return [(lib, e) for lib in results.library_keys(data) for e in data[lib].values()
+            if e.get("design") == "trisect_rtu"]
+
+
+@pytest.mark.skipif(not _unit_entries(), reason="no whole-unit entry in synth.json yet "
+                    "(`trisect synth unit`)")
+def test_stored_unit_entries_add_up_per_block():
+    """The shipped whole-unit entries: every block of the top, logic and macros summing to
+    the totals, the caches' macros as the RTL's tiling rule gives them, the report's rows."""
+    from trisect.hw import sram
+    areas = {n: m.area_um2 for n, m in sram.macros().items()}
+    for lib, e in _unit_entries():
+        inst = e["per_instance"]
+        assert set(UNIT_BLOCKS) | {"(top-level logic)"} == set(inst), (lib, sorted(inst))
+        assert sum(b["area_um2"] for b in inst.values()) == pytest.approx(e["area_um2"], abs=1.0)
+        assert sum(b["flops"] for b in inst.values()) == e["flops"]
+        m = e["macros"]
+        assert sum(b["macros"]["count"] for b in inst.values()) == m["count"] == sum(m["per_type"].values())
+        assert m["area_um2"] == pytest.approx(sum(areas[t] * n for t, n in m["per_type"].items()), abs=1.0)
+        assert e["total_area_um2"] == pytest.approx(e["area_um2"] + m["area_um2"], abs=1.0)
+        assert m["estimated"] == (lib != "sky130hd")
+        p = e["params"]
+        for name, key in (("u_node_cache", "Node"), ("u_index_cache", "Index"), ("u_vertex_cache", "Vertex")):
+            sets = p[f"Cache{key}SizeBytes"] // p[f"Cache{key}LineBytes"] // p[f"Cache{key}Ways"]
+            banks = p[f"Cache{key}Banks"]
+            t = sram.tiling(sets // banks * p[f"Cache{key}Ways"], p[f"Cache{key}LineBytes"] * 8, 1)
+            assert inst[name]["macros"]["per_type"] == {t.macro.name: t.count * banks}, name
+        assert e["critical_path"]["through"] and e["macro_timing"]["fmax_mhz"] > 0
+        md = "\n".join(report.unit_markdown(results.load("synth.json")))
+        for b in UNIT_BLOCKS:
+            assert f"| {b} |" in md

@@ -5,6 +5,8 @@
 # the PathEnd methods, which return seconds whatever the liberty's time unit; point arrivals
 # (get_property, in the library unit) are scaled by it.
 read_liberty ${lib}
+# the whole unit: the SRAM macros' abstract liberty (src/trisect/hw/synth/macros.py)
+${read_macros}
 read_verilog ${netlist}
 link_design ${wrap_top}
 create_clock -name clk -period ${period_ns} [get_ports clk_i]
@@ -17,6 +19,34 @@ set_load ${load_pf} [all_outputs]
 proc json_str {s} { return "\"[string map {\\ \\\\ \" \\\" \n \\n \t \\t} $$s]\"" }
 proc ns {seconds} { return [format %.6f [expr {$$seconds * 1e9}]] }
 
+# find_period 1 (the whole unit with the macros' datasheet arcs): the macros launch their
+# read data from the falling clock edge, so a path's slack no longer grows one for one with
+# the period and "period - slack" is not the minimum period. Search it instead: the worst
+# slack is a concave piecewise-linear function of the period (slope 1 for full-cycle paths,
+# 1/2 for half-cycle ones), so secant steps from the target period reach its zero in a few
+# iterations; the path is then reported at that period.
+if {${find_period}} {
+  proc slack_at {T} {
+    create_clock -name clk -period $$T [get_ports clk_i]
+    return [expr {[sta::worst_slack_cmd max] * 1e9}]
+  }
+  set T0 ${period_ns}
+  set s0 [slack_at $$T0]
+  set T1 [expr {$$T0 - $$s0}]
+  for {set i 0} {$$i < 12} {incr i} {
+    set s1 [slack_at $$T1]
+    if {abs($$s1) < 1e-4 || $$T1 == $$T0} { break }
+    set slope [expr {($$s1 - $$s0) / ($$T1 - $$T0)}]
+    if {$$slope < 0.25} { set slope 0.5 }
+    set T2 [expr {$$T1 - $$s1 / $$slope}]
+    set T0 $$T1; set s0 $$s1; set T1 $$T2
+  }
+  # a period with a non-negative worst slack: the slope is at least 1/2, so adding twice a
+  # negative slack is enough (and over-estimates by at most that slack)
+  set s1 [slack_at $$T1]
+  if {$$s1 < 0} { set T1 [expr {$$T1 - 2 * $$s1}]; slack_at $$T1 }
+  puts "minimum period with every constraint met: $$T1 ns"
+}
 set ends [find_timing_paths -path_delay max -group_count 1]
 set f [open ${json} w]
 if {[llength $$ends] == 0} {

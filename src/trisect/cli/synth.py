@@ -10,6 +10,9 @@ clock and the area through trisect.hw.results, and synth.md.
 Modes:
   iu       (default) the intersection unit's configurations and the traversal unit's node
            step, per library
+  unit     the whole ray tracing unit (trisect_rtu) with its SRAMs as OpenRAM macro black
+           boxes: logic area per block, macros at their LEF area, total, Fmax with the macro
+           pins unconstrained and with the macros' datasheet timing [-P Name=Value ...]
   module   any module: --module NAME [-P Name=Value ...]
   sweep    pipeline-depth sweep of the FP units alone (Stages 0..N): clock/area trade-off
            + PNG; its Stages-0 points give the area floor in synth.md
@@ -34,8 +37,9 @@ from trisect.parallel import backend
 from trisect.hw import doc_figures, results, sources
 from trisect.hw.synth import process
 from trisect.hw.synth.analysis import targets
-from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, MULT_STYLES, SWEEP_UNITS,
-                                      configured_iu_name, iu_design, make_design, tu_design)
+from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, MULT_STYLES, RTU_TOP, SWEEP_UNITS,
+                                      configured_iu_name, default_params, iu_design, make_design,
+                                      rtu_design, tu_design)
 from trisect.hw.synth.flow import Flow, run_designs_on
 from trisect.hw.synth.gatesim import gatesim_design, gatesim_names, run_gatesim
 from trisect.hw.synth.library import load_libraries
@@ -46,24 +50,26 @@ from trisect.hw.synth.sweeps import (DEPTH_LIB, IU_DEPTHS_DEFAULT, depth_designs
                                      run_sweep, sweep_designs)
 from trisect.outputs import write_json
 
-MODES = ("iu", "module", "sweep", "depth", "gatesim", "report")
+MODES = ("iu", "unit", "module", "sweep", "depth", "gatesim", "report")
 MAX_STAGES = 8
 
 
 def parse_configs(text: str) -> list[str]:
-    """IU configuration names (and "tu") from --configs."""
+    """IU configuration names (and "tu", "rtu") from --configs."""
     out = []
     for tok in (t.strip() for t in text.split(",") if t.strip()):
         if tok == "all":
             out += [*IU_CONFIGS, "tu"]
         elif tok in ("tu", "tu_step"):
             out.append("tu")
+        elif tok in ("rtu", "unit"):
+            out.append("rtu")  # the whole unit (not in "all": ~10x the IU's run time)
         elif tok in IU_CONFIGS:
             out.append(tok)
         elif (group := [n for n in IU_CONFIGS if n.startswith(f"iu_{tok}_")]):
             out += group  # fold1, fold2: both cull settings
         else:
-            raise UserError(f"unknown config {tok!r} (choose from all, fold1, fold2, tu, "
+            raise UserError(f"unknown config {tok!r} (choose from all, fold1, fold2, tu, rtu, "
                             f"{', '.join(IU_CONFIGS)})")
     if not out:
         raise UserError("--configs names no design")
@@ -140,13 +146,15 @@ def _validate(args, repo: Path) -> None:
     if args.jobs < 1:
         raise UserError("--jobs must be >= 1")
     backend(args.ray, args.address)
-    if (args.ray or args.address) and args.mode not in ("iu", "module"):
+    if (args.ray or args.address) and args.mode not in ("iu", "unit", "module"):
         raise UserError(f"--ray / --address run the designs of `trisect synth` and `synth module` as Ray "
                         f"tasks; mode '{args.mode}' runs on this machine (--jobs)")
-    if args.mode in ("iu", "module", "sweep"):
+    if args.mode in ("iu", "unit", "module", "sweep"):
         parse_libs(args.lib, repo)
     if args.mode == "iu":
         parse_configs(args.configs)
+    if args.mode == "unit":
+        rtu_design(parse_params(args.param), args.mult, args.period_ns)
     if args.mode == "module":
         if not args.module:
             raise UserError("mode 'module' needs --module NAME")
@@ -189,6 +197,7 @@ def _save_sweep(out: Path, stem: str, data: dict, meta: dict, plot) -> None:
 def _run_iu(flow, args, repo, out) -> int:
     libs = parse_libs(args.lib, repo)
     designs = [tu_design(args.mult, args.period_ns) if c == "tu" else
+               rtu_design(None, args.mult, args.period_ns) if c == "rtu" else
                iu_design(c, args.mult, args.period_ns) for c in parse_configs(args.configs)]
     return _run_entries(flow, args, repo, out, designs, libs,
                         f"trisect synth --configs {args.configs} --lib {args.lib}{_opts(args)}")
@@ -208,6 +217,43 @@ def _run_entries(flow, args, repo, out, designs, libs, command) -> int:
             say(f"  target {t['target']}: {t['measured']} (goal {t['goal']}) "
                 f"{'met' if t['met'] else 'NOT met'}; {t['note']}")
     return EXIT_FAILURE if failed else EXIT_OK
+
+
+def unit_summary(e: dict) -> list[str]:
+    """The lines `trisect synth unit` prints for one whole-unit entry."""
+    lib = e["lib"]
+    m, mt = e["macros"], e["macro_timing"]
+    est = " (estimated: SKY130 macros)" if m.get("estimated") else ""
+    L = [f"  [{e['name']}/{lib}] logic {e['area_um2'] / 1e6:.3f} mm2, {m['count']} macros "
+         f"{m['area_um2'] / 1e6:.3f} mm2{est}, total {e['total_area_um2'] / 1e6:.3f} mm2",
+         f"  [{e['name']}/{lib}] Fmax {e['fmax_mhz']:.1f} MHz, macro pins unconstrained: "
+         f"{e['critical_path']['from']} -> {e['critical_path']['to']} via "
+         f"{' > '.join(e['critical_path'].get('through', []))}",
+         f"  [{e['name']}/{lib}] Fmax {mt['fmax_mhz']:.1f} MHz with the macros' datasheet timing "
+         f"({mt['limited_by']}); worst path {mt['paths']['critical_path_ns']:.3f} ns: "
+         f"{mt['paths']['critical_path']['from']} -> {mt['paths']['critical_path']['to']}"]
+    for inst, b in sorted(e["per_instance"].items(), key=lambda kv: -kv[1]["area_um2"]):
+        mm = b.get("macros", {})
+        L.append(f"      {inst:20s} {b['module']:22s} {b['area_um2'] / 1e6:8.4f} mm2 logic, "
+                 f"{b['flops']:6d} flops, {mm.get('count', 0):3d} macros "
+                 f"{mm.get('area_um2', 0.0) / 1e6:7.3f} mm2")
+    return L
+
+
+def _run_unit(flow, args, repo, out) -> int:
+    libs = parse_libs(args.lib, repo)
+    d = rtu_design(parse_params(args.param), args.mult, args.period_ns)
+    defaults = default_params(RTU_TOP)
+    p = "".join(f" -P {k}={v}" for k, v in d.params.items() if v != defaults.get(k))
+    rc = _run_entries(flow, args, repo, out, [d], libs,
+                      f"trisect synth unit{p} --lib {args.lib}{_opts(args)}")
+    data = results.load("synth.json", out)
+    for ln in libs:
+        e = data.get(ln, {}).get(d.name)
+        if e and e.get("rtl_digest") == sources.rtl_digest(d.target):
+            for line in unit_summary(e):
+                say(line)
+    return rc
 
 
 def _run_sweep(flow, args, repo, out) -> int:
@@ -263,7 +309,8 @@ def _run_gatesim(flow, args, repo, out) -> int:
     return EXIT_OK if r["passed"] else EXIT_FAILURE
 
 
-RUNNERS = {"iu": _run_iu, "sweep": _run_sweep, "depth": _run_depth, "gatesim": _run_gatesim}
+RUNNERS = {"iu": _run_iu, "unit": _run_unit, "sweep": _run_sweep, "depth": _run_depth,
+           "gatesim": _run_gatesim}
 
 
 def main_synth(args) -> int:
@@ -296,6 +343,7 @@ EPILOG = """examples:
   trisect synth                                 the IU configurations + TU node step x both libraries
   trisect synth --lib sky130hd --configs fold2 --period-ns 5
   trisect synth module --module trisect_fp_mul -P Stages=2 --lib sky130hd
+  trisect synth unit --jobs 1                   the whole unit (SRAM macros as black boxes) x both libraries
   trisect synth sweep --units mul,add,rec --stages 0,1,2,3,4
   trisect synth depth --depths 1/1/1,2/2/3 --jobs 2   whole-IU pipeline depth
   trisect synth gatesim --design fp --vectors 100000
@@ -323,7 +371,7 @@ def register(sub) -> None:
                         "Yosys' array multiplier (results keyed Mult=array, names <name>_array)")
     p.add_argument("--module", help="module mode: top module name")
     p.add_argument("-P", "--param", action="append", metavar="NAME=VALUE",
-                   help="module mode: parameter override (repeatable)")
+                   help="module and unit modes: parameter override (repeatable)")
     p.add_argument("--units", default="mul,add,rec", help="sweep: FP units (default mul,add,rec)")
     p.add_argument("--stages", default="0,1,2,3,4",
                    help="sweep: Stages values (default 0,1,2,3,4; Stages 0 feeds the area floor)")

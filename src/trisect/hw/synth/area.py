@@ -1,7 +1,8 @@
 """Area of a mapped netlist: cell instances per module counted in the structural Verilog
 Yosys wrote, times each cell's liberty area (not Yosys' `stat`, whose hierarchy semantics and
 JSON differ between versions); inclusive of submodules, per module type and per instance of
-the top."""
+the top. Black boxes (the SRAM macros of the whole unit) are counted apart, at the area
+given for each (their LEF size): `area_um2` is the standard-cell logic only."""
 from __future__ import annotations
 
 import re
@@ -37,17 +38,25 @@ def netlist_modules(netlist: Path) -> dict[str, dict[str, int]]:
     return mods
 
 
-def analyze_area(netlist: Path, L: LibSetup, top: str) -> dict:
-    """Area, cells and flip-flops of `top` and of each module type and instance below it."""
+def analyze_area(netlist: Path, L: LibSetup, top: str,
+                 blackboxes: dict[str, float] | None = None) -> dict:
+    """Area, cells and flip-flops of `top` and of each module type and instance below it.
+    `blackboxes` {cell type: area um2}: instances of these types are not standard cells;
+    they are counted per type and instance of the top (`macros`, inclusive of submodules)
+    and kept out of `area_um2`."""
     mods = netlist_modules(netlist)
     cells = L.lib.cells
-    local, children = {}, {}
+    bb = blackboxes or {}
+    local, children, local_bb = {}, {}, {}
     for m, types in mods.items():
         area = ncell = nflop = 0
         ch = {}
+        local_bb[m] = {}
         for ct, n in types.items():
             if ct in mods:
                 ch[ct] = ch.get(ct, 0) + n
+            elif ct in bb:
+                local_bb[m][ct] = local_bb[m].get(ct, 0) + n
             elif ct in cells:
                 area += cells[ct].area * n
                 ncell += n
@@ -95,7 +104,7 @@ def analyze_area(netlist: Path, L: LibSetup, top: str) -> dict:
                           "flops": cf * n}
     la, lc, lf = local[top]
     per_inst["(top-level logic)"] = {"module": top, "area_um2": round(la, 2), "cells": lc, "flops": lf}
-    return {
+    out = {
         "area_um2": round(a, 2),
         "area_mm2": round(a / 1e6, 5),
         "cells": c,
@@ -104,6 +113,30 @@ def analyze_area(netlist: Path, L: LibSetup, top: str) -> dict:
         "per_module": dict(sorted(per_type.items())),
         "per_instance": per_inst,
     }
+    if blackboxes is not None:
+        bmemo: dict[str, dict[str, int]] = {}
+
+        def bb_incl(m):
+            if m not in bmemo:
+                cnt = dict(local_bb[m])
+                for ch, n in children[m].items():
+                    for t, k in bb_incl(ch).items():
+                        cnt[t] = cnt.get(t, 0) + n * k
+                bmemo[m] = cnt
+            return bmemo[m]
+
+        def priced(cnt):
+            return {"count": sum(cnt.values()),
+                    "area_um2": round(sum(bb[t] * k for t, k in cnt.items()), 2),
+                    "per_type": dict(sorted(cnt.items()))}
+
+        for ch, n in sorted(children[top].items()):
+            inst = ch.split("$", 1)[1].rsplit(".", 1)[-1] if "$" in ch else ch
+            per_inst[inst]["macros"] = priced({t: k * n for t, k in bb_incl(ch).items()})
+        per_inst["(top-level logic)"]["macros"] = priced(local_bb[top])
+        out["macros"] = priced(bb_incl(top))
+        out["total_area_um2"] = round(a + out["macros"]["area_um2"], 2)
+    return out
 
 
 def netlist_cells(netlist: Path) -> set[str]:

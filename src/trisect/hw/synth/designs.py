@@ -8,15 +8,19 @@ RTL parameter. The readable name (results key, build directory) is derived from 
 """
 from __future__ import annotations
 
+import functools
+import re
 from dataclasses import dataclass, field
 
 from trisect._config import CONFIG, IU_CONFIGS
 from trisect.errors import UserError
+from trisect.hw import sources
 
 # Top modules and core-file targets (rtl/trisect.core): the names of the cross-area contract.
 IU_TOP, TU_TOP = "trisect_iu", "trisect_tu_step"
 FP_COSIM_TOP = "trisect_fp_cosim_top"  # the four FP units side by side (verif/fp)
 IU_TARGET, TU_TARGET = "synth_iu", "synth_tu"
+RTU_TOP, RTU_TARGET = "trisect_rtu", "synth_rtu"   # the whole unit, SRAMs as macro black boxes
 SIM_TARGETS = {"fp": "sim_fp", IU_TOP: "sim_iu", TU_TOP: "sim_tu"}
 SWEEP_UNITS = {"mul": "trisect_fp_mul", "add": "trisect_fp_add", "rec": "trisect_fp_rec"}
 FP_UNITS = ("trisect_fp_mul", "trisect_fp_add", "trisect_fp_rec", "trisect_fp_cmp")
@@ -34,6 +38,12 @@ class Design:
     mult: str = DEFAULT_MULT
     cycles_per_test: int | None = None
     extra: dict = field(default_factory=dict)
+    defines: tuple[str, ...] = ()   # -D of the core target's vlogdefine parameters
+
+    @property
+    def blackboxes(self) -> bool:
+        """Whether the netlist keeps SRAM macro black boxes (priced at their LEF area)."""
+        return self.target == RTU_TARGET
 
     def result_params(self) -> dict:
         """The parameters a result is keyed by: the RTL's plus the multiplier style."""
@@ -43,7 +53,65 @@ class Design:
 def default_params(top: str) -> dict:
     """The parameters of `top` the project varies, at their configured values (what the RTL
     takes when no -G is given: trisect_pkg is generated from the same configuration)."""
+    if top == RTU_TOP:
+        return dict(rtu_params())
     return rtl_params(top, CONFIG["iu"])
+
+
+_PKG_VALUE = re.compile(r"localparam\s+(?:int\s+unsigned|bit)\s+(\w+)\s*=\s*(?:1'b)?(\d+)\s*;")
+_TOP_PARAM = re.compile(r"^\s*parameter\s+int\s+unsigned\s+(\w+)\s*=\s*(.+?),?\s*(?://.*)?$")
+
+
+def _package_values(path) -> dict[str, int]:
+    return {m.group(1): int(m.group(2)) for m in _PKG_VALUE.finditer(path.read_text())}
+
+
+@functools.cache
+def _rtu_params(key: tuple) -> tuple:
+    files = {p.name: p for p in sources.sources(RTU_TARGET)}
+    pkgs = {"trisect_pkg": _package_values(files["trisect_pkg.sv"]),
+            "trisect_unit_pkg": _package_values(files["trisect_unit_pkg.sv"])}
+    out = []
+    for line in files["trisect_rtu.sv"].read_text().splitlines():
+        m = _TOP_PARAM.match(line)
+        if not m:
+            continue
+        name, val = m.group(1), m.group(2).strip()
+        ref = re.fullmatch(r"(?:32'\()?(\w+)::(\w+)\)?", val)
+        if ref and ref.group(2) in pkgs.get(ref.group(1), {}):
+            out.append((name, pkgs[ref.group(1)][ref.group(2)]))
+        elif re.fullmatch(r"\d+", val):
+            out.append((name, int(val)))
+        else:
+            raise UserError(f"trisect_rtu parameter {name} = {val}: not a number or a "
+                            "generated-package value, cannot record it")
+    if not out:
+        raise UserError("no parameters found in trisect_rtu.sv")
+    return tuple(out)
+
+
+def rtu_params() -> tuple:
+    """Every parameter of trisect_rtu at its default (the generated packages' values, i.e. the
+    configuration, or the literal in the top), as (name, value) pairs in the top's order."""
+    files = sources.sources(RTU_TARGET)
+    return _rtu_params(tuple((str(p), p.stat().st_mtime_ns) for p in files))
+
+
+def target_defines(target: str) -> tuple[str, ...]:
+    """The `-D` defines of a core-file target: its vlogdefine parameters set to true (or to a
+    value: NAME=VALUE)."""
+    core = sources.core()
+    declared = core.get("parameters") or {}
+    out = []
+    for item in core["targets"][target].get("parameters") or []:
+        name, _, val = str(item).partition("=")
+        if declared.get(name, {}).get("paramtype") != "vlogdefine":
+            continue
+        if val in ("", "true", "True"):
+            out.append(name)
+        elif val not in ("false", "False"):
+            out.append(f"{name}={val}")
+    return tuple(out)
 
 
 def rtl_params(top: str, iu: dict) -> dict:
@@ -107,6 +175,9 @@ def design_name(top: str, params: dict, mult: str = DEFAULT_MULT,
     elif top == TU_TOP:
         base = "tu_step"
         shown = {k: v for k, v in params.items() if v != defaults.get(k)}
+    elif top == RTU_TOP:
+        base = "rtu"
+        shown = {k: v for k, v in params.items() if v != defaults.get(k)}
     else:
         base = top.removeprefix("trisect_")
         shown = {k: v for k, v in params.items() if k not in defaults or v != defaults[k]}
@@ -123,10 +194,11 @@ def make_design(top: str, params: dict, mult: str = DEFAULT_MULT,
     full = normalize_params(top, {**params, "Mult": mult})
     full.pop("Mult")
     if target is None:
-        target = TU_TARGET if top == TU_TOP else IU_TARGET
+        target = target_for(top)
     return Design(name=design_name(top, full, mult, period_ns), top=top, target=target,
                   params=full, mult=mult,
-                  cycles_per_test=full["Fold"] if top == IU_TOP else None)
+                  cycles_per_test=full["Fold"] if top == IU_TOP else None,
+                  defines=target_defines(target))
 
 
 def iu_design(config: str, mult: str = DEFAULT_MULT, period_ns: float = DEFAULT_PERIOD_NS,
@@ -145,6 +217,20 @@ def tu_design(mult: str = DEFAULT_MULT, period_ns: float = DEFAULT_PERIOD_NS) ->
     return make_design(TU_TOP, {}, mult, period_ns)
 
 
+def rtu_design(params: dict | None = None, mult: str = DEFAULT_MULT,
+               period_ns: float = DEFAULT_PERIOD_NS) -> Design:
+    """The whole unit (trisect_rtu) at the configured sizes unless `params` overrides some."""
+    return make_design(RTU_TOP, params or {}, mult, period_ns)
+
+
 def target_for(top: str) -> str:
-    """The synthesis target whose sources contain `top` (the TU's node step has its own)."""
-    return TU_TARGET if top == TU_TOP else IU_TARGET
+    """The synthesis target whose sources contain `top` (the TU's node step and the whole
+    unit have their own)."""
+    if top in (TU_TOP, RTU_TOP):
+        return {TU_TOP: TU_TARGET, RTU_TOP: RTU_TARGET}[top]
+    # a module is in the file of its name (rtl/README.md); the unit's blocks outside the IU's
+    # sources are synthesized with the unit's (their SRAMs as macro black boxes)
+    for target in (IU_TARGET, RTU_TARGET):
+        if any(p.stem == top for p in sources.sources(target)):
+            return target
+    return IU_TARGET

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from trisect._config import CONFIG
 from trisect.hw import results
 from trisect.hw.synth.analysis import area_floor, configured_iu, targets
 from trisect.outputs import write_text
@@ -36,6 +37,68 @@ def floor_markdown(floor: dict) -> list[str]:
                      f"{2 * f2['comb_um2'] / f1['comb_um2']:.3f} (at {mhz:.0f} MHz: "
                      f"{2 * f2['clock_um2'] / f1['clock_um2']:.3f}).")
     L.append("")
+    return L
+
+
+# the simulator's placement utilization (config/trisect.toml sim.placement_utilization)
+UTILIZATION = CONFIG["sim"]["placement_utilization"]
+UNIT_CLOCK_MHZ = 125.0   # the whole unit's logic clock target (docs/synthesis.md "The whole unit")
+
+
+def unit_markdown(data: dict) -> list[str]:
+    """The whole-unit entries (trisect_rtu with macro black boxes): per block, macros, total,
+    both timings, and the logic against the simulator's (IU + TU) / utilization estimate."""
+    L = []
+    for lib in results.library_keys(data):
+        for key, e in sorted(data[lib].items()):
+            if "macros" not in e or e.get("design") != "trisect_rtu":
+                continue
+            m, mt = e["macros"], e.get("macro_timing", {})
+            est = "; **estimated**: no OpenRAM macros of this library here, the SKY130 macros' LEF " \
+                "area" if m.get("estimated") else ""
+            L += [f"## The whole unit: {lib} {key}", "",
+                  f"`trisect_rtu` with every `trisect_sram` tiled from OpenRAM SKY130 macros, kept as "
+                  f"black boxes and priced at their LEF size ({m.get('area_source', 'LEF')}){est}. "
+                  "Logic = standard cells, raw (no placement utilization); per instance of the top, "
+                  "inclusive of its submodules. RTL digest "
+                  f"`{str(e.get('rtl_digest'))[:12]}`.", "",
+                  "| block | module | logic (mm2) | NAND2 eq | flops | share of logic | macros | macro area (mm2) |",
+                  "|---|---|---:|---:|---:|---:|---|---:|"]
+            rows = sorted(e["per_instance"].items(), key=lambda kv: -kv[1]["area_um2"])
+            nand2 = e["area_um2"] / e["nand2_eq"] if e["nand2_eq"] else 1.0
+            for inst, b in rows:
+                bm = b.get("macros", {})
+                kinds = ", ".join(f"{k} x {n}" for k, n in bm.get("per_type", {}).items()) or "-"
+                L.append(f"| {inst} | {b['module']} | {b['area_um2'] / 1e6:.4f} | "
+                         f"{b['area_um2'] / nand2:,.0f} | {b['flops']:,} | "
+                         f"{b['area_um2'] / e['area_um2'] * 100:.1f} % | {kinds} | "
+                         f"{bm.get('area_um2', 0.0) / 1e6:.3f} |")
+            L += [f"| **unit** | trisect_rtu | **{e['area_um2'] / 1e6:.3f}** | {e['nand2_eq']:,.0f} | "
+                  f"{e['flops']:,} | 100 % | {m['count']} macros | **{m['area_um2'] / 1e6:.3f}** |", "",
+                  f"Total (logic + macros): **{e['total_area_um2'] / 1e6:.3f} mm2** "
+                  f"(logic / {UTILIZATION} + macros: "
+                  f"{(e['area_um2'] / UTILIZATION + m['area_um2']) / 1e6:.3f} mm2).", ""]
+            cp = e["critical_path"]
+            L += [f"Fmax, macro pins unconstrained ({e.get('timing_macros', '')}): "
+                  f"**{e['fmax_mhz']:.1f} MHz** ({e['critical_path_ns']:.3f} ns), `{cp['from']}` -> "
+                  f"`{cp['to']}`, {cp['cells']} cells, through {' > '.join(cp.get('through', []))} "
+                  f"(>= {UNIT_CLOCK_MHZ:g} MHz: {'met' if e['fmax_mhz'] >= UNIT_CLOCK_MHZ else '**not met**'}).",
+                  ""]
+            if mt:
+                pc = mt["paths"]["critical_path"]
+                L += [f"Fmax with the macros' timing ({mt.get('note', '')}): **{mt['fmax_mhz']:.1f} MHz** "
+                      f"({mt['period_ns']:.3f} ns, limited by {mt['limited_by']}); worst setup path "
+                      f"{mt['paths']['critical_path_ns']:.3f} ns, `{pc['from']}` -> `{pc['to']}`, "
+                      f"through {' > '.join(pc.get('through', []))}.", ""]
+            iu, tu = data[lib].get("iu_fold2_cull1"), data[lib].get("tu_step")
+            if iu and tu:
+                s = iu["area_um2"] + tu["area_um2"]
+                L += [f"Against the simulator's estimate (IU + TU node step) / {UTILIZATION} = "
+                      f"({iu['area_um2'] / 1e6:.3f} + {tu['area_um2'] / 1e6:.3f}) / {UTILIZATION} = "
+                      f"{s / UTILIZATION / 1e6:.3f} mm2: the unit's logic / {UTILIZATION} is "
+                      f"{e['area_um2'] / UTILIZATION / 1e6:.3f} mm2 "
+                      f"({e['area_um2'] / s:.2f}x; raw {e['area_um2'] / 1e6:.3f} against "
+                      f"{s / 1e6:.3f} mm2).", ""]
     return L
 
 
@@ -90,6 +153,7 @@ def write_markdown(res_dir: Path) -> Path:
                 L.append(f"| {t['target']} | {t['measured']} | {t['goal']} | "
                          f"{'yes' if t['met'] else '**no**'} | {t['note']} |")
             L.append("")
+        L += unit_markdown(data)
         floor = area_floor(data, sweep)
         if floor:
             L += floor_markdown(floor)
