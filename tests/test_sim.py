@@ -340,6 +340,31 @@ def test_cli_sim(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.json", "d.png"]  # no temporary left
 
 
+@pytest.mark.parametrize("setting, value, why", [
+    ("cache.node.line_bytes", 32, "cache.node.line_bytes < 64 (a BVH node is one line)"),
+    ("cache.index.line_bytes", 16, "cache.index.line_bytes < 32 (a line is whole memory beats)"),
+    ("cache.vertex.line_bytes", 8, "cache.vertex.line_bytes < 32 (a line is whole memory beats)"),
+    ("cache.vertex.banks", 16, "cache.vertex.banks > its 8 sets (a bank holds whole sets)"),
+    ("cache.node.banks", 16, "cache.node.banks > its 8 sets (a bank holds whole sets)"),
+    ("sim.stack_entries", 3, "sim.stack_entries not a power of two"),
+    ("sim.stack_entries", 6, "sim.stack_entries not a power of two"),
+])
+def test_geometries_the_rtl_does_not_elaborate_are_simulator_only(setting, value, why):
+    """The limits of the RTL's blocks past what the simulator validates (trisect_cache,
+    trisect_sched, trisect_stack stop at elaboration on them): simulator only, so that
+    `trisect rtl frame` refuses them before a build; the values at the limit stay hardware."""
+    cfg = load_config(sets=parse_set([f"{setting}={value}"]))
+    assert simulator_only(cfg) == [f"{why} (not in the RTL unit)"]
+
+
+@pytest.mark.parametrize("setting, value", [
+    ("cache.node.line_bytes", 128), ("cache.index.line_bytes", 32), ("cache.vertex.banks", 8),
+    ("cache.node.banks", 8), ("sim.stack_entries", 8), ("sim.stack_entries", 1),
+])
+def test_geometries_at_the_rtl_limits_stay_hardware(setting, value):
+    assert simulator_only(load_config(sets=parse_set([f"{setting}={value}"]))) == []
+
+
 @pytest.mark.parametrize("argv, setting", [
     (["--config", "dual-tu"], "sim.traversal_units = 2 (the RTL has 1)"),
     (["--set", "sim.leaf_overlap=true"], "sim.leaf_overlap = true (the RTL has false)"),

@@ -25,6 +25,10 @@
 
 namespace trisect::sim {
 
+namespace {
+constexpr unsigned kBeatBytes = 32;  // MemDataWidth 256 of trisect_rtu
+}  // namespace
+
 std::string unit_engine_unsupported(const SimConfig& cfg) {
   if (cfg.sim.units != 1) return "sim.units > 1";
   if (cfg.sim.traversal_units != 1) return "sim.traversal_units > 1";
@@ -32,6 +36,17 @@ std::string unit_engine_unsupported(const SimConfig& cfg) {
   if (cfg.iu.cull && cfg.packet_rays() > 1 && cfg.packet_rays() > cfg.tu_latency())
     return "frustum culling (iu.cull with more rays per packet than the traversal latency)";
   if (cfg.sim.threads < 1 || cfg.sim.threads > 64) return "sim.threads outside 1..64";
+  // The geometry limits of the RTL's blocks beyond what the simulator validates (each is an
+  // elaboration error there: trisect_cache, trisect_sched, trisect_stack).
+  for (const auto& [name, c] : {std::pair<const char*, const CacheConfig&>{"cache.node", cfg.cache.node},
+                                {"cache.index", cfg.cache.index}, {"cache.vertex", cfg.cache.vertex}}) {
+    if (c.line_bytes < kBeatBytes)
+      return std::string(name) + ".line_bytes < " + std::to_string(kBeatBytes) + " (a line is whole memory beats)";
+    if (c.banks > cache_sets(c))
+      return std::string(name) + ".banks > its " + std::to_string(cache_sets(c)) + " sets (a bank holds whole sets)";
+  }
+  if (cfg.cache.node.line_bytes < 64) return "cache.node.line_bytes < 64 (a BVH node is one line)";
+  if (!std::has_single_bit(cfg.sim.stack_entries)) return "sim.stack_entries not a power of two";
   return "";
 }
 
@@ -41,7 +56,6 @@ using bits = fp::bits;
 using R = fp::RefArith;
 using H = fp::HostArith;
 
-constexpr unsigned kBeatBytes = 32;            // MemDataWidth 256
 constexpr std::uint64_t kImageBase = 0x10000;  // trisect.hw.frame IMAGE_BASE
 constexpr std::uint64_t kPage = 4096;
 constexpr unsigned kWrOrderDepth = 4;          // trisect_mem_port WrOrderDepth (default)
