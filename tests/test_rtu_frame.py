@@ -166,15 +166,38 @@ def test_harness_rejects_bad_options(exe, tmp_path):
 def test_cli_frame(exe, tmp_path):
     png, stats = tmp_path / "f.png", tmp_path / "f.json"
     p = subprocess.run([sys.executable, "-m", "trisect", "rtl", "frame", "--width", "16", "--height", "12",
-                        "-o", str(png), "--stats", str(stats), "--no-progress"],
+                        "-o", str(png), "--stats", str(stats), "--no-progress", "--against-sim"],
                        capture_output=True, text=True, timeout=600, cwd=ROOT)
     print(p.stdout[-1500:], p.stderr[-1500:])
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "0 differing pixels" in p.stdout
+    assert "0 differing pixels" in p.stdout and "all 17 quantities (cycles and every counter) equal" in p.stdout
     s = json.loads(stats.read_text())
     assert s["compare"]["differing_pixels"] == 0 and s["cycles"] > 0 and s["cycles_per_second"] > 0
     assert set(s["counters"]) >= {"CYCLES", "BUSY_CYCLES", "NODE_CACHE_HITS", "DRAM_READ_BYTES", "DRAM_WRITE_BYTES"}
+    sim = s["simulator"]
+    assert sim["equal"] and sim["values"]["cycles"] == {"rtl": s["cycles"], "sim": s["cycles"]}
+    assert set(sim["values"]) == {"cycles", *fr.SIM_COUNTERS} and len(fr.SIM_COUNTERS) == 16
     assert png.stat().st_size > 0
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--against-sim", "--backpressure", "20"], "--against-sim compares with the simulator's memory timing"),
+    (["--against-sim", "--reset-at", "100"], "drop --backpressure, --extra-latency, --reset-at"),
+])
+def test_cli_frame_refuses_before_building(argv, words, tmp_path):
+    """Options the simulator comparison cannot honour are refused at once with exit 2."""
+    p = subprocess.run([sys.executable, "-m", "trisect", "rtl", "frame", "--width", "8", "--height", "8", *argv],
+                       capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert p.returncode == 2 and words in p.stderr, p.stdout + p.stderr
+
+
+def test_cli_frame_refuses_a_geometry_the_rtl_does_not_build(tmp_path):
+    toml = tmp_path / "short-node-lines.toml"
+    toml.write_text("[cache.node]\nline_bytes = 32\n")
+    p = subprocess.run([sys.executable, "-m", "trisect", "rtl", "frame", "--width", "8", "--height", "8",
+                        "--config", str(toml)], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "the RTL does not implement cache.node.line_bytes < 64 (a BVH node is one line)" in p.stderr
 
 
 @pytest.mark.skipif(bool(os.environ.get("TRISECT_FRAME_EXE")), reason="the CLI builds the repository's RTL")

@@ -20,7 +20,7 @@ from trisect.cli import main
 from trisect.config import load_config, parse_set, simulator_only
 from trisect.errors import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 from trisect.hw import results, sources
-from trisect.hw.synth.designs import normalize_params, target_for
+from trisect.hw.synth.designs import RTU_TOP as RTU_DESIGN, normalize_params, rtu_config_params, target_for
 from trisect.meshgen import terrain_camera, terrain_mesh
 from trisect.scene import Scene
 from trisect.sim.area import sram_bits
@@ -156,19 +156,61 @@ def fake_results(tmp_path, monkeypatch):
     return put
 
 
+def _unit_entry(cfg: dict, fmax: float, logic_um2: float, macro_um2: float, limited_by: str) -> dict:
+    """A whole-unit entry as `trisect synth unit` writes it (the fields the simulator reads)."""
+    e = _entry(RTU_DESIGN, rtu_config_params(cfg), fmax + 20.0, logic_um2)
+    e["flops"] = 1000
+    e["macros"] = {"count": 3, "area_um2": macro_um2, "per_type": {"m": 3}}
+    e["per_instance"] = {"u_leaf": {"area_um2": logic_um2 * 0.75, "flops": 600,
+                                    "macros": {"count": 0, "area_um2": 0.0}},
+                         "u_node_cache": {"area_um2": logic_um2 * 0.25, "flops": 400,
+                                          "macros": {"count": 3, "area_um2": macro_um2}}}
+    e["macro_timing"] = {"fmax_mhz": fmax, "limited_by": limited_by}
+    return e
+
+
+def test_the_whole_units_synthesis_gives_clock_and_area(fake_results, capsys):
+    """With a synthesis of exactly this unit, its Fmax with the macros' timing is the clock and
+    its cells over the utilization plus its macros are the area, per block; without one the run
+    is refused naming `trisect synth unit` with the configuration's parameters, unless the
+    estimate is asked for (printed as such)."""
+    cfg = load_config()
+    fake_results({"rtu": _unit_entry(cfg, 101.5, 2.0e6, 5.0e6, "sky130_sram_x minimum_period 9 ns")})
+    hw = hardware(cfg)
+    assert hw.clock_mhz == 101.5 and not hw.estimated and "minimum_period" in hw.clock_source
+    entry = manifest.get_scene("default")
+    ev = evaluate(entry.load(), entry.camera(), cfg, 32, 24)
+    a, util = ev.area, cfg["sim"]["placement_utilization"]
+    assert not a["estimated"] and a["logic_mm2"] == pytest.approx(2.0 / util) and a["sram_mm2"] == 5.0
+    assert a["total_mm2"] == pytest.approx(2.0 / util + 5.0)
+    assert a["blocks"]["u_node_cache"]["sram_mm2"] == 5.0
+    assert ev.metrics["normalized_fps_per_mm2"] == pytest.approx(
+        ev.metrics["fps"] * 32 * 24 / (1024 * 768) / a["total_mm2"])
+    other = load_config(None, parse_set(["sim.threads=4"]))
+    with pytest.raises(results.MissingResult, match=r"trisect synth unit -P SimThreads=4 --lib sky130hd"):
+        hardware(other)
+    est = hardware(other, estimate=True)
+    assert est.estimated and est.clock_source.startswith("ESTIMATE") and est.clock_mhz == 123.4
+    assert main(["sim", "--no-progress", "--width", "32", "--height", "24", "--set", "sim.threads=4"]) == EXIT_USAGE
+    assert "trisect synth unit -P SimThreads=4" in capsys.readouterr().err
+    assert main(["sim", "--no-progress", "--width", "32", "--height", "24", "--set", "sim.threads=4",
+                 "--estimate"]) == EXIT_OK
+    assert "ESTIMATED" in capsys.readouterr().out
+
+
 def test_clock_and_area_come_from_the_matching_result(fake_results):
     cfg = load_config()
-    hw = hardware(cfg)
+    hw = hardware(cfg, estimate=True)
     assert hw.clock_mhz == 123.4 and "iu_fold2_cull1" in hw.clock_source and hw.has_area
     # A slower TU sets the unit's one clock.
     fake_results({"tu_step": _entry(TU_DESIGN, tu_params(cfg), 111.0, 250000.0)})
-    hw = hardware(cfg)
+    hw = hardware(cfg, estimate=True)
     assert hw.clock_mhz == 111.0 and "TU fmax" in hw.clock_source
     # --clock-mhz wins over the synthesis result; the areas stay.
-    hw = hardware(cfg, 50.0)
+    hw = hardware(cfg, 50.0, estimate=True)
     assert (hw.clock_mhz, hw.clock_source, hw.has_area) == (50.0, "--clock-mhz", True)
     entry = manifest.get_scene("default")
-    ev = evaluate(entry.load(), entry.camera(), cfg, 64, 48)
+    ev = evaluate(entry.load(), entry.camera(), cfg, 64, 48, estimate=True)
     a = ev.area
     util = cfg["sim"]["placement_utilization"]
     assert ev.cfg["sim"]["clock_mhz"] == 111.0 and ev.metrics["clock_mhz"] == 111.0
@@ -185,12 +227,12 @@ def test_other_pipeline_depths_have_no_borrowed_figures(fake_results):
     # 2-stage unit's clock.
     cfg = load_config(None, parse_set(["iu.add_stages=1"]))
     with pytest.raises(results.MissingResult, match="trisect synth"):
-        hardware(cfg)
-    hw = hardware(cfg, 90.0)
+        hardware(cfg, estimate=True)
+    hw = hardware(cfg, 90.0, estimate=True)
     assert hw.clock_mhz == 90.0 and not hw.has_area and "trisect synth" in hw.missing
     # Another tag width is another RTL parameter too.
     with pytest.raises(results.MissingResult):
-        hardware(load_config(None, parse_set(["iu.tag_bits=7"])))
+        hardware(load_config(None, parse_set(["iu.tag_bits=7"])), estimate=True)
 
 
 def test_cli_refuses_unsynthesized_configuration(fake_results, capsys, tmp_path):
@@ -208,10 +250,14 @@ def test_cli_refuses_unsynthesized_configuration(fake_results, capsys, tmp_path)
 
 
 def test_shipped_results_cover_the_default_configuration():
-    # The package's own results (src/trisect/data/results) hold the default IU and TU.
-    hw = hardware(load_config())
-    assert hw.has_area and hw.clock_mhz > 0
-    assert hw.iu["params"]["Fold"] == load_config()["iu"]["fold"]
+    # The package's own results (src/trisect/data/results) hold the default whole unit, and
+    # the default IU and TU the estimate is made of.
+    cfg = load_config()
+    hw = hardware(cfg)
+    assert hw.has_area and not hw.estimated and hw.clock_mhz == hw.unit["macro_timing"]["fmax_mhz"]
+    assert hw.unit["params"]["IuFold"] == cfg["iu"]["fold"] and hw.unit["params"]["SimThreads"] == cfg["sim"]["threads"]
+    est = hardware(load_config(None, parse_set(["sim.threads=4"])), estimate=True)
+    assert est.estimated and est.iu["params"]["Fold"] == cfg["iu"]["fold"]
 
 
 # ---- the budget --------------------------------------------------------------------------
@@ -446,7 +492,7 @@ def test_terrain_mesh_is_one_surface_at_every_tessellation():
 
 def test_paper_targets_say_by_how_much_and_why():
     area = {"total_mm2": 3.0, "logic_mm2": 2.0, "iu_logic_mm2": 0.8, "tu_logic_mm2": 0.6,
-            "placement_utilization": 0.7, "sram_mm2": 1.0}
+            "placement_utilization": 0.7, "sram_mm2": 1.0, "estimated": True}
     m = {"fps": 20.0, "normalized_fps_per_mm2": 20.0 * 0.25 / 3.0, "cycles": 10**6,
          "utilization": {"intersection": 0.80, "traversal": 0.9},
          "ratio_traversal_intersection_culling": [2.2, 1.0, 0.0], "external_mb_per_s": 300.0,
@@ -460,6 +506,15 @@ def test_paper_targets_say_by_how_much_and_why():
     assert "allows 2.27 mm^2, the unit is 3.00" in norm["note"] and "TU 0.600" in norm["note"]
     assert not t["IU utilization"]["met"] and "traversal:intersection = 2.20:1" in t["IU utilization"]["note"]
     assert not t["external bandwidth"]["met"] and t["simulation wall time"]["met"]
+    # from the whole unit's synthesis: the blocks that take the area and what limits the clock
+    res[0].update(clock_source="whole-unit Fmax ...; limited by critical path", area={
+        "total_mm2": 3.0, "logic_mm2": 2.0, "sram_mm2": 1.0, "estimated": False, "blocks": {
+            "u_leaf": {"logic_mm2": 0.9, "sram_mm2": 0.1}, "u_iu": {"logic_mm2": 0.7, "sram_mm2": 0.0},
+            "u_node_cache": {"logic_mm2": 0.1, "sram_mm2": 0.5}, "u_mem": {"logic_mm2": 0.01, "sram_mm2": 0.0}}})
+    m["clock_mhz"] = 101.0
+    note = {x["target"]: x for x in paper.conference_targets(res)}["normalized fps/mm^2"]["note"]
+    assert "largest blocks u_leaf 0.90 logic + 0.10 SRAM, u_iu 0.70" in note and "u_mem" not in note
+    assert "clock 101.0 MHz (whole-unit Fmax ...; limited by critical path)" in note
     # without a synthesis result the area target is not checked, never passed
     res[0].update(area=None, area_missing="no synthesis result for trisect_iu")
     t = {x["target"]: x for x in paper.conference_targets(res)}

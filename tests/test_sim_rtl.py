@@ -148,18 +148,6 @@ def test_iu_timed_stream_same_cycles_as_rtl(fold, tmp_path):
 needs_frame = pytest.mark.skipif(not (ROOT / "rtl" / "trisect_rtu.sv").exists() or "sim_rtu" not in sources.targets(),
                                  reason="the RTL top rtl/trisect_rtu.sv and its core-file target sim_rtu do not exist")
 
-# The unit's counter registers and the simulator's statistics of the same quantity.
-COUNTERS = {
-    "NODE_CACHE_HITS": "node_cache.hits", "NODE_CACHE_MISSES": "node_cache.misses",
-    "NODE_CACHE_BANK_CONFLICTS": "node_cache.bank_conflicts",
-    "INDEX_CACHE_HITS": "index_cache.hits", "INDEX_CACHE_MISSES": "index_cache.misses",
-    "INDEX_CACHE_BANK_CONFLICTS": "index_cache.bank_conflicts",
-    "VERTEX_CACHE_HITS": "vertex_cache.hits", "VERTEX_CACHE_MISSES": "vertex_cache.misses",
-    "VERTEX_CACHE_BANK_CONFLICTS": "vertex_cache.bank_conflicts",
-    "DRAM_READ_BYTES": "dram.read_bytes", "DRAM_WRITE_BYTES": "dram.write_bytes",
-    "TU_STEPS": "tu.steps", "IU_TESTS": "iu.tests", "IU_CULLS": "iu.culls",
-    "RAYS": "raygen.rays", "RESULT_HITS": "result.hits",
-}
 
 # fold1 is a second build of the unit (minutes cold): with TRISECT_FULL_TESTS=1 only.
 CASES = [("default", "default", 32, 24), ("office", "default", 32, 24), ("bunny", "default", 32, 16),
@@ -174,11 +162,7 @@ def _frame_compare(scene_name: str, config: str | None, w: int, h: int):
     run = fr.run_frame(trisect.Scene.from_mesh(mesh), camera, w, h, params=params, dram=fr.dram_timing(cfg),
                        exe=fr.build_frame(params, **QUIET), label=f"test_sim_rtl_{scene_name}_{config}", **QUIET)
     assert run.status == "done" and run.result["pass"], run.result.get("first_mismatch")
-    sim = simulate(mesh, camera, cfg, w, h)["stats"]
-    rtl = run.result["counters"]
-    got = {"cycles": (run.result["cycles"], sim["cycles"])}
-    got.update({k: (rtl[k], sim[v]) for k, v in COUNTERS.items()})
-    return got
+    return fr.against_simulator(run, simulate(mesh, camera, cfg, w, h)["stats"])
 
 
 @needs_frame

@@ -57,7 +57,7 @@ def coverage(hit: np.ndarray) -> float:
 
 
 def simulate_scene(name: str, cfg: dict, width: int, height: int, *, clock_mhz: float | None, budget: Budget,
-                   embree: bool, repeat: int, log: Callable[[str], None]) -> dict:
+                   embree: bool, repeat: int, log: Callable[[str], None], estimate: bool = False) -> dict:
     """One scene: the evaluation, `repeat` runs for the timing median (each must give the
     same frame), and optionally embreex's single-thread time for the same rays."""
     entry = manifest.get_scene(name)
@@ -66,7 +66,7 @@ def simulate_scene(name: str, cfg: dict, width: int, height: int, *, clock_mhz: 
     load_s = time.perf_counter() - t0
     cam = entry.camera()
     p = prepare(cfg, workload(mesh, cam, width, height), width, height, clock_mhz=clock_mhz, budget=budget,
-                what=f"scene {name}")
+                what=f"scene {name}", estimate=estimate)
     ev: Evaluation = run_prepared(p, mesh, cam, width, height)
     r = ev.result
     walls = [r["sim_seconds"]]
@@ -109,7 +109,12 @@ def markdown(results: list[dict], cfg_name: str, targets: list[dict], width: int
     area, m0 = first["area"], first["metrics"]
     L = [f"# trisect vs the paper: six scenes at {width}x{height} (`trisect bench paper`)", "",
          f"Configuration `{cfg_name}`; clock {m0['clock_mhz']:.1f} MHz ({first['clock_source']}). "]
-    if area:
+    if area and not area["estimated"]:
+        L[-1] += (f"Area {area['total_mm2']:.3f} mm^2 = logic {area['logic_mm2']:.3f} (standard cells "
+                  f"{area['logic_cells_mm2']:.3f} / placement utilization {area['placement_utilization']}) + "
+                  f"SRAM {area['sram_mm2']:.3f} ({area['sram_macros']} macros at their LEF area), from the "
+                  f"{area['area_source']}.")
+    elif area:
         L[-1] += (f"Area {area['total_mm2']:.3f} mm^2 = logic {area['logic_mm2']:.3f} ({area['area_source']}; "
                   f"placement utilization {area['placement_utilization']}) + SRAM {area['sram_mm2']:.3f} "
                   f"(caches {sum(area['cache_bits']):,} bits at {area['sram_um2_per_bit']} um^2/bit, stacks and "
@@ -211,9 +216,16 @@ def conference_targets(results: list[dict]) -> list[dict]:
     else:
         n = m["normalized_fps_per_mm2"]
         # why: the area this frame rate allows against the unit's area and what it is made of
-        why = (f"; at {m['fps']:.2f} fps the target allows {a['total_mm2'] * n / TARGET_NORM:.2f} mm^2, the unit is "
-               f"{a['total_mm2']:.2f} (logic {a['logic_mm2']:.2f} = (IU {a['iu_logic_mm2']:.3f} + TU "
-               f"{a['tu_logic_mm2']:.3f}) / {a['placement_utilization']}, SRAM {a['sram_mm2']:.2f})")
+        allowed = f"; at {m['fps']:.2f} fps the target allows {a['total_mm2'] * n / TARGET_NORM:.2f} mm^2, the unit is "
+        if a["estimated"]:
+            why = (f"{allowed}{a['total_mm2']:.2f} ESTIMATED (logic {a['logic_mm2']:.2f} = (IU {a['iu_logic_mm2']:.3f} "
+                   f"+ TU {a['tu_logic_mm2']:.3f}) / {a['placement_utilization']}, SRAM {a['sram_mm2']:.2f})")
+        else:  # the blocks that take the area, and what limits the clock
+            big = sorted(a["blocks"].items(), key=lambda kv: -(kv[1]["logic_mm2"] + kv[1]["sram_mm2"]))[:3]
+            why = (f"{allowed}{a['total_mm2']:.2f} (logic {a['logic_mm2']:.2f}, SRAM macros {a['sram_mm2']:.2f}); "
+                   "largest blocks " + ", ".join(f"{b} {v['logic_mm2']:.2f} logic + {v['sram_mm2']:.2f} SRAM"
+                                                 for b, v in big)
+                   + f"; clock {m['clock_mhz']:.1f} MHz ({conf['clock_source']})")
         out.append({"target": "normalized fps/mm^2", "measured": f"{n:.3f}", "goal": goal, "met": n >= TARGET_NORM,
                     "note": f"{n / TARGET_NORM:.2f}x of the target" + ("" if n >= TARGET_NORM else why)})
     iu = m["utilization"]["intersection"]
@@ -229,7 +241,7 @@ def conference_targets(results: list[dict]) -> list[dict]:
 
 
 def run(scenes: list[str], cfg: dict, width: int, height: int, *, clock_mhz: float | None, budget: Budget,
-        embree: bool, repeat: int, log: Callable[[str], None]) -> dict:
+        embree: bool, repeat: int, log: Callable[[str], None], estimate: bool = False) -> dict:
     """Every scene of `scenes` whose data is present (conference `repeat` times for the
     timing); the synthesis lookup happens before any scene is loaded."""
     if repeat < 1:
@@ -237,7 +249,7 @@ def run(scenes: list[str], cfg: dict, width: int, height: int, *, clock_mhz: flo
     for n in scenes:
         if n not in PAPER:
             raise ValueError(f"unknown scene {n!r} (the paper's six: {', '.join(SCENES)})")
-    hw = hardware(cfg, clock_mhz)
+    hw = hardware(cfg, clock_mhz, estimate=estimate)
     log(f"trisect bench paper: {width}x{height}, clock {hw.clock_mhz:.1f} MHz ({hw.clock_source})")
     results, missing = [], []
     for n in scenes:
@@ -247,5 +259,5 @@ def run(scenes: list[str], cfg: dict, width: int, height: int, *, clock_mhz: flo
             log(f"  {n:11s} SKIPPED: {e.path} not found")
             continue
         results.append(simulate_scene(n, cfg, width, height, clock_mhz=clock_mhz, budget=budget, embree=embree,
-                                      repeat=repeat if n == "conference" else 1, log=log))
+                                      repeat=repeat if n == "conference" else 1, log=log, estimate=estimate))
     return {"results": results, "missing": missing, "targets": conference_targets(results), "paper": PAPER}

@@ -13,6 +13,7 @@ from trisect.bench import embree, fp, paper
 from trisect.cli.args import add_command, image_size, thread_count
 from trisect.cli.sim import (
     BUDGET_HELP,
+    add_estimate_option,
     add_simulation_options,
     budget_of,
     check_output_dirs,
@@ -78,7 +79,7 @@ def run_paper(args) -> int:
     names = [s.strip() for s in args.scenes.split(",") if s.strip()]
     try:
         rep = paper.run(names, cfg, args.width, args.height, clock_mhz=args.clock_mhz, budget=budget_of(args),
-                        embree=not args.no_embree, repeat=args.repeat, log=print)
+                        embree=not args.no_embree, repeat=args.repeat, log=print, estimate=args.estimate)
     except ValueError as exc:
         raise UserError(str(exc)) from None
     except RuntimeError as exc:
@@ -145,4 +146,5 @@ def register(sub) -> None:
     q.add_argument("--no-embree", action="store_true", help="skip the embreex timing of the same rays")
     q.add_argument("--repeat", type=int, default=3, help="runs of conference for the timing median (default 3)")
     add_simulation_options(q)
+    add_estimate_option(q)
     q.set_defaults(func=run_paper)

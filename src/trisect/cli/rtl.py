@@ -14,6 +14,7 @@ harness run leaves its log and JSON result in build/rtl/runs/.
 from __future__ import annotations
 
 import argparse
+import copy
 import sys
 import time
 from pathlib import Path
@@ -28,6 +29,7 @@ from trisect.hw import frame as fr
 from trisect.render import resolve
 from trisect.scene import Scene
 from trisect.sim.hardware import hardware
+from trisect.sim.run import simulate
 
 MAX_STAGES = 6  # deepest pipeline the --stages option accepts per FP unit
 MAX_SEED = 2**64 - 1  # the harnesses' seeds are uint64
@@ -176,6 +178,8 @@ FRAME_EPILOG = """examples:
   trisect rtl frame conference --stats conf.json -o conf_rtl.png
   trisect rtl frame --config tiny-caches --backpressure 30 --extra-latency 40
   trisect rtl frame --reset-at 5000              reset mid-frame, restart: the same records
+  trisect rtl frame office --width 128 --height 96 --config fold1 --against-sim
+                                                 cycles and counters equal to trisect sim
   trisect rtl frame --width 32 --height 24 --wave 0:2000 --wave-file f.fst
 
 Outputs are written only when the run is complete (temporary files renamed into place); Ctrl-C
@@ -200,6 +204,10 @@ def _register_frame(sub) -> None:
     f.add_argument("-o", "--output", metavar="PNG", help="output image from the unit's records (default: SCENE_rtl.png)")
     f.add_argument("--stats", metavar="JSON", help="write every counter, cycles, cycles/s and the comparison as JSON")
     f.add_argument("--no-compare", action="store_true", help="do not render the reference frame")
+    f.add_argument("--against-sim", action="store_true",
+                   help="also run trisect sim on the same frame at the same DRAM timing and compare the cycles and "
+                        "every counter both report (exit 1 if any differs); not with AXI jitter, --reset-at or "
+                        "DRAM overrides, which the simulator does not model")
     f.add_argument("--clock-mhz", type=float, metavar="F", help="unit clock for the DRAM timing in cycles "
                    "(default: the synthesized clock trisect sim uses for this configuration)")
     f.add_argument("--dram-latency", type=int_in(1, 10**7), metavar="CYCLES", help="DRAM latency in cycles (overrides)")
@@ -236,10 +244,14 @@ def _cmd_frame(args) -> int:
     if only:
         raise UserError(f"configuration {args.config}: the RTL does not implement {'; '.join(only)} "
                         "(simulator only: use trisect sim)")
+    if args.against_sim and (args.backpressure or args.extra_latency or args.reset_at or args.dram_latency
+                             or args.dram_bytes_per_cycle):
+        raise UserError("--against-sim compares with the simulator's memory timing: drop --backpressure, "
+                        "--extra-latency, --reset-at, --dram-latency and --dram-bytes-per-cycle")
     params = fr.parameters_for(cfg)
     # The DRAM's ns and GB/s in cycles of the unit clock trisect sim uses (the synthesized
     # fmax), so that the two count the same cycles.
-    clock = args.clock_mhz or hardware(cfg).clock_mhz
+    clock = args.clock_mhz or hardware(cfg, estimate=True).clock_mhz
     lat, cap = fr.dram_timing(cfg, clock)
     if args.dram_latency:
         lat = args.dram_latency
@@ -282,11 +294,19 @@ def _cmd_frame(args) -> int:
         ref = scene.render(camera, W, H)
         cmp = fr.compare(run, ref, camera.frame(W, H))
         ref_s = time.perf_counter() - t0
+    against = None
+    if args.against_sim and res["status"] == "done":
+        t0 = time.perf_counter()
+        at_clock = copy.deepcopy(cfg)
+        at_clock["sim"]["clock_mhz"] = float(clock)  # the clock the frame's DRAM timing came from
+        against = fr.against_simulator(run, simulate(mesh, camera, at_clock, W, H)["stats"])
+        sim_s = time.perf_counter() - t0
     with outputs.atomic_group() as group:
         if run.records is not None:
             shade.save_png(shade.shade(fr.as_frame(run, scene, camera), scene), group.path(out), atomic=False)
         if args.stats:
-            outputs.write_json(group.path(args.stats), fr.stats_json(run, cmp, label, params, args.config, (lat, cap)))
+            outputs.write_json(group.path(args.stats), fr.stats_json(run, cmp, label, params, args.config, (lat, cap),
+                                                                      against))
     c = res["counters"]
     status = res["status"] + (f" {run.error}" if res["status"] == "error" else "")
     print(f"{label}: {status} in {res['cycles']:,} cycles (busy {c.get('BUSY_CYCLES', 0):,}); "
@@ -311,6 +331,17 @@ def _cmd_frame(args) -> int:
                   f"triangle {e['unit']['triangle']} (BVH {e['unit']['bvh_triangle']:#x}); render hit={e['render']['hit']} "
                   f"t={e['render']['t']!r} u={e['render']['u']!r} v={e['render']['v']!r} triangle {e['render']['triangle']}")
         bad |= cmp.differing > 0
+    if against is not None:
+        differ = {k: v for k, v in against.items() if v[0] != v[1]}
+        print(f"against trisect sim ({sim_s:.1f} s): cycles {against['cycles'][0]:,} / {against['cycles'][1]:,}; "
+              + (f"{len(differ)} of {len(against)} quantities differ:" if differ
+                 else f"all {len(against)} quantities (cycles and every counter) equal"))
+        for k, (a, b) in differ.items():
+            print(f"  {k}: rtl {a:,} sim {b:,} ({b - a:+,})")
+        bad |= bool(differ)
+    elif args.against_sim:
+        print("against trisect sim: not compared (the frame did not finish)")
+        bad = True
     files = (([str(out)] if run.records is not None else []) + ([args.stats] if args.stats else [])
              + ([args.wave_file or f"{label}_rtl.fst"] if wave else []))
     print(f"-> {', '.join(files) or 'no output'}; harness log {run.log}")

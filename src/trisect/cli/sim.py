@@ -66,13 +66,20 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", default=[],
                    help="override one configuration value (repeatable), e.g. --set sim.threads=16")
     p.add_argument("--clock-mhz", type=positive_float, metavar="F",
-                   help="unit clock; default: the synthesized fmax of the simulated IU and TU (required "
-                        "when there is no synthesis result; areas are then not reported)")
+                   help="unit clock; default: the synthesized Fmax of the whole unit this configuration "
+                        "describes (trisect synth unit); without that result the clock must be given here "
+                        "(no area is then reported) or estimated (--estimate)")
     p.add_argument("--max-cycles", type=positive_float, default=DEFAULT_MAX_CYCLES, metavar="N",
                    help="refuse a run estimated above N simulated cycles (default %(default).0e)")
     p.add_argument("--max-memory-gb", type=positive_float, default=DEFAULT_MAX_MEMORY_GB, metavar="GB",
                    help="refuse a run estimated above GB of memory (default %(default)g)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def add_estimate_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--estimate", action="store_true",
+                   help="when no synthesis of this whole unit exists, use the estimate: the clock of the "
+                        "synthesized IU and TU node step, the area modelled around them (printed as ESTIMATE)")
 
 
 def budget_of(args) -> Budget:
@@ -117,10 +124,10 @@ def run(args) -> int:
     check_output_dirs(args.output, args.stats)
     W, H = args.width, args.height
     try:
-        hardware(cfg, args.clock_mhz)  # refuse a missing synthesis result before loading anything
+        hardware(cfg, args.clock_mhz, estimate=args.estimate)  # refuse a missing result before loading anything
         mesh, camera, label = resolve(args.scene, args.camera)
         prepared = prepare(cfg, workload(mesh, camera, W, H), W, H, clock_mhz=args.clock_mhz,
-                           budget=budget_of(args))
+                           budget=budget_of(args), estimate=args.estimate)
         bar, cb = progress_bar(label, args.no_progress)
         try:
             ev = run_prepared(prepared, mesh, camera, W, H, cb)
@@ -165,4 +172,5 @@ def register(sub) -> None:
     p.add_argument("--stats", metavar="JSON", help="write every counter, the metrics, config and area as JSON")
     p.add_argument("--list-configs", action="store_true", help="list the named configurations, then exit")
     add_simulation_options(p)
+    add_estimate_option(p)
     p.set_defaults(func=run)

@@ -20,7 +20,9 @@ Modes:
            latency per depth + PNG
   gatesim  gate-level equivalence: Verilator on the mapped SKY130 netlist with cell models
            generated from the liberty, driven by the RTL co-simulation harness against the
-           C++ model
+           C++ model; --design unit: the whole unit's netlist (SRAM macros as behavioural
+           models) renders the default scene at 32x24, every pixel against trisect render,
+           cycles and counters against the RTL
   report   rewrite synth.md from the JSON files
 """
 from __future__ import annotations
@@ -41,7 +43,9 @@ from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, MULT_STYL
                                       configured_iu_name, default_params, iu_design, make_design,
                                       rtu_design, tu_design)
 from trisect.hw.synth.flow import Flow, run_designs_on
-from trisect.hw.synth.gatesim import gatesim_design, gatesim_names, run_gatesim
+from trisect.hw.synth.gatesim import UNIT, gatesim_design, gatesim_names, run_gatesim, run_unit_frame
+
+UNIT_FRAME = (32, 24)  # gatesim --design unit: the default scene at this size
 from trisect.hw.synth.library import load_libraries
 from trisect.hw.synth.plots import plot_depth, plot_sweep
 from trisect.hw.synth.process import fmt_time, say
@@ -291,14 +295,23 @@ def _run_depth(flow, args, repo, out) -> int:
 
 
 def _run_gatesim(flow, args, repo, out) -> int:
-    gs = gatesim_design(args.design, args.mult)
-    r = run_gatesim(flow, gs, args.vectors, args.seed)
-    say(f"  gate-level {r['design']}: {r['vectors']} vectors, {r['mismatches']} mismatches "
-        f"-> {'PASS' if r['passed'] else 'FAIL'} (seed {r['seed']}, log {r.pop('log')})")
+    if args.design == UNIT:
+        w, h = UNIT_FRAME
+        r = run_unit_frame(flow, w, h)
+        say(f"  gate-level unit: {r['scene']} {w}x{h} {r['status']} in {r['cycles']:,} cycles (RTL "
+            f"{r['rtl_cycles']:,}), {r['mismatches']} of {r['vectors']} pixels differ from trisect render, "
+            f"counters differing from the RTL: {', '.join(r['counters_differ']) or 'none'} -> "
+            f"{'PASS' if r['passed'] else 'FAIL'} ({r['wall_seconds']} s, log {r.pop('log')})")
+    else:
+        gs = gatesim_design(args.design, args.mult)
+        r = run_gatesim(flow, gs, args.vectors, args.seed)
+        say(f"  gate-level {r['design']}: {r['vectors']} vectors, {r['mismatches']} mismatches "
+            f"-> {'PASS' if r['passed'] else 'FAIL'} (seed {r['seed']}, log {r.pop('log')})")
     if not r["passed"] and r.get("first_mismatch"):
         say(f"  first mismatch: {r['first_mismatch']}")
     r["git"] = results.git_state(repo)
-    r["command"] = (f"trisect synth gatesim --design {args.design} --vectors {args.vectors} "
+    r["command"] = (f"trisect synth gatesim --design {UNIT}{_opts(args)}" if args.design == UNIT else
+                    f"trisect synth gatesim --design {args.design} --vectors {args.vectors} "
                     f"--seed {args.seed}{_opts(args)}")
     g = results.load("gatesim.json", out)
     # a run without a digest (from before the result store) cannot be matched to any RTL
@@ -347,6 +360,7 @@ EPILOG = """examples:
   trisect synth sweep --units mul,add,rec --stages 0,1,2,3,4
   trisect synth depth --depths 1/1/1,2/2/3 --jobs 2   whole-IU pipeline depth
   trisect synth gatesim --design fp --vectors 100000
+  trisect synth gatesim --design unit           the whole unit's netlist renders a 32x24 frame
   trisect synth report                          rewrite synth.md from the JSON files
 
 exit codes: 0 ok, 1 a tool failed or gate-level mismatches, 2 bad input, 130 interrupted."""

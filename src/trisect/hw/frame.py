@@ -134,10 +134,11 @@ def stack_bytes(params: dict[str, int]) -> int:
 
 
 def build_frame(params: dict[str, int] | None = None, *, trace: bool = False, sv: list[Path] | None = None,
-                log=print) -> Path:
-    """The harness for the unit with -G `params`, cached in build/rtl/frame_<key>; `trace`
-    adds FST waveforms (--trace-fst). `sv` replaces the target's SystemVerilog (e.g. a stub).
-    Optimized (-O3): a frame runs millions of cycles."""
+                netlist: bool = False, name: str | None = None, log=print) -> Path:
+    """The harness for the unit with -G `params`, cached in build/rtl/frame_<key> (or
+    build/rtl/`name`); `trace` adds FST waveforms (--trace-fst). `sv` replaces the target's
+    SystemVerilog (a stub, or with `netlist` a gate-level netlist, compiled unoptimized).
+    Otherwise optimized (-O3): a frame runs millions of cycles."""
     params = dict(sorted((params or {}).items()))
     if TARGET not in sources.targets() and sv is None:
         raise UserError(f"rtl/trisect.core has no target {TARGET} (the RTL top {TOP} and its file list)")
@@ -147,7 +148,8 @@ def build_frame(params: dict[str, int] | None = None, *, trace: bool = False, sv
     what = ", ".join(f"{k}={v}" for k, v in params.items()) or "configured parameters"
     log(f"  the unit's frame harness ({what}{', FST' if trace else ''}; a few minutes to build the first time)")
     try:
-        return verilator.build(f"frame_{key}", TARGET, params=params, defines=defines, sv=sv, top=TOP, opt="-O3",
+        return verilator.build(name or f"frame_{key}", TARGET, params=params, defines=defines, sv=sv, top=TOP,
+                               opt="-O0" if netlist else "-O3", netlist=netlist,
                                flags=["-Wno-lint", "-Wno-style", *(["--trace-fst", "--trace-structs"] if trace else [])],
                                ldflags="-lz" if trace else "", log=log)
     except ToolFailed as exc:
@@ -454,8 +456,22 @@ def as_frame(run: FrameRun, scene, camera):
                  seconds=run.seconds)
 
 
+# The unit's counter registers and the simulator's statistics of the same quantity (each
+# counter's `stat` in config/registers.toml; BUSY_CYCLES is the frame's cycles, compared apart).
+SIM_COUNTERS = {name: c["stat"] for name, c in _regs.COUNTERS.items() if c["stat"] and c["source"] == "input"}
+
+
+def against_simulator(run: FrameRun, sim_stats: dict) -> dict[str, tuple[int, int]]:
+    """{quantity: (RTL, simulator)}: the frame's cycles and every counter both report, from
+    the run and from `trisect sim`'s statistics of the same frame at the same DRAM timing."""
+    rtl = run.result["counters"]
+    out = {"cycles": (int(run.result["cycles"]), int(sim_stats["cycles"]))}
+    out.update({k: (int(rtl[k]), int(sim_stats[v])) for k, v in SIM_COUNTERS.items()})
+    return out
+
+
 def stats_json(run: FrameRun, cmp: Comparison | None, label: str, params: dict[str, int], config: str | None,
-               dram: tuple[int, int]) -> dict:
+               dram: tuple[int, int], simulator: dict[str, tuple[int, int]] | None = None) -> dict:
     """The --stats JSON: every counter, cycles, cycles per second, the comparison."""
     r = run.result
     out = {"scene": label, "width": run.width, "height": run.height, "config": config or "default",
@@ -469,5 +485,8 @@ def stats_json(run: FrameRun, cmp: Comparison | None, label: str, params: dict[s
         out["compare"] = {"pixels": cmp.pixels, "differing_pixels": cmp.differing, "not_written": cmp.not_written,
                           "hit_differs": cmp.hit_differs, "triangle_differs": cmp.triangle_differs,
                           "t_differs": cmp.t_differs, "uv_differs": cmp.uv_differs, "examples": cmp.examples}
+    if simulator is not None:
+        out["simulator"] = {"equal": all(a == b for a, b in simulator.values()),
+                            "values": {k: {"rtl": a, "sim": b} for k, (a, b) in simulator.items()}}
     return out
 

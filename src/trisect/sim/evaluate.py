@@ -10,8 +10,8 @@ from trisect.camera import Camera
 from trisect.config import base_config, validate
 from trisect.errors import UserError
 from trisect.mesh import Mesh
-from trisect.sim.area import area_model
-from trisect.sim.budget import Budget, Estimate, Workload, estimate, workload
+from trisect.sim.area import area_model, unit_area
+from trisect.sim.budget import Budget, Estimate, Workload, estimate as budget_estimate, workload
 from trisect.sim.hardware import LIB, Hardware, hardware
 from trisect.sim.metrics import metrics, normalized_fps_per_mm2
 from trisect.sim.run import Progress, simulate
@@ -36,17 +36,19 @@ class Prepared:
 
 
 def prepare(cfg: dict, work: Workload, width: int, height: int, *, clock_mhz: float | None = None,
-            budget: Budget | None = None, lib: str = LIB, what: str = "the run") -> Prepared:
-    """Everything that can refuse a run, before it starts: the synthesis lookup (MissingResult),
-    the clock's range, the budget (BudgetExceeded)."""
+            budget: Budget | None = None, lib: str = LIB, what: str = "the run",
+            estimate: bool = False) -> Prepared:
+    """Everything that can refuse a run, before it starts: the synthesis lookup (MissingResult;
+    `estimate` allows the estimated clock and area, trisect.sim.hardware), the clock's range,
+    the budget (BudgetExceeded)."""
     if cfg["sim"]["clock_mhz"] != base_config()["sim"]["clock_mhz"]:
         raise UserError("sim.clock_mhz is the unit clock: it comes from the synthesis results, or from "
                         "--clock-mhz; it cannot be set in a configuration")
     cfg = copy.deepcopy(cfg)
-    hw = hardware(cfg, clock_mhz, lib)
+    hw = hardware(cfg, clock_mhz, lib, estimate=estimate)
     cfg["sim"]["clock_mhz"] = hw.clock_mhz  # the core turns the DRAM's ns and GB/s into cycles with it
     validate(cfg, "--clock-mhz" if clock_mhz is not None else "unit clock")
-    est = estimate(work, cfg, width, height)
+    est = budget_estimate(work, cfg, width, height)
     (budget or Budget()).check(est, what)
     return Prepared(cfg, hw, est)
 
@@ -57,17 +59,20 @@ def run_prepared(p: Prepared, mesh: Mesh, camera: Camera, width: int, height: in
     m = metrics(r, p.cfg, p.hardware.clock_mhz, width, height)
     area = None
     if p.hardware.has_area:
-        area = area_model(p.cfg, tuple(r["cache_bits"]), p.hardware.iu, p.hardware.tu)
+        area = (unit_area(p.cfg, p.hardware.unit) if p.hardware.unit is not None
+                else area_model(p.cfg, tuple(r["cache_bits"]), p.hardware.iu, p.hardware.tu))
         m["normalized_fps_per_mm2"] = normalized_fps_per_mm2(m["fps"], width, height, area["total_mm2"])
     return Evaluation(p.cfg, p.hardware, p.estimate, r, m, area)
 
 
 def evaluate(mesh: Mesh, camera: Camera, cfg: dict, width: int, height: int, *,
              clock_mhz: float | None = None, budget: Budget | None = None, lib: str = LIB,
-             progress: Progress | None = None, work: Workload | None = None) -> Evaluation:
+             progress: Progress | None = None, work: Workload | None = None,
+             estimate: bool = False) -> Evaluation:
     """prepare + run_prepared; `work` (trisect.sim.budget.workload of this view) is measured
     when not given."""
     if work is None:
         work = workload(mesh, camera, width, height)
-    return run_prepared(prepare(cfg, work, width, height, clock_mhz=clock_mhz, budget=budget, lib=lib),
+    return run_prepared(prepare(cfg, work, width, height, clock_mhz=clock_mhz, budget=budget, lib=lib,
+                                estimate=estimate),
                         mesh, camera, width, height, progress)

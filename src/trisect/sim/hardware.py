@@ -1,24 +1,30 @@
-"""The unit's clock and block areas, from the synthesis results of exactly the RTL the
-simulated configuration describes (trisect.hw.results): the intersection unit
-`trisect_iu` with the configuration's Fold, Cull, pipeline depths and tag width, and the
-traversal unit's node step `trisect_tu_step` with its own.
+"""The unit's clock and area, from the synthesis results of exactly the RTL the simulated
+configuration describes (trisect.hw.results).
 
-A configuration the RTL does not implement (trisect.config.simulator_only: several traversal
-units, several units on one bus, leaf overlap) is simulator only: its cycles are simulated at
-the datapaths' clock, but no area and no normalized figure is reported for it.
+The unit's own synthesis comes first: `trisect_rtu` with every parameter the configuration
+sets (trisect synth unit), whose clock is its Fmax with the SRAM macros' datasheet timing and
+whose area is its logic (over the placement utilization) plus its macros at their LEF area.
+Without that result the run is refused with the command that produces it, unless the caller
+asks for the estimate (`--estimate`, and every point of a sweep): the clock is then the lower
+of the synthesized fmax of the intersection unit `trisect_iu` and of the traversal unit's node
+step `trisect_tu_step` with the configuration's parameters, and the area is modelled around
+them (trisect.sim.area.area_model), printed as estimated.
 
-Without a matching result there is no clock: the lookup's MissingResult (which names the
-`trisect synth` command that produces the entry) is raised, unless the user gives the clock
-(--clock-mhz); then the areas are absent and the report says so. Never a placeholder, never the
-figure of another configuration.
+A configuration the RTL does not implement (trisect.config.simulator_only) is simulator only:
+its cycles are simulated at the datapaths' clock, but no area and no normalized figure is
+reported for it. `--clock-mhz` sets the clock; the area is then reported only when a result
+matches. Never a placeholder, never the figure of another configuration.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from trisect._config import CONFIG
 from trisect.config import simulator_only
-from trisect.hw.results import MissingResult, lookup
-from trisect.hw.synth.designs import IU_TOP as IU_DESIGN, TU_TOP as TU_DESIGN, rtl_params
+from trisect.hw.frame import unit_parameters
+from trisect.hw.results import MissingResult, load, lookup, rtl_available
+from trisect.hw.synth.designs import IU_TOP as IU_DESIGN, RTU_TOP as UNIT_DESIGN, TU_TOP as TU_DESIGN
+from trisect.hw.synth.designs import rtl_params, rtu_config_params
 
 LIB = "sky130hd"  # the library of the area model (130 nm, as the paper's Table 3)
 
@@ -37,29 +43,78 @@ def tu_params(cfg: dict) -> dict:
 class Hardware:
     clock_mhz: float
     clock_source: str
-    iu: dict | None         # the synthesis entries; None when --clock-mhz stood in for them
+    iu: dict | None         # the datapaths' synthesis entries (the estimate's basis)
     tu: dict | None
-    missing: str | None     # why there are no areas (the lookup's message), else None
+    missing: str | None     # why there is no area (the lookup's message), else None
     simulator_only: tuple[str, ...] = ()  # settings the RTL does not implement
+    unit: dict | None = None  # the whole unit's synthesis entry, when one matches
 
     @property
     def has_area(self) -> bool:
-        return self.iu is not None and self.tu is not None and not self.simulator_only
+        if self.simulator_only:
+            return False
+        return self.unit is not None or (self.iu is not None and self.tu is not None)
+
+    @property
+    def estimated(self) -> bool:
+        """Whether clock and area are the estimate (no synthesis of this whole unit)."""
+        return self.unit is None
 
 
-def hardware(cfg: dict, clock_mhz: float | None = None, lib: str = LIB) -> Hardware:
+def unit_params(cfg: dict, lib: str = LIB) -> dict:
+    """The parameters of the whole unit `cfg` describes. In a checkout: the RTL top's defaults
+    with the configuration's overrides. In an installed package (no RTL): the parameters the
+    shipped synthesis of the configured unit recorded, with the configuration's overrides."""
+    if rtl_available():
+        return rtu_config_params(cfg)
+    shipped = [e for e in load("synth.json").get(lib, {}).values()
+               if e.get("design") == UNIT_DESIGN and e.get("name") == "rtu"]
+    if not shipped:
+        raise MissingResult("this package holds no synthesis of the whole unit (trisect synth unit)")
+    base = {k: v for k, v in shipped[0]["params"].items() if k != "Mult"}
+    configured = unit_parameters(CONFIG)
+    over = {k: v for k, v in unit_parameters(cfg).items() if configured.get(k) != v}
+    unknown = sorted(set(over) - set(base))
+    if unknown:
+        raise MissingResult(f"the configuration sets {', '.join(unknown)}, which the shipped unit has no "
+                            "parameter for")
+    return {**base, **over}
+
+
+def unit_fmax(entry: dict) -> tuple[float, str]:
+    """The whole unit's clock: its Fmax with the SRAM macros' datasheet timing (the macros'
+    read paths and minimum period included), and what limits it."""
+    mt = entry["macro_timing"]
+    return float(mt["fmax_mhz"]), (f"whole-unit Fmax with the SRAM macros' datasheet timing, {entry['source']}; "
+                                   f"limited by {mt['limited_by']}")
+
+
+def hardware(cfg: dict, clock_mhz: float | None = None, lib: str = LIB, *, estimate: bool = False) -> Hardware:
     """Clock and synthesis entries of the unit `cfg` describes. `clock_mhz` (the user's
-    --clock-mhz) sets the clock; without it the clock is the lower of the IU's and the TU's
-    synthesized fmax (one clock for the unit)."""
-    hw = _hardware(cfg, clock_mhz, lib)
+    --clock-mhz) sets the clock; without it the clock is the whole unit's synthesized Fmax, or
+    with `estimate` and no such result the lower of the IU's and the TU's."""
     only = tuple(simulator_only(cfg))
-    if not only:
-        return hw
-    why = "simulator only: " + "; ".join(only) + " - no hardware figure (area, normalized fps/mm^2) for it"
-    return Hardware(hw.clock_mhz, hw.clock_source, hw.iu, hw.tu, why, only)
+    if only:
+        hw = _estimate(cfg, clock_mhz, lib)
+        why = "simulator only: " + "; ".join(only) + " - no hardware figure (area, normalized fps/mm^2) for it"
+        return Hardware(hw.clock_mhz, hw.clock_source, hw.iu, hw.tu, why, only)
+    try:
+        unit = lookup(UNIT_DESIGN, unit_params(cfg, lib), lib)
+    except MissingResult as exc:
+        if estimate:
+            return _estimate(cfg, clock_mhz, lib)
+        if clock_mhz is not None:
+            return Hardware(float(clock_mhz), "--clock-mhz", None, None, str(exc))
+        raise MissingResult(f"{exc} (about an hour per library); or give --estimate for the estimated clock "
+                            "and area (IU and TU node step synthesized, the rest modelled), or --clock-mhz F "
+                            "(no area)") from None
+    if clock_mhz is not None:
+        return Hardware(float(clock_mhz), "--clock-mhz", None, None, None, unit=unit)
+    mhz, source = unit_fmax(unit)
+    return Hardware(mhz, source, None, None, None, unit=unit)
 
 
-def _hardware(cfg: dict, clock_mhz: float | None, lib: str) -> Hardware:
+def _estimate(cfg: dict, clock_mhz: float | None, lib: str) -> Hardware:
     try:
         iu = lookup(IU_DESIGN, iu_params(cfg), lib)
         tu = lookup(TU_DESIGN, tu_params(cfg), lib)
@@ -71,5 +126,5 @@ def _hardware(cfg: dict, clock_mhz: float | None, lib: str) -> Hardware:
         return Hardware(float(clock_mhz), "--clock-mhz", iu, tu, None)
     iu_mhz, tu_mhz = float(iu["fmax_mhz"]), float(tu["fmax_mhz"])
     if tu_mhz < iu_mhz:
-        return Hardware(tu_mhz, f"TU fmax, {tu['source']}; below the IU's {iu_mhz:.1f} MHz", iu, tu, None)
-    return Hardware(iu_mhz, f"IU fmax, {iu['source']}", iu, tu, None)
+        return Hardware(tu_mhz, f"ESTIMATE: TU fmax, {tu['source']}; below the IU's {iu_mhz:.1f} MHz", iu, tu, None)
+    return Hardware(iu_mhz, f"ESTIMATE: IU fmax, {iu['source']}", iu, tu, None)

@@ -23,9 +23,15 @@ def format_report(label: str, ev: Evaluation) -> str:
     if ev.hardware.simulator_only:
         lines.insert(0, "SIMULATOR ONLY: " + "; ".join(ev.hardware.simulator_only) +
                      ": no RTL implements this configuration, so no area or normalized fps/mm^2")
-    elif a is not None:
-        lines.append(f"  area {a['total_mm2']:.3f} mm^2 (logic {a['logic_mm2']:.3f}, SRAM {a['sram_mm2']:.3f}; "
+    elif a is not None and not a["estimated"]:
+        lines.append(f"  area {a['total_mm2']:.3f} mm^2 (logic {a['logic_mm2']:.3f} = cells {a['logic_cells_mm2']:.3f} / "
+                     f"{a['placement_utilization']} utilization, SRAM {a['sram_mm2']:.3f} in {a['sram_macros']} macros; "
                      f"{a['area_source']}) -> normalized fps/mm^2 {m['normalized_fps_per_mm2']:.3f}")
+        big = sorted(a["blocks"].items(), key=lambda kv: -(kv[1]["logic_mm2"] + kv[1]["sram_mm2"]))[:4]
+        lines.append("  largest blocks: " + ", ".join(f"{n} {b['logic_mm2'] + b['sram_mm2']:.3f}" for n, b in big))
+    elif a is not None:
+        lines.append(f"  area {a['total_mm2']:.3f} mm^2 ESTIMATED (logic {a['logic_mm2']:.3f}, SRAM {a['sram_mm2']:.3f}; "
+                     f"{a['area_source']}) -> normalized fps/mm^2 {m['normalized_fps_per_mm2']:.3f} (estimated)")
     else:
         lines.append(f"  area and normalized fps/mm^2 not reported: they need the synthesis result of this "
                      f"configuration ({ev.hardware.missing})")

@@ -115,7 +115,7 @@ def run_point(task: PointTask, progress=None) -> dict:
     mesh = task.mesh if isinstance(task.mesh, Mesh) else task.mesh()
     prepared = task.prepared or prepare(task.cfg, workload(mesh, task.camera, task.width, task.height),
                                         task.width, task.height, clock_mhz=task.clock_mhz, budget=task.budget,
-                                        what=f"sweep {task.sweep} point {task.label}")
+                                        what=f"sweep {task.sweep} point {task.label}", estimate=True)
     close, cb = progress(f"{task.sweep} {task.label}") if progress else (lambda: None, None)
     try:
         ev = run_prepared(prepared, mesh, task.camera, task.width, task.height, cb)
@@ -166,9 +166,9 @@ def run_sweeps(points: list[Point], width: int, height: int, *, clock_mhz: float
             if id(p.mesh) not in shared:
                 shared[id(p.mesh)] = workload(p.mesh, p.camera, width, height)
             prepared = prepare(p.cfg, shared[id(p.mesh)], width, height, clock_mhz=clock_mhz, budget=budget,
-                               what=f"sweep {p.sweep} point {p.label}")
+                               what=f"sweep {p.sweep} point {p.label}", estimate=True)
         else:
-            hardware(p.cfg, clock_mhz)  # the synthesis lookup now; the budget needs the mesh
+            hardware(p.cfg, clock_mhz, estimate=True)  # the synthesis lookup now; the budget needs the mesh
         tasks.append(PointTask(p.sweep, p.label, p.mesh, p.camera, width, height, prepared, p.cfg,
                                clock_mhz, budget))
     said: set[str] = set()

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from trisect._config import CONFIG, IU_CONFIGS
 from trisect.errors import UserError
 from trisect.hw import sources
+from trisect.hw.frame import parameters_for
 
 # Top modules and core-file targets (rtl/trisect.core): the names of the cross-area contract.
 IU_TOP, TU_TOP = "trisect_iu", "trisect_tu_step"
@@ -54,8 +55,18 @@ def default_params(top: str) -> dict:
     """The parameters of `top` the project varies, at their configured values (what the RTL
     takes when no -G is given: trisect_pkg is generated from the same configuration)."""
     if top == RTU_TOP:
-        return dict(rtu_params())
+        # An installed package has no RTL to read them from: its entries carry them whole.
+        return dict(rtu_params()) if rtl_available() else {}
     return rtl_params(top, CONFIG["iu"])
+
+
+def rtl_available() -> bool:
+    """Whether the RTL sources are here (a checkout), not an installed wheel."""
+    try:
+        sources.repo_root()
+    except UserError:
+        return False
+    return True
 
 
 _PKG_VALUE = re.compile(r"localparam\s+(?:int\s+unsigned|bit)\s+(\w+)\s*=\s*(?:1'b)?(\d+)\s*;")
@@ -95,6 +106,13 @@ def rtu_params() -> tuple:
     configuration, or the literal in the top), as (name, value) pairs in the top's order."""
     files = sources.sources(RTU_TARGET)
     return _rtu_params(tuple((str(p), p.stat().st_mtime_ns) for p in files))
+
+
+def rtu_config_params(cfg: dict) -> dict:
+    """The parameters of trisect_rtu that build the unit a simulator configuration describes:
+    the top's defaults with the configuration's -G overrides (trisect.hw.frame.parameters_for,
+    the same overrides `trisect rtl frame` builds with)."""
+    return {**dict(rtu_params()), **parameters_for(cfg)}
 
 
 def target_defines(target: str) -> tuple[str, ...]:

@@ -1,6 +1,8 @@
 """Gate-level equivalence: Verilator on the mapped SKY130 netlist, with Verilog models of its
 cells generated from the liberty, driven by the RTL co-simulation harness of the design's
-simulation target (rtl/trisect.core: sim_fp, sim_iu, sim_tu) against the C++ model.
+simulation target (rtl/trisect.core: sim_fp, sim_iu, sim_tu) against the C++ model; and the
+whole unit's netlist (SRAM macros as their behavioural models) rendering a frame in the frame
+harness (sim_rtu), against `trisect render` pixel by pixel and against the RTL in cycles.
 
 The harness is built and run by the co-simulation's own code (hw.verilator, hw.cosim) with
 the netlist in place of the RTL; it writes its result with `--json` in the co-simulation
@@ -12,15 +14,18 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from trisect._config import IU_CONFIGS
+from trisect.config import load_config
 from trisect.errors import UserError
-from trisect.hw import cosim, sources, verilator
+from trisect.hw import cosim, frame, sources, verilator
 from trisect.hw.synth import liberty
 from trisect.hw.synth.area import netlist_cells
 from trisect.hw.synth.designs import (DEFAULT_MULT, IU_TOP, SIM_TARGETS, Design,
-                                      configured_iu_name, iu_design, make_design, tu_design)
+                                      configured_iu_name, iu_design, make_design, rtu_design, tu_design)
 from trisect.hw.synth.flow import Flow, read_state
 from trisect.hw.synth.library import write_if_changed
 from trisect.hw.synth.process import say
+from trisect.render import resolve
+from trisect.scene import Scene
 
 GATESIM_LIB = "sky130hd"           # the design library: its netlist is the one simulated
 FP_COSIM_TOP_TARGET = SIM_TARGETS["fp"]
@@ -34,8 +39,12 @@ class GateSim:
     defines: dict           # -D macros the harness needs to match the netlist's parameters
 
 
+UNIT = "unit"                      # the whole unit: a frame, not vectors
+MACRO_MODELS = Path("verif") / "sram" / "sky130_sram_macros_sim.sv"
+
+
 def gatesim_names() -> list[str]:
-    return ["fp", "tu", "iu", *IU_CONFIGS]
+    return ["fp", "tu", "iu", *IU_CONFIGS, UNIT]
 
 
 def gatesim_design(name: str, mult: str = DEFAULT_MULT) -> GateSim:
@@ -60,20 +69,27 @@ def gatesim_design(name: str, mult: str = DEFAULT_MULT) -> GateSim:
     return GateSim(d, SIM_TARGETS[IU_TOP], [], defines)
 
 
-def build_gatesim(flow: Flow, gs: GateSim) -> Path:
-    """Synthesize the design to SKY130 (or reuse the main run's netlist), generate models of
-    the cells it uses from the liberty, and build the simulation target's harness on netlist
-    + models instead of the RTL (hw.verilator, cached in build/rtl/gl_<design>)."""
-    d = gs.design
+def _netlist_and_models(flow: Flow, d: Design) -> tuple[Path, Path, int]:
+    """The SKY130 netlist of `d` (the main run's, or synthesized now) and the Verilog models of
+    the cells it uses, generated from the liberty."""
     gen = flow.elaborate(d)
     mapped = flow.map(d, GATESIM_LIB, gen)
     L = flow.lib(GATESIM_LIB)
     used = sorted(c for c in netlist_cells(mapped / "netlist.v") if c in L.lib.cells)
     models = mapped / "cell_models.v"
     write_if_changed(models, liberty.verilog_models(L.lib, used))
+    return mapped / "netlist.v", models, len(used)
+
+
+def build_gatesim(flow: Flow, gs: GateSim) -> Path:
+    """Synthesize the design to SKY130 (or reuse the main run's netlist), generate models of
+    the cells it uses from the liberty, and build the simulation target's harness on netlist
+    + models instead of the RTL (hw.verilator, cached in build/rtl/gl_<design>)."""
+    d = gs.design
+    netlist, models, used = _netlist_and_models(flow, d)
     say(f"  [{d.name}] gate-level simulator: the {gs.sim_target} harness on the SKY130 netlist "
-        f"({len(used)} cell types)")
-    return verilator.build(f"gl_{d.name}", gs.sim_target, sv=[mapped / "netlist.v", models],
+        f"({used} cell types)")
+    return verilator.build(f"gl_{d.name}", gs.sim_target, sv=[netlist, models],
                            defines=gs.defines, top=d.top, netlist=True, log=say)
 
 
@@ -96,3 +112,43 @@ def run_gatesim(flow: Flow, gs: GateSim, vectors: int, seed: int) -> dict:
             "per_op": r["ops"], "first_mismatch": r.get("first_mismatch"),
             "passed": passed, "exit_code": run.exit_code,
             "log": str(verilator.build_root() / "runs" / f"{label}.log")}
+
+
+def run_unit_frame(flow: Flow, width: int, height: int, scene: str = "default") -> dict:
+    """The whole unit's SKY130 netlist (its SRAM macros as their behavioural models) renders
+    a frame in the frame harness; every pixel is compared with `trisect render` and the cycles
+    and counters with the same frame through the RTL. The record stored in gatesim.json."""
+    d = rtu_design()
+    netlist, models, used = _netlist_and_models(flow, d)
+    say(f"  [{d.name}] gate-level frame: the {frame.TARGET} harness on the SKY130 netlist ({used} cell "
+        f"types) and the macros' models ({MACRO_MODELS})")
+    harness_digest = sources.rtl_digest(frame.TARGET)
+    gl_exe = frame.build_frame(None, sv=[netlist, models, sources.repo_root() / MACRO_MODELS], netlist=True,
+                               name=f"gl_{d.name}_frame", log=say)
+    rtl_exe = frame.build_frame(None, log=say)
+    mesh, camera, label = resolve(scene, None)
+    sc = Scene.from_mesh(mesh)
+    dram = frame.dram_timing(load_config())
+    runs = {}
+    for what, exe in (("netlist", gl_exe), ("rtl", rtl_exe)):
+        runs[what] = frame.run_frame(sc, camera, width, height, exe=exe, dram=dram, log=lambda *a: None,
+                                     label=f"gl_{d.name}_{what}_{label}_{width}x{height}")
+    gl, rtl = runs["netlist"], runs["rtl"]
+    ref = sc.render(camera, width, height)
+    cmp = frame.compare(gl, ref, camera.frame(width, height)) if gl.records is not None else None
+    differing = cmp.differing if cmp is not None else width * height
+    counters_differ = sorted(k for k in rtl.result["counters"]
+                             if gl.result["counters"].get(k) != rtl.result["counters"][k])
+    passed = (gl.result["status"] == "done" and gl.result["pass"] and differing == 0
+              and gl.result["cycles"] == rtl.result["cycles"] and not counters_differ)
+    return {"design": UNIT, "top": d.top, "target": d.target, "params": d.result_params(), "lib": GATESIM_LIB,
+            "harness": gl_exe.name, "harness_target": frame.TARGET, "harness_digest": harness_digest,
+            "rtl_digest": read_state(flow.build / "generic" / d.name / "rtl_digest"),
+            "scene": label, "width": width, "height": height, "dram": list(dram),
+            "vectors": width * height, "requested": width * height, "mismatches": differing,
+            "protocol_errors": gl.result.get("protocol_errors", 0),
+            "status": gl.result["status"], "cycles": gl.result["cycles"], "rtl_cycles": rtl.result["cycles"],
+            "counters_differ": counters_differ, "wall_seconds": round(gl.seconds, 1),
+            "seed": 0, "per_op": {}, "first_mismatch": (cmp.examples[0] if cmp is not None and cmp.examples
+                                                       else gl.result.get("first_mismatch")),
+            "passed": passed, "exit_code": gl.exit_code, "log": str(gl.log)}
