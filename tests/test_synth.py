@@ -160,7 +160,7 @@ def test_sta_writes_json_of_the_worst_path(tmp_path):
     script = string.Template((REPO / "synth" / "scripts" / "sta.tcl").read_text()).substitute(
         lib=L.full_path, netlist=tmp_path / "tiny.v", wrap_top="tiny_wrap", period_ns="5",
         driver=L.cfg["driver"], driver_pin=L.cfg["driver_pin"], load_pf="0.006", json=tmp_path / "sta.json",
-        read_macros="", find_period=0)
+        read_macros="", find_period=0, ends=tmp_path / "ends.txt", ends_count=0)
     (tmp_path / "sta.tcl").write_text(script)
     subprocess.run(["sta", "-no_init", "-no_splash", "-exit", str(tmp_path / "sta.tcl")],
                    capture_output=True, check=True, timeout=120)
@@ -531,6 +531,10 @@ def test_flow_on_a_memory_of_macros(tmp_path):
                                                       mt["macro_min_period_ns"]), rel=1e-3)
     # without macro timing no path starts at a macro: the logic alone is faster
     assert "u_macro" not in e["critical_path"]["from"]
+    # the worst path ending in each block: the top's own logic and the wrapper here
+    bp = e["block_paths"]
+    assert max(b["worst_path_ns"] for b in bp.values()) == pytest.approx(e["critical_path_ns"], abs=1e-3)
+    assert all(b["endpoints"] >= 1 and set(b["over_ns"]) == {"8.0", "10.0", "12.0", "15.0"} for b in bp.values())
     assert e["fmax_mhz"] > mt["paths"]["fmax_mhz"]
 
 
@@ -564,6 +568,9 @@ def test_stored_unit_entries_add_up_per_block():
             t = sram.tiling(sets // banks * p[f"Cache{key}Ways"], p[f"Cache{key}LineBytes"] * 8, 1)
             assert inst[name]["macros"]["per_type"] == {t.macro.name: t.count * banks}, name
         assert e["critical_path"]["through"] and e["macro_timing"]["fmax_mhz"] > 0
+        bp = e["block_paths"]  # the worst path ending in each block; the slowest is the unit's
+        assert max(b["worst_path_ns"] for b in bp.values()) == pytest.approx(e["critical_path_ns"], abs=1e-3)
+        assert set(bp) <= set(UNIT_BLOCKS) | {"(top-level logic)", "(wrapper)"}, sorted(bp)
         md = "\n".join(report.unit_markdown(results.load("synth.json")))
         for b in UNIT_BLOCKS:
             assert f"| {b} |" in md

@@ -74,5 +74,15 @@ if {[llength $$ends] == 0} {
   puts $$f " \"cells\": [llength $$cells], \"points\": \[[join $$points {, }]\]}"
 }
 close $$f
+# The whole unit: the worst path to each of up to ${ends_count} endpoints (every block's own
+# worst path, trisect.hw.synth.flow.block_paths); 0 for the other designs.
+if {${ends_count} > 0} {
+  set unit [sta::unit_scale time]
+  set g [open ${ends} w]
+  foreach pe [find_timing_paths -path_delay max -group_count ${ends_count} -endpoint_count 1 -unique_paths_to_endpoint] {
+    puts $$g "[get_full_name [get_property $$pe endpoint]] [get_full_name [get_property $$pe startpoint]] [ns [expr {[get_property $$pe slack] * $$unit}]]"
+  }
+  close $$g
+}
 # the human-readable path, for the log only
 report_checks -path_delay max -group_count 1 -digits 4

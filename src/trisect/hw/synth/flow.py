@@ -181,7 +181,9 @@ class Flow:
                                 driver=L.cfg["driver"], driver_pin=L.cfg["driver_pin"],
                                 load_pf=f"{L.load_pf / L.lib.cap_unit_pf:.6f}", json=json_path,
                                 read_macros=read_macros,
-                                find_period=int(macro_timing == "datasheet"))
+                                find_period=int(macro_timing == "datasheet"),
+                                ends=mapped / f"{stem}_ends.txt",
+                                ends_count=BLOCK_PATH_ENDPOINTS if macro_timing == "unconstrained" else 0)
         (mapped / f"{stem}.tcl").write_text(script)
         _, t = run_logged([self.sta_exe, "-no_init", "-no_splash", "-exit", str(mapped / f"{stem}.tcl")],
                           mapped / f"{stem}.log", f"{d.name}/{libname} {stem}")
@@ -191,6 +193,8 @@ class Flow:
         res["runtime_s"] = round(t, 1)
         if d.blackboxes:
             res["critical_path"]["through"] = path_blocks(sta, d.top)
+            if macro_timing == "unconstrained":
+                res["block_paths"] = block_paths(mapped / f"{stem}_ends.txt", self.period_ns)
         return res
 
     def _macro_fields(self, d: Design, libname: str, mapped: Path, macro_types) -> dict:
@@ -243,18 +247,45 @@ class Flow:
         return out
 
 
+BLOCK_PATH_ENDPOINTS = 20000  # endpoints whose worst path the whole unit's STA lists
+
+
+def _block_of(instance: str) -> str:
+    """The instance of the top a cell (u_dut/<block>/...) belongs to."""
+    parts = instance.split("/")
+    if parts[0] != "u_dut":
+        return "(wrapper)"
+    return parts[1] if len(parts) > 2 else "(top-level logic)"
+
+
+def block_paths(ends: Path, period_ns: float) -> dict:
+    """{block: worst path ending in it}: from OpenSTA's worst path to each endpoint (sta.tcl,
+    the slowest BLOCK_PATH_ENDPOINTS), the block (instance of the top) of the endpoint, the
+    path's length, the block it starts in, and how many endpoints of the block are listed."""
+    out: dict[str, dict] = {}
+    for line in ends.read_text().splitlines():
+        end, start, slack = line.split()
+        ns = round(period_ns - float(slack), 4)
+        # pins are <instance>/<pin>; a port of the wrapper has no instance
+        start_block = _block_of(start.rsplit("/", 1)[0]) if "/" in start else "(wrapper)"
+        b = out.setdefault(_block_of(end.rsplit("/", 1)[0]), {"worst_path_ns": ns, "from": start_block,
+                                                               "endpoints": 0, "paths_ns": []})
+        b["endpoints"] += 1
+        b["paths_ns"].append(ns)
+        if ns > b["worst_path_ns"]:
+            b.update(worst_path_ns=ns, **{"from": start_block})
+    for b in out.values():  # the listed endpoints' paths as counts over the clock targets that matter
+        paths = b.pop("paths_ns")
+        b["over_ns"] = {str(t): sum(p > t for p in paths) for t in (8.0, 10.0, 12.0, 15.0)}
+    return out
+
+
 def path_blocks(sta: dict, top: str) -> list[str]:
     """The instances of the top a critical path runs through, in order (from the STA JSON's
     points: u_dut/<instance>/...; the timing wrapper's own flip-flops show as "(wrapper)")."""
     out: list[str] = []
     for p in sta.get("points", []):
-        parts = (p.get("instance") or p["pin"]).split("/")
-        if parts[0] != "u_dut":
-            name = "(wrapper)"
-        elif len(parts) > 2:
-            name = parts[1]
-        else:
-            name = "(top-level logic)"  # a cell of the top itself (as in per_instance)
+        name = _block_of(p.get("instance") or p["pin"])  # a cell of the top itself: "(top-level logic)"
         if not out or out[-1] != name:
             out.append(name)
     return out

@@ -84,6 +84,18 @@ def unit_markdown(data: dict) -> list[str]:
                   f"`{cp['to']}`, {cp['cells']} cells, through {' > '.join(cp.get('through', []))} "
                   f"(>= {UNIT_CLOCK_MHZ:g} MHz: {'met' if e['fmax_mhz'] >= UNIT_CLOCK_MHZ else '**not met**'}).",
                   ""]
+            bp = e.get("block_paths")
+            if bp:
+                L += [f"Worst path ending in each block (macro pins unconstrained; the slowest "
+                      f"{sum(b['endpoints'] for b in bp.values()):,} endpoints of the unit, each with its worst "
+                      "path; a block's paths over a period are counted among those):", "",
+                      "| block | worst path (ns) | MHz | starts in | endpoints > 8 ns (125 MHz) | > 10 ns | > 12 ns |",
+                      "|---|---:|---:|---|---:|---:|---:|"]
+                for inst, b in sorted(bp.items(), key=lambda kv: -kv[1]["worst_path_ns"]):
+                    o = b["over_ns"]
+                    L.append(f"| {inst} | {b['worst_path_ns']:.3f} | {1000 / b['worst_path_ns']:.1f} | {b['from']} | "
+                             f"{o['8.0']:,} | {o['10.0']:,} | {o['12.0']:,} |")
+                L.append("")
             if mt:
                 pc = mt["paths"]["critical_path"]
                 L += [f"Fmax with the macros' timing ({mt.get('note', '')}): **{mt['fmax_mhz']:.1f} MHz** "
