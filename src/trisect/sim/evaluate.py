@@ -37,15 +37,16 @@ class Prepared:
 
 def prepare(cfg: dict, work: Workload, width: int, height: int, *, clock_mhz: float | None = None,
             budget: Budget | None = None, lib: str = LIB, what: str = "the run",
-            estimate: bool = False) -> Prepared:
+            estimate: bool = False, unit: bool = True) -> Prepared:
     """Everything that can refuse a run, before it starts: the synthesis lookup (MissingResult;
-    `estimate` allows the estimated clock and area, trisect.sim.hardware), the clock's range,
+    `estimate` allows the estimated clock and area, `unit` False always takes them:
+    trisect.sim.hardware), the clock's range,
     the budget (BudgetExceeded)."""
     if cfg["sim"]["clock_mhz"] != base_config()["sim"]["clock_mhz"]:
         raise UserError("sim.clock_mhz is the unit clock: it comes from the synthesis results, or from "
                         "--clock-mhz; it cannot be set in a configuration")
     cfg = copy.deepcopy(cfg)
-    hw = hardware(cfg, clock_mhz, lib, estimate=estimate)
+    hw = hardware(cfg, clock_mhz, lib, estimate=estimate, unit=unit)
     cfg["sim"]["clock_mhz"] = hw.clock_mhz  # the core turns the DRAM's ns and GB/s into cycles with it
     validate(cfg, "--clock-mhz" if clock_mhz is not None else "unit clock")
     est = budget_estimate(work, cfg, width, height)

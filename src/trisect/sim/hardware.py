@@ -5,7 +5,8 @@ The unit's own synthesis comes first: `trisect_rtu` with every parameter the con
 sets (trisect synth unit), whose clock is its Fmax with the SRAM macros' datasheet timing and
 whose area is its logic (over the placement utilization) plus its macros at their LEF area.
 Without that result the run is refused with the command that produces it, unless the caller
-asks for the estimate (`--estimate`, and every point of a sweep): the clock is then the lower
+asks for the estimate (`--estimate`; every point of a sweep is on the estimate, so that the
+points compare on one basis): the clock is then the lower
 of the synthesized fmax of the intersection unit `trisect_iu` and of the traversal unit's node
 step `trisect_tu_step` with the configuration's parameters, and the area is modelled around
 them (trisect.sim.area.area_model), printed as estimated.
@@ -89,15 +90,20 @@ def unit_fmax(entry: dict) -> tuple[float, str]:
                                    f"limited by {mt['limited_by']}")
 
 
-def hardware(cfg: dict, clock_mhz: float | None = None, lib: str = LIB, *, estimate: bool = False) -> Hardware:
+def hardware(cfg: dict, clock_mhz: float | None = None, lib: str = LIB, *, estimate: bool = False,
+             unit: bool = True) -> Hardware:
     """Clock and synthesis entries of the unit `cfg` describes. `clock_mhz` (the user's
     --clock-mhz) sets the clock; without it the clock is the whole unit's synthesized Fmax, or
-    with `estimate` and no such result the lower of the IU's and the TU's."""
+    with `estimate` and no such result the lower of the IU's and the TU's. `unit` False: the
+    estimate even when the unit's synthesis exists (a sweep's points, compared with each other
+    on one basis)."""
     only = tuple(simulator_only(cfg))
     if only:
         hw = _estimate(cfg, clock_mhz, lib)
         why = "simulator only: " + "; ".join(only) + " - no hardware figure (area, normalized fps/mm^2) for it"
         return Hardware(hw.clock_mhz, hw.clock_source, hw.iu, hw.tu, why, only)
+    if not unit:
+        return _estimate(cfg, clock_mhz, lib)
     try:
         unit = lookup(UNIT_DESIGN, unit_params(cfg, lib), lib)
     except MissingResult as exc:

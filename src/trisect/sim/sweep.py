@@ -115,7 +115,7 @@ def run_point(task: PointTask, progress=None) -> dict:
     mesh = task.mesh if isinstance(task.mesh, Mesh) else task.mesh()
     prepared = task.prepared or prepare(task.cfg, workload(mesh, task.camera, task.width, task.height),
                                         task.width, task.height, clock_mhz=task.clock_mhz, budget=task.budget,
-                                        what=f"sweep {task.sweep} point {task.label}", estimate=True)
+                                        what=f"sweep {task.sweep} point {task.label}", unit=False)
     close, cb = progress(f"{task.sweep} {task.label}") if progress else (lambda: None, None)
     try:
         ev = run_prepared(prepared, mesh, task.camera, task.width, task.height, cb)
@@ -166,9 +166,9 @@ def run_sweeps(points: list[Point], width: int, height: int, *, clock_mhz: float
             if id(p.mesh) not in shared:
                 shared[id(p.mesh)] = workload(p.mesh, p.camera, width, height)
             prepared = prepare(p.cfg, shared[id(p.mesh)], width, height, clock_mhz=clock_mhz, budget=budget,
-                               what=f"sweep {p.sweep} point {p.label}", estimate=True)
+                               what=f"sweep {p.sweep} point {p.label}", unit=False)
         else:
-            hardware(p.cfg, clock_mhz, estimate=True)  # the synthesis lookup now; the budget needs the mesh
+            hardware(p.cfg, clock_mhz, unit=False)  # the synthesis lookup now; the budget needs the mesh
         tasks.append(PointTask(p.sweep, p.label, p.mesh, p.camera, width, height, prepared, p.cfg,
                                clock_mhz, budget))
     said: set[str] = set()
@@ -186,7 +186,9 @@ def run_sweeps(points: list[Point], width: int, height: int, *, clock_mhz: float
         if r["simulator_only"]:
             if (sweep, "simulator only") not in said:
                 said.add((sweep, "simulator only"))
-                log("  (points marked 'sim only' use settings no RTL implements: no area or normalized figure)")
+                log("  (every point's clock and area are the estimate, IU + TU node step synthesized and the rest "
+                    "modelled, so that the points compare on one basis; points marked 'sim only' use settings no "
+                    "RTL implements: no area or normalized figure)")
         elif r["area_missing"] and r["area_missing"] not in said:
             said.add(r["area_missing"])
             log(f"  (area n/a where there is no synthesis result: {r['area_missing']})")
@@ -219,6 +221,9 @@ def markdown(tables: dict[str, list[dict]], title: str) -> str:
                       f"{r['tu']:.1%} | {r['iu']:.1%} | {r['bus']:.1%} | {r['node_hit']:.1%} | "
                       f"{num(r['area_mm2'], '.2f')} | {num(r['norm'], '.3f')} |")
         md.append("")
+    md += ["Every point's clock and area are the estimate (the synthesized IU and TU node step, the rest "
+           "modelled: docs/simulator.md \"Area model\"), so that the points compare on one basis; the measured "
+           "unit (`trisect sim`, `trisect bench paper`) is far larger and slower.", ""]
     only = sorted({"; ".join(r["simulator_only"]) for rows in tables.values() for r in rows if r["simulator_only"]})
     if only:
         md += ["Points marked (sim only) use settings no RTL implements (config/trisect.toml `hardware`); "
