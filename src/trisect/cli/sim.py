@@ -5,10 +5,12 @@ node steps/s, unit utilizations, cache hit rates, external MB/s, the traversal :
 bit-identical to `trisect render`.
 
 Configuration: config/trisect.toml overlaid by a named configuration (--config NAME, or a
-.toml path) and by --set SECTION.KEY=VALUE. Clock and block areas: the synthesis results of
-exactly the simulated IU and TU (their Fold, Cull, pipeline depths, tag width); without one
-the run is refused with the `trisect synth` command that produces it, unless --clock-mhz
-gives the clock (then no area is reported). Settings the RTL does not implement are
+.toml path) and by --set SECTION.KEY=VALUE. Clock and area: the synthesis of exactly the
+whole unit this configuration describes (`trisect synth unit`: its Fmax with the SRAM macros'
+timing, its logic and macros per block); without one the run is refused with the `trisect
+synth unit -P ...` command that produces it, unless --estimate asks for the estimate (the
+synthesized IU and TU node step, the rest modelled, printed as ESTIMATE) or --clock-mhz gives
+the clock (then no area is reported). Settings the RTL does not implement are
 "simulator only" (below): such a run reports cycles and fps but no area and no normalized
 figure. See docs/simulator.md.
 """
@@ -51,7 +53,7 @@ examples:
   trisect sim                              built-in default scene, default configuration
   trisect sim conference --stats conf.json -o conf.png
   trisect sim office --config paper
-  trisect sim bunny --set sim.threads=16 --set cache.node.size_bytes=8192
+  trisect sim bunny --set sim.threads=16 --estimate   no synthesis of that unit: the estimate
   trisect sim --set iu.add_stages=1 --clock-mhz 120   no synthesis result: no area
   trisect sim --list-configs
 
