@@ -515,6 +515,17 @@ def test_paper_targets_say_by_how_much_and_why():
     note = {x["target"]: x for x in paper.conference_targets(res)}["normalized fps/mm^2"]["note"]
     assert "largest blocks u_leaf 0.90 logic + 0.10 SRAM, u_iu 0.70" in note and "u_mem" not in note
     assert "clock 101.0 MHz (whole-unit Fmax ...; limited by critical path)" in note
+    # the second library's unit: its own target (at least the paper), and Table 3 as a range
+    res[0]["other_libraries"] = {paper.SECOND_LIB: {"norm": 0.5, "fps": 9.0, "clock_mhz": 40.0, "cycles": 10**6,
+                                                   "area_mm2": 4.5, "mb_s": 100.0}}
+    t2 = {x["target"]: x for x in paper.conference_targets(res)}[f"normalized fps/mm^2 on {paper.SECOND_LIB}"]
+    assert not t2["met"] and t2["goal"] == ">= 1.101 (the paper)" and "0.45x of the paper" in t2["note"]
+    res[0].update(triangles=1, hit_fraction=1.0, bvh_nodes=1, bvh_depth=1, clock_source="x", area_missing=None)
+    res[0]["area"].update(logic_cells_mm2=1.4, sram_macros=3, area_source="whole unit", placement_utilization=0.7)
+    m.update(mrays_per_s=1.0, tests_per_s=1.0, node_steps_per_s=1.0, hit_rate={"node": 1, "index": 1, "vertex": 1},
+             utilization={"intersection": 0.8, "traversal": 0.9, "dram_bus": 0.1})
+    md = paper.markdown(res, "default", [], 512, 384)
+    assert "| conference | 1.667 | 0.500 | 1.101 | 0.45x .. 1.51x |" in md
     # without a synthesis result the area target is not checked, never passed
     res[0].update(area=None, area_missing="no synthesis result for trisect_iu")
     t = {x["target"]: x for x in paper.conference_targets(res)}

@@ -42,6 +42,7 @@ PAPER = {
     "dragon": {"scene": "skull", "fps": 58.43, "mb_s": 78.95, "norm": None},
 }
 TARGET_NORM = 2 * PAPER["conference"]["norm"]
+SECOND_LIB = "sg13g2"  # the project's second 130 nm library: the paper's is unknown, so a range
 TARGET_IU = 0.85
 TARGET_MB_S = PAPER["conference"]["mb_s"]
 TARGET_WALL_S = 30.0
@@ -76,12 +77,23 @@ def simulate_scene(name: str, cfg: dict, width: int, height: int, *, clock_mhz: 
         if r2["stats"] != r["stats"] or not np.array_equal(r2["t"], r["t"]):
             raise RuntimeError(f"{name}: the simulator is not deterministic (two runs differ)")
     m = ev.metrics
+    other = {}
+    if not ev.hardware.estimated and clock_mhz is None:
+        # the same frame on the second library's unit (its own clock and area): the range
+        q = prepare(cfg, workload(mesh, cam, width, height), width, height, budget=budget, lib=SECOND_LIB,
+                    what=f"scene {name} ({SECOND_LIB})")
+        e2 = run_prepared(q, mesh, cam, width, height)
+        m2 = e2.metrics
+        other[SECOND_LIB] = {"clock_mhz": m2["clock_mhz"], "cycles": m2["cycles"], "fps": m2["fps"],
+                             "mb_s": m2["external_mb_per_s"], "area_mm2": e2.area["total_mm2"],
+                             "norm": m2["normalized_fps_per_mm2"], "clock_source": e2.hardware.clock_source,
+                             "macros_estimated": True}
     res = {"scene": name, "triangles": int(len(mesh.faces)), "metrics": m, "area": ev.area,
            "area_missing": ev.hardware.missing, "clock_source": ev.hardware.clock_source,
            "estimate": ev.estimate.as_dict(), "counters": r["stats"], "bvh_nodes": r["bvh_nodes"],
            "bvh_depth": r["bvh_depth"], "sim_seconds": float(np.median(walls)), "sim_seconds_runs": walls,
            "build_seconds": r["build_seconds"], "load_seconds": load_s,
-           "hit_fraction": coverage(r["hit"])}
+           "hit_fraction": coverage(r["hit"]), "other_libraries": other}
     if embree:
         o, d = cam.rays(width, height)
         e = Embree(mesh.vertices, mesh.faces)
@@ -94,7 +106,8 @@ def simulate_scene(name: str, cfg: dict, width: int, height: int, *, clock_mhz: 
     norm = m.get("normalized_fps_per_mm2")
     log(f"  {name:11s} {res['triangles']:>7d} tris, coverage {res['hit_fraction']:4.0%}: {m['cycles']:>10,d} "
         f"cycles, {m['fps']:7.2f} fps, {m['external_mb_per_s']:7.1f} MB/s, IU {m['utilization']['intersection']:.1%}, "
-        f"TU {m['utilization']['traversal']:.1%}, norm {'n/a' if norm is None else f'{norm:.3f}/mm2'}, "
+        f"TU {m['utilization']['traversal']:.1%}, norm {'n/a' if norm is None else f'{norm:.3f}/mm2'}"
+        + "".join(f" ({lib} {o['norm']:.3f} at {o['clock_mhz']:.1f} MHz)" for lib, o in other.items()) + ", "
         f"sim {res['sim_seconds']:.2f} s ({m['cycles'] / res['sim_seconds'] / 1e6:.1f} Mcycles/s)"
         + (f", embreex 1 thread {res['embree_trace_seconds']:.2f} s" if embree else ""))
     return res
@@ -130,12 +143,26 @@ def markdown(results: list[dict], cfg_name: str, targets: list[dict], width: int
         p, m = PAPER[r["scene"]], r["metrics"]
         L.append(f"| {r['scene']} (paper: {p['scene']}) | {r['triangles']:,} | {m['fps']:.2f} | {p['fps']:.2f} | "
                  f"{m['external_mb_per_s']:.1f} | {p['mb_s']:.2f} |")
-    L += ["", "## Table 3: normalized fps/mm^2 = fps x pixels/(1024x768) / area (130 nm)", "",
-          "| scene | ours | paper (this design) | ratio |", "|---|---|---|---|"]
+    second = any(r.get("other_libraries") for r in results)
+    L += ["", "## Table 3: normalized fps/mm^2 = fps x pixels/(1024x768) / area (130 nm)", ""]
+    if second:
+        o = next(r["other_libraries"][SECOND_LIB] for r in results if r.get("other_libraries"))
+        L += [f"Two 130 nm libraries, the paper's being unknown: SKY130 HD (above) and {SECOND_LIB} (the whole "
+              f"unit's {SECOND_LIB} synthesis: {o['clock_mhz']:.1f} MHz, {o['area_mm2']:.3f} mm^2, its SRAM the "
+              "SKY130 macros' LEF area, an estimate; each frame simulated at that clock).", "",
+              f"| scene | ours, SKY130 HD | ours, {SECOND_LIB} | paper (this design) | ratio |", "|---|---|---|---|---|"]
+    else:
+        L += ["| scene | ours | paper (this design) | ratio |", "|---|---|---|---|"]
     for r in results:
         p, ours = PAPER[r["scene"]], r["metrics"].get("normalized_fps_per_mm2")
+        two = (r.get("other_libraries") or {}).get(SECOND_LIB, {}).get("norm")
         ratio = ours / p["norm"] if p["norm"] and ours is not None else None
-        L.append(f"| {r['scene']} | {_fmt(ours, 3)} | {_fmt(p['norm'], 3)} | {_fmt(ratio)}{'x' if ratio else ''} |")
+        if second:
+            lo = two / p["norm"] if p["norm"] and two is not None else None
+            span = f"{_fmt(lo)}x .. {_fmt(ratio)}x" if ratio and lo else _fmt(ratio)
+            L.append(f"| {r['scene']} | {_fmt(ours, 3)} | {_fmt(two, 3)} | {_fmt(p['norm'], 3)} | {span} |")
+        else:
+            L.append(f"| {r['scene']} | {_fmt(ours, 3)} | {_fmt(p['norm'], 3)} | {_fmt(ratio)}{'x' if ratio else ''} |")
     L += ["", "## Per scene", "",
           "| scene | coverage | cycles/frame | Mrays/s | M tests/s | M node steps/s | TU util | IU util | DRAM bus | "
           "node/index/vertex hit | trav : int : cull | MB/frame | BVH nodes/depth | sim s |",
@@ -228,6 +255,13 @@ def conference_targets(results: list[dict]) -> list[dict]:
                    + f"; clock {m['clock_mhz']:.1f} MHz ({conf['clock_source']})")
         out.append({"target": "normalized fps/mm^2", "measured": f"{n:.3f}", "goal": goal, "met": n >= TARGET_NORM,
                     "note": f"{n / TARGET_NORM:.2f}x of the target" + ("" if n >= TARGET_NORM else why)})
+    o = (conf.get("other_libraries") or {}).get(SECOND_LIB)
+    if o is not None:
+        goal2 = PAPER["conference"]["norm"]
+        out.append({"target": f"normalized fps/mm^2 on {SECOND_LIB}", "measured": f"{o['norm']:.3f}",
+                    "goal": f">= {goal2} (the paper)", "met": o["norm"] >= goal2,
+                    "note": f"{o['norm'] / goal2:.2f}x of the paper; {o['fps']:.2f} fps at {o['clock_mhz']:.1f} MHz "
+                            f"({o['cycles']:,} cycles), {o['area_mm2']:.2f} mm^2 (SKY130 macros: estimate)"})
     iu = m["utilization"]["intersection"]
     out.append({"target": "IU utilization", "measured": f"{iu:.1%}", "goal": f">= {TARGET_IU:.0%}",
                 "met": iu >= TARGET_IU,
