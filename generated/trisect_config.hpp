@@ -62,6 +62,7 @@ inline constexpr double kSimClockMhz = 100.0;  // unit clock used only when no s
 inline constexpr double kSimPlacementUtilization = 0.7;  // area model: standard-cell area / placement utilization = block area
 inline constexpr double kSimSramUm2PerBit = 9.63;  // area model: single-port SRAM macro area per bit
 inline constexpr double kSimSram2pUm2PerBit = 17.37;  // area model: two-port SRAM macro area per bit
+inline constexpr std::uint32_t kStorageFlopMaxBits = 16384u;  // arrays of at most this many bits are flip-flops, larger ones OpenRAM macros (synthesis)
 inline constexpr double kDramLatencyNs = 60.0;  // request to first byte
 inline constexpr double kDramBandwidthGbps = 6.4;  // bus cap, 1e9 bytes/s
 inline constexpr CacheParams kCacheNode = {.size_bytes = 4096u, .line_bytes = 64u, .ways = 8u, .banks = 1u, .replacement = Replacement::kLru, .hit_latency = 1u, .mshrs = 8u};

@@ -12,6 +12,7 @@ package trisect_unit_pkg;
   localparam int unsigned SimPacketWidth = 2;
   localparam int unsigned SimCullMinRays = 2;
   localparam int unsigned SimStackEntries = 4;
+  localparam int unsigned StorageFlopMaxBits = 16384;
   localparam int unsigned CacheNodeSizeBytes = 4096;
   localparam int unsigned CacheNodeLineBytes = 64;
   localparam int unsigned CacheNodeWays = 8;

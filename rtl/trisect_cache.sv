@@ -136,6 +136,16 @@ module trisect_cache #(
   endfunction
 
   // Data row of (set, way) in its bank: {set / Banks, way}, no way bits when direct mapped.
+  // Ones in v, summed as a balanced tree (a running sum would be a chain of Entries adders).
+  function automatic logic [TailBits-1:0] popcount(input logic [Entries-1:0] v);
+    logic [TailBits-1:0] s [Entries];
+    for (int unsigned i = 0; i < Entries; i++) s[i] = TailBits'(v[i]);
+    for (int unsigned step = 1; step < Entries; step *= 2) begin
+      for (int unsigned i = 0; i + step < Entries; i += 2 * step) s[i] = s[i] + s[i + step];
+    end
+    return s[0];
+  endfunction
+
   function automatic logic [RowBits-1:0] bank_row(input logic [SetBits-1:0] s,
                                                   input logic [WayBits-1:0] w);
     logic [SetBits-1:0] s_hi;
@@ -282,10 +292,16 @@ module trisect_cache #(
 
   // ---- fills becoming usable, their write slots ----
   logic [Entries-1:0]  mdone_now, usable_next;
-  logic [EntBits:0]    n_usable;
+  logic [EntBits-1:0]  n_usable;  // mod Entries, as done_ptr_q advances
   logic [TailBits-1:0] e_wait_d [Entries];
   logic [AgeBits-1:0]  e_age_d [Entries];
-  logic [TailBits-1:0] tail_d [Banks], tail_n [Banks];
+  logic [TailBits-1:0] tail_d [Banks], tail_n [Banks], tail_base [Banks];
+  logic [Entries-1:0][EntBits-1:0]  rot_e;     // entry at issue-order position i
+  logic [Entries-1:0]               rot_use;
+  logic [Entries-1:0][BankBits-1:0] rot_bank;
+  always_comb begin
+    for (int unsigned b = 0; b < Banks; b++) tail_base[b] = ((tail_q[b] > 1) ? tail_q[b] : TailBits'(1)) - 1'b1;
+  end
   always_comb begin
     // Defaults first: the loops below write every entry, but through a rotated index that
     // synthesis cannot prove covers them all (it would infer a loop through the old value).
@@ -300,18 +316,27 @@ module trisect_cache #(
       usable_next[e] = e_valid_q[e] && !e_usable_q[e] && (e_mdone_q[e] || mdone_now[e]) &&
                        32'(e_age_q[e]) + 1 >= HitLatency;
     end
-    for (int unsigned b = 0; b < Banks; b++) tail_d[b] = tail_q[b];
-    n_usable = '0;
-    // In issue order: each fill writes its bank at ready or the bank's next free cycle.
+    // In issue order each fill writes its bank at ready or at the bank's next free cycle: the
+    // k-th usable fill of bank b (k = its rank among this cycle's usable fills of b) waits
+    // max(tail, 1) - 1 + k. Ranks are prefix counts, not a chain through the entries (the
+    // chain was the unit's longest path, docs/synthesis.md).
+    n_usable = EntBits'(popcount(usable_next));
     for (int unsigned i = 0; i < Entries; i++) begin
-      automatic logic [EntBits-1:0] e = done_ptr_q + EntBits'(i);
-      automatic logic [BankBits-1:0] b = set_bank(e_set_q[e]);
-      automatic logic [TailBits-1:0] w = (tail_d[b] > 1) ? tail_d[b] : TailBits'(1);
-      if (usable_next[e]) begin
-        e_wait_d[e] = w - 1;  // counted from the ready cycle (next cycle)
-        tail_d[b]   = w + 1;
-        n_usable    = n_usable + 1'b1;
-      end
+      rot_e[i]      = done_ptr_q + EntBits'(i);
+      rot_use[i]    = usable_next[rot_e[i]];
+      rot_bank[i]   = set_bank(e_set_q[rot_e[i]]);
+    end
+    for (int unsigned i = 0; i < Entries; i++) begin
+      automatic logic [Entries-1:0] ahead = '0;
+      for (int unsigned j = 0; j < i; j++) ahead[j] = rot_use[j] && rot_bank[j] == rot_bank[i];
+      if (rot_use[i]) e_wait_d[rot_e[i]] = tail_base[rot_bank[i]] + popcount(ahead);
+    end
+    for (int unsigned b = 0; b < Banks; b++) begin
+      automatic logic [Entries-1:0] in_bank = '0;
+      automatic logic [TailBits-1:0] cnt;
+      for (int unsigned i = 0; i < Entries; i++) in_bank[i] = rot_use[i] && rot_bank[i] == BankBits'(b);
+      cnt = popcount(in_bank);
+      tail_d[b] = (cnt != '0) ? tail_base[b] + 1'b1 + cnt : tail_q[b];
     end
     // Usable fills count down to their write slot.
     for (int unsigned e = 0; e < Entries; e++) begin
@@ -362,7 +387,7 @@ module trisect_cache #(
         end
         if (e_valid_q[e] && e_usable_q[e] && e_wait_q[e] == '0) e_valid_q[e] <= 1'b0;  // written
       end
-      done_ptr_q  <= done_ptr_q + EntBits'(n_usable);
+      done_ptr_q  <= done_ptr_q + n_usable;
       mdone_ptr_q <= mdone_ptr_q + EntBits'(mem_rdone_i);
       if (mem_rvalid_i) begin
         if (32'(beat_cnt_q) == Beats - 1) begin

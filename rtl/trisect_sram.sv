@@ -12,11 +12,13 @@
 //   written bytes and the old data in the others (write-first). The macros leave the written
 //   bytes undefined, so the wrapper forwards them from a register (Ports = 2 only).
 //
-// Macros = 0: behavioural array (simulation; also what synthesis would map to flops).
+// Macros = 0: behavioural array (simulation; also what synthesis maps to flip-flops).
 // Macros = 1: tiled OpenRAM SKY130 macros (rtl/sram_macros, config/sram_macros.toml):
 // 32-bit macros side by side for the width, banks of 256 (Words <= 256) or 512 words for
-// the depth, the bank of a read remembered for the output mux. Define TRISECT_SRAM_MACROS
-// to make Macros = 1 the default for every instance.
+// the depth, the bank of a read remembered for the output mux; except arrays of at most
+// FlopMaxBits bits (config storage.flop_max_bits), which stay flip-flops, a macro tiling of
+// them being mostly empty. Define TRISECT_SRAM_MACROS to make Macros = 1 the default for
+// every instance.
 module trisect_sram #(
   parameter int unsigned Words = 512,
   parameter int unsigned Width = 32,
@@ -27,6 +29,7 @@ module trisect_sram #(
 `else
   parameter int unsigned Macros = 0,
 `endif
+  parameter int unsigned FlopMaxBits = trisect_unit_pkg::StorageFlopMaxBits,
   localparam int unsigned AddrBits = (Words > 1) ? $clog2(Words) : 1,
   localparam int unsigned MaskBits = (ByteMask != 0) ? Width / 8 : 1
 ) (
@@ -53,7 +56,9 @@ module trisect_sram #(
 
   logic [Width-1:0] b_raw;
 
-  if (Macros == 0) begin : gen_behav
+  localparam bit UseMacros = Macros != 0 && Words * Width > FlopMaxBits;
+
+  if (!UseMacros) begin : gen_behav
     logic [Width-1:0] mem_q [Words];
     logic [Width-1:0] a_rdata_q, b_rdata_q;
     always_ff @(posedge clk_i) begin

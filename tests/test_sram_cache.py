@@ -46,6 +46,12 @@ def test_sram_tiling_and_macro_table():
     t = sram.tiling(64, 512, 1)
     assert (t.macro.name, t.across, t.down) == ("sky130_sram_1kbyte_1rw_32x256_8", 16, 1)
     assert sram.tiling(512, 32, 1).count == 1 and sram.tiling(513, 33, 1).count == 4
+    # arrays up to storage.flop_max_bits stay flip-flops (no macros), larger ones are tiled
+    limit = sram.CONFIG["storage"]["flop_max_bits"]
+    assert sram.in_flops(limit // 32, 32) and not sram.in_flops(limit // 32 + 1, 32)
+    assert sram.macro_count(limit // 32, 32, 2) == {}
+    assert sram.macro_count(1200, 72, 2) == {"sky130_sram_2kbyte_1rw1r_32x512_8": 9}
+    assert sram.in_flops(2, 1, flop_max_bits=2) and not sram.in_flops(2, 2, flop_max_bits=3)
 
 
 # ---- cache ----------------------------------------------------------------------------------

@@ -538,6 +538,21 @@ def test_flow_on_a_memory_of_macros(tmp_path):
     assert e["fmax_mhz"] > mt["paths"]["fmax_mhz"]
 
 
+@pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))
+def test_flow_keeps_a_small_memory_in_flops(tmp_path):
+    """An array of at most storage.flop_max_bits bits synthesizes to flip-flops under the
+    macro define: no black box, one flop per bit (and the two read registers)."""
+    from trisect.hw import sram
+    words, width = 32, 48
+    assert sram.in_flops(words, width)
+    d = designs.Design(name="sram_flops", top="trisect_sram", target="synth_rtu",
+                       params={"Words": words, "Width": width, "Ports": 2},
+                       defines=designs.target_defines("synth_rtu"))
+    e = Flow(REPO, tmp_path / "build", period_ns=5.0).run(d, ["sky130hd"])["sky130hd"]
+    assert e["macros"]["count"] == 0 and e["total_area_um2"] == pytest.approx(e["area_um2"])
+    assert e["flops"] >= words * width
+
+
 def _unit_entries():
     data = results.load("synth.json")
     return [(lib, e) for lib in results.library_keys(data) for e in data[lib].values()
@@ -565,8 +580,8 @@ def test_stored_unit_entries_add_up_per_block():
         for name, key in (("u_node_cache", "Node"), ("u_index_cache", "Index"), ("u_vertex_cache", "Vertex")):
             sets = p[f"Cache{key}SizeBytes"] // p[f"Cache{key}LineBytes"] // p[f"Cache{key}Ways"]
             banks = p[f"Cache{key}Banks"]
-            t = sram.tiling(sets // banks * p[f"Cache{key}Ways"], p[f"Cache{key}LineBytes"] * 8, 1)
-            assert inst[name]["macros"]["per_type"] == {t.macro.name: t.count * banks}, name
+            per_bank = sram.macro_count(sets // banks * p[f"Cache{key}Ways"], p[f"Cache{key}LineBytes"] * 8, 1)
+            assert inst[name]["macros"]["per_type"] == {t: n * banks for t, n in per_bank.items()}, name
         assert e["critical_path"]["through"] and e["macro_timing"]["fmax_mhz"] > 0
         bp = e["block_paths"]  # the worst path ending in each block; the slowest is the unit's
         assert max(b["worst_path_ns"] for b in bp.values()) == pytest.approx(e["critical_path_ns"], abs=1e-3)

@@ -76,6 +76,9 @@ CONFIG = {
         'sram_um2_per_bit': 9.63,
         'sram_2p_um2_per_bit': 17.37,
     },
+    'storage': {
+        'flop_max_bits': 16384,
+    },
     'cache': {
         **{t: dict(defaults) for t, (defaults, _) in _CACHE_TABLES.items()},
     },
@@ -126,6 +129,7 @@ DESCRIPTORS = {
     'sim.placement_utilization': {'type': 'real', 'default': 0.7, 'min': 0.01, 'max': 1.0, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('sim',), 'runtime': True, 'doc': 'area model: standard-cell area / placement utilization = block area', 'derived': None, 'hardware': None},
     'sim.sram_um2_per_bit': {'type': 'real', 'default': 9.63, 'min': 0.001, 'max': 1000.0, 'choices': (), 'pow2': False, 'unit': 'um^2/bit', 'used_by': ('sim',), 'runtime': True, 'doc': 'area model: single-port SRAM macro area per bit', 'derived': None, 'hardware': None},
     'sim.sram_2p_um2_per_bit': {'type': 'real', 'default': 17.37, 'min': 0.001, 'max': 1000.0, 'choices': (), 'pow2': False, 'unit': 'um^2/bit', 'used_by': ('sim',), 'runtime': True, 'doc': 'area model: two-port SRAM macro area per bit', 'derived': None, 'hardware': None},
+    'storage.flop_max_bits': {'type': 'int', 'default': 16384, 'min': 0, 'max': 16777216, 'choices': (), 'pow2': False, 'unit': 'bits', 'used_by': ('unit', 'python'), 'runtime': False, 'doc': 'arrays of at most this many bits are flip-flops, larger ones OpenRAM macros (synthesis)', 'derived': None, 'hardware': None},
     **{f"cache.{t}.{name}": {**d, "default": defaults[name], "doc": docs[name]}
        for t, (defaults, docs) in _CACHE_TABLES.items() for name, d in _CACHE_KEYS.items()},
     'dram.latency_ns': {'type': 'real', 'default': 60.0, 'min': 0.0, 'max': 1000000.0, 'choices': (), 'pow2': False, 'unit': 'ns', 'used_by': ('sim',), 'runtime': True, 'doc': 'request to first byte', 'derived': None, 'hardware': None},

@@ -25,7 +25,7 @@ module trisect_sram_cosim_top #(
   u_behav (
     .clk_i, .a_req_i, .a_we_i, .a_addr_i, .a_wdata_i, .a_wmask_i, .a_rdata_o(beh_a_rdata_o),
     .b_req_i, .b_addr_i, .b_rdata_o(beh_b_rdata_o));
-  trisect_sram #(.Words(Words), .Width(Width), .Ports(Ports), .ByteMask(ByteMask), .Macros(1))
+  trisect_sram #(.Words(Words), .Width(Width), .Ports(Ports), .ByteMask(ByteMask), .Macros(1), .FlopMaxBits(0))
   u_macros (
     .clk_i, .a_req_i, .a_we_i, .a_addr_i, .a_wdata_i, .a_wmask_i, .a_rdata_o(mac_a_rdata_o),
     .b_req_i, .b_addr_i, .b_rdata_o(mac_b_rdata_o));

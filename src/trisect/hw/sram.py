@@ -1,7 +1,8 @@
 """The OpenRAM SKY130 macro table (config/sram_macros.toml) and the tiling rule of
 rtl/trisect_sram.sv (Macros = 1): which macro an array of (words, width, ports) uses, how many
 side by side (32-bit macros for the width) and how many banks deep, and the macros' total LEF
-area. The rule is the RTL's: 256-word macros when words <= 256, else 512-word ones.
+area. The rule is the RTL's: arrays of at most storage.flop_max_bits bits are flip-flops
+(no macros), larger ones 256-word macros when words <= 256, else 512-word ones.
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from trisect._config import CONFIG
 from trisect.errors import UserError
 
 TABLE = Path("config") / "sram_macros.toml"
@@ -75,3 +77,19 @@ def tiling(words: int, width: int, ports: int, path: Path | None = None) -> Tili
         raise UserError(f"sram: {TABLE} has {len(cands)} {kind} macros of {depth} words")
     m = cands[0]
     return Tiling(m, math.ceil(width / m.width), math.ceil(words / m.words))
+
+
+def in_flops(words: int, width: int, flop_max_bits: int | None = None) -> bool:
+    """True when trisect_sram (Macros = 1) keeps the array in flip-flops: at most
+    FlopMaxBits = storage.flop_max_bits bits."""
+    limit = CONFIG["storage"]["flop_max_bits"] if flop_max_bits is None else flop_max_bits
+    return words * width <= limit
+
+
+def macro_count(words: int, width: int, ports: int) -> dict[str, int]:
+    """Macros per type that trisect_sram (Macros = 1, the configured FlopMaxBits) instantiates:
+    {} for an array in flip-flops."""
+    if in_flops(words, width):
+        return {}
+    t = tiling(words, width, ports)
+    return {t.macro.name: t.count}
