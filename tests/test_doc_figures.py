@@ -19,7 +19,7 @@ def test_docs_tables_are_the_results():
 def test_readme_quotes_the_results():
     readme = (REPO / "README.md").read_text()
     lines = doc_figures.readme_lines(results.load("synth.json"), results.load("fpga.json"))
-    assert len(lines) == 2
+    assert len(lines) == 3  # IU / TU, FPGA, the whole unit
     for line in lines:
         assert line in readme, f"README.md should say: {line}"
 

@@ -26,6 +26,17 @@ SYNTH_ROWS = (  # (label, library, entry name)
 FPGA_LABELS = {"iu_fold2_cull1": "IU, Fold 2 + culling (`iu_fold2_cull1`)",
                "tu_step": "TU node step (`tu_step`)"}
 CONFIGURED = ("sky130hd", "iu_fold2_cull1")
+UNIT = "rtu"  # the whole unit at the configured sizes (`trisect synth unit`)
+UNIT_LIBS = (("sky130hd", "SKY130 HD"), ("sg13g2", "SG13G2"))
+
+
+def _unit_entries(synth: dict) -> list[tuple[str, dict]]:
+    return [(label, synth[lib][UNIT]) for lib, label in UNIT_LIBS if UNIT in synth.get(lib, {})]
+
+
+def _utilization() -> float:
+    from trisect._config import CONFIG
+    return CONFIG["sim"]["placement_utilization"]
 
 
 def _rate(e: dict) -> str:
@@ -45,6 +56,32 @@ def synth_table(synth: dict) -> str:
             area, mhz = f"**{area}**", f"**{mhz}**"
         L.append(f"| {label} | {area} | {e['nand2_eq'] / 1e3:.0f} k | {e['flops']:,} | "
                  f"{e['critical_path_ns']:.2f} ns | {mhz} | {_rate(e)} |")
+    return "\n".join(L)
+
+
+def unit_table(synth: dict) -> str:
+    """The whole unit per library: logic, macros, total, flops, both clocks."""
+    ents, u = _unit_entries(synth), _utilization()
+    L = ["| | " + " | ".join(label for label, _ in ents) + " |", "|---|" + "---:|" * len(ents)]
+
+    def row(what, fmt):
+        L.append(f"| {what} | " + " | ".join(fmt(e) for _, e in ents) + " |")
+
+    def mt(e):
+        m = e["macro_timing"]
+        return f"{m['fmax_mhz']:.1f} MHz ({1000 / m['fmax_mhz']:.2f} ns)"
+
+    row("logic (standard cells, raw)", lambda e: f"{e['area_um2'] / 1e6:.3f} mm²")
+    row(f"logic / {u} placement utilization", lambda e: f"{e['area_um2'] / u / 1e6:.3f} mm²")
+    row("SRAM: OpenRAM macros at their LEF size",
+        lambda e: f"{e['macros']['count']} macros, {e['macros']['area_um2'] / 1e6:.3f} mm²"
+        + (" (SKY130 macros: estimate)" if e["macros"].get("estimated") else ""))
+    row(f"**unit** (logic / {u} + macros)",
+        lambda e: f"**{(e['area_um2'] / u + e['macros']['area_um2']) / 1e6:.3f} mm²**")
+    row("cells / flip-flops", lambda e: f"{e['cells']:,} / {e['flops']:,}")
+    row("Fmax, macro pins unconstrained (the logic alone)",
+        lambda e: f"**{e['fmax_mhz']:.1f} MHz** ({e['critical_path_ns']:.2f} ns)")
+    row("Fmax with the macros' datasheet timing (the unit's clock)", mt)
     return "\n".join(L)
 
 
@@ -71,7 +108,8 @@ def fpga_table(fpga: dict) -> str:
 
 
 def readme_lines(synth: dict, fpga: dict) -> list[str]:
-    """The README's results-at-a-glance cells for the IU / TU synthesis and the FPGA."""
+    """The README's results-at-a-glance cells for the IU / TU synthesis, the FPGA and the
+    whole unit."""
     iu, tu = synth["sky130hd"]["iu_fold2_cull1"], synth["sky130hd"]["tu_step"]
     out = [f"{iu['area_um2'] / 1e6:.3f} mm², {iu['fmax_mhz']:.1f} MHz ({iu['mtests_per_s']:.1f} M tests/s); "
            f"TU node step {tu['area_um2'] / 1e6:.3f} mm², {tu['fmax_mhz']:.0f} MHz"]
@@ -82,6 +120,15 @@ def readme_lines(synth: dict, fpga: dict) -> list[str]:
                    f"routed (median of {len(fi['seeds'])} seeds, spread {fi['fmax_mhz']['spread_percent']:.1f} %); "
                    f"TU {ft['utilization']['LUT4']['used']:,} LUT4, {ft['utilization']['MULT18X18D']['used']} DSP, "
                    f"{ft['fmax_mhz']['median']:.1f} MHz")
+    ents, u = dict(_unit_entries(synth)), _utilization()
+    sky, sg = ents.get("SKY130 HD"), ents.get("SG13G2")
+    if sky and sg:
+        tot = [(e["area_um2"] / u + e["macros"]["area_um2"]) / 1e6 for e in (sky, sg)]
+        out.append(f"logic {sky['area_um2'] / 1e6:.3f} ({sg['area_um2'] / 1e6:.3f}) mm² of standard cells "
+                   f"+ {sky['macros']['count']} OpenRAM SRAM macros {sky['macros']['area_um2'] / 1e6:.3f} mm² "
+                   f"= {tot[0]:.2f} ({tot[1]:.2f}) mm² with {u} placement utilization; "
+                   f"{sky['fmax_mhz']:.1f} ({sg['fmax_mhz']:.1f}) MHz, "
+                   f"{sky['macro_timing']['fmax_mhz']:.1f} MHz with the macros' timing")
     return out
 
 
@@ -91,6 +138,8 @@ def regions(directory: Path | None = None) -> dict[str, dict[str, str]]:
     out: dict[str, dict[str, str]] = {}
     if synth:
         out["docs/synthesis.md"] = {"synth-results": synth_table(synth)}
+        if _unit_entries(synth):
+            out["docs/synthesis.md"]["unit-results"] = unit_table(synth)
     if fpga.get("entries"):
         out["docs/fpga.md"] = {"fpga-results": fpga_table(fpga)}
     return out

@@ -57,8 +57,9 @@ def unit_markdown(data: dict) -> list[str]:
             est = "; **estimated**: no OpenRAM macros of this library here, the SKY130 macros' LEF " \
                 "area" if m.get("estimated") else ""
             L += [f"## The whole unit: {lib} {key}", "",
-                  f"`trisect_rtu` with every `trisect_sram` tiled from OpenRAM SKY130 macros, kept as "
-                  f"black boxes and priced at their LEF size ({m.get('area_source', 'LEF')}){est}. "
+                  f"`trisect_rtu`: every `trisect_sram` of more than `FlopMaxBits` bits tiled from "
+                  f"OpenRAM SKY130 macros, kept as black boxes and priced at their LEF size "
+                  f"({m.get('area_source', 'LEF')}){est}; smaller ones in flip-flops (logic). "
                   "Logic = standard cells, raw (no placement utilization); per instance of the top, "
                   "inclusive of its submodules. RTL digest "
                   f"`{str(e.get('rtl_digest'))[:12]}`.", "",
