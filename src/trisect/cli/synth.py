@@ -10,9 +10,11 @@ clock and the area through trisect.hw.results, and synth.md.
 Modes:
   iu       (default) the intersection unit's configurations and the traversal unit's node
            step, per library
-  unit     the whole ray tracing unit (trisect_rtu) with its SRAMs as OpenRAM macro black
-           boxes: logic area per block, macros at their LEF area, total, Fmax with the macro
-           pins unconstrained and with the macros' datasheet timing [-P Name=Value ...]
+  unit     the whole ray tracing unit (trisect_rtu) with its SRAMs of more than
+           storage.flop_max_bits bits as OpenRAM macro black boxes (smaller ones flip-flops):
+           logic area per block, macros at their LEF area, total, Fmax with the macro pins
+           unconstrained and with the macros' datasheet timing [-P Name=Value ...]; about an
+           hour (generic synthesis once, then one mapping per library)
   module   any module: --module NAME [-P Name=Value ...]
   sweep    pipeline-depth sweep of the FP units alone (Stages 0..N): clock/area trade-off
            + PNG; its Stages-0 points give the area floor in synth.md
