@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from trisect._config import CONFIG
 from trisect.hw import results, sources
 from trisect.outputs import write_text
 
@@ -35,7 +36,6 @@ def _unit_entries(synth: dict) -> list[tuple[str, dict]]:
 
 
 def _utilization() -> float:
-    from trisect._config import CONFIG
     return CONFIG["sim"]["placement_utilization"]
 
 
