@@ -39,6 +39,11 @@ def _utilization() -> float:
     return CONFIG["sim"]["placement_utilization"]
 
 
+def _unit_mm2(e: dict, u: float) -> float:
+    """The unit's area: standard cells over the placement utilization, plus the macros."""
+    return (e["area_um2"] / u + e["macros"]["area_um2"]) / 1e6
+
+
 def _rate(e: dict) -> str:
     if e.get("mtests_per_s") is not None:
         return f"{e['mtests_per_s']:.1f} M"
@@ -77,7 +82,7 @@ def unit_table(synth: dict) -> str:
         lambda e: f"{e['macros']['count']} macros, {e['macros']['area_um2'] / 1e6:.3f} mm²"
         + (" (SKY130 macros: estimate)" if e["macros"].get("estimated") else ""))
     row(f"**unit** (logic / {u} + macros)",
-        lambda e: f"**{(e['area_um2'] / u + e['macros']['area_um2']) / 1e6:.3f} mm²**")
+        lambda e: f"**{_unit_mm2(e, u):.3f} mm²**")
     row("cells / flip-flops", lambda e: f"{e['cells']:,} / {e['flops']:,}")
     row("Fmax, macro pins unconstrained (the logic alone)",
         lambda e: f"**{e['fmax_mhz']:.1f} MHz** ({e['critical_path_ns']:.2f} ns)")
@@ -123,7 +128,7 @@ def readme_lines(synth: dict, fpga: dict) -> list[str]:
     ents, u = dict(_unit_entries(synth)), _utilization()
     sky, sg = ents.get("SKY130 HD"), ents.get("SG13G2")
     if sky and sg:
-        tot = [(e["area_um2"] / u + e["macros"]["area_um2"]) / 1e6 for e in (sky, sg)]
+        tot = [_unit_mm2(e, u) for e in (sky, sg)]
         out.append(f"logic {sky['area_um2'] / 1e6:.3f} ({sg['area_um2'] / 1e6:.3f}) mm² of standard cells "
                    f"+ {sky['macros']['count']} OpenRAM SRAM macros {sky['macros']['area_um2'] / 1e6:.3f} mm² "
                    f"= {tot[0]:.2f} ({tot[1]:.2f}) mm² with {u} placement utilization; "
