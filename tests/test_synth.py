@@ -27,7 +27,7 @@ from trisect.errors import UserError
 from trisect.hw import results, sources
 from trisect.hw.synth import analysis, area, designs, liberty as lm, process, report, tools
 from trisect.hw.synth.flow import Flow
-from trisect.hw.synth.gatesim import gatesim_design, run_gatesim
+from trisect.hw.synth.gatesim import gatesim_design, run_gatesim, split_netlist
 from trisect.hw.synth.library import prepare_library
 from trisect.hw.synth.sta import read_sta_json, timing_fields
 
@@ -186,6 +186,48 @@ def test_sta_json_without_a_constrained_path_is_a_tool_failure(tmp_path):
     (tmp_path / "sta.json").write_text('{"schema": 1, "constrained": tr')
     with pytest.raises(process.ToolFailed, match="no readable timing JSON"):
         read_sta_json(tmp_path / "sta.json")
+
+
+def test_split_netlist_gives_each_module_its_file(tmp_path):
+    # A Yosys-style hierarchical netlist: escaped uniquified module names, a child used by
+    # both blocks, a synthesis wrapper outside the top's subtree.
+    nl = tmp_path / "netlist.v"
+    nl.write_text(
+        "module \\leaf$top.u_a.u_l (a, y);\n  input a;\n  output y;\n"
+        "  sky130_fd_sc_hd__inv_1 _1_ (\n    .A(a),\n    .Y(y)\n  );\nendmodule\n"
+        "module \\blk$top.u_a (a, y);\n  input a;\n  output y;\n"
+        "  \\leaf$top.u_a.u_l  u_l  (\n    .a(a),\n    .y(y)\n  );\nendmodule\n"
+        "module \\blk$top.u_b (a, y);\n  input a;\n  output y;\n  wire m;\n"
+        "  sky130_fd_sc_hd__inv_1 _1_ (\n    .A(a),\n    .Y(m)\n  );\n"
+        "  \\leaf$top.u_a.u_l  \\gen_x[0].u_l  (\n    .a(m),\n    .y(y)\n  );\nendmodule\n"
+        "module top(a, y);\n  input a;\n  output y;\n  wire m;\n"
+        "  \\blk$top.u_a  u_a  (\n    .a(a),\n    .y(m)\n  );\n"
+        "  \\blk$top.u_b  u_b  (\n    .a(m),\n    .y(y)\n  );\nendmodule\n"
+        "module top_wrap(a, y);\n  input a;\n  output y;\n  top u_dut (\n    .a(a),\n    .y(y)\n  );\nendmodule\n")
+    stamp, lib, blocks = split_netlist(nl, tmp_path / "blocks", "top")
+    assert blocks == ["gl_blk_top_u_b", "gl_blk_top_u_a"]  # largest subtree first (2 cells, 1)
+    assert sorted(f.name for f in lib.glob("*.v")) == ["gl_blk_top_u_a.v", "gl_blk_top_u_b.v", "gl_leaf_top_u_a_u_l.v",
+                                                       "top.v"]
+    a = (lib / "gl_blk_top_u_a.v").read_text()
+    assert a.startswith("module gl_blk_top_u_a (a, y);\n  input a;")
+    assert "  gl_leaf_top_u_a_u_l  u_l  (" in a
+    assert "\\gen_x[0].u_l" in (lib / "gl_blk_top_u_b.v").read_text()  # instance names stay
+    assert "sky130_fd_sc_hd__inv_1 _1_" in (lib / "gl_leaf_top_u_a_u_l.v").read_text()
+    assert stamp.read_text().startswith(f"// {nl} sha256 ")
+    t = (lib / "top.v").read_text()
+    assert t.startswith("module top (a, y);\n  input a;") and "top_wrap" not in t
+    assert "  gl_blk_top_u_a  u_a  (" in t and "\\blk" not in t
+    with pytest.raises(UserError, match="no module nothere"):
+        split_netlist(nl, tmp_path / "blocks2", "nothere")
+    # Verilator reads them as one design, and a block alone reads only its own subtree.
+    cells = tmp_path / "cells.v"
+    cells.write_text("module sky130_fd_sc_hd__inv_1 (A, Y);\n  input A;\n  output Y;\n  assign Y = ~A;\nendmodule\n")
+    lint = ["verilator", "--lint-only", "-Wall", "-Wno-DECLFILENAME", "-y", str(lib), "+libext+.v", str(stamp),
+            str(cells)]
+    subprocess.run([*lint, "--top-module", "top", str(lib / "top.v")], check=True, capture_output=True)
+    (lib / "gl_blk_top_u_a.v").unlink()
+    subprocess.run([*lint, "--top-module", "gl_blk_top_u_b", str(lib / "gl_blk_top_u_b.v")], check=True,
+                   capture_output=True)
 
 
 @pytest.mark.skipif(TOOLS_MISSING is not None, reason=str(TOOLS_MISSING))

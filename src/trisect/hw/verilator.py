@@ -75,12 +75,39 @@ def build(name: str, target: str, *, params: dict[str, int] | None = None,
     h.update(sources.rtl_digest(target).encode())
     for f in [*sv, *cpp]:  # replacements are not part of the target's digest
         h.update(f.read_bytes())
+    _build_cached(name, out, exe, cmd, h.hexdigest(), log)
+    return exe
+
+
+def build_lib(name: str, sv: list[Path], *, flags: list[str] | tuple = (), log=print) -> tuple[Path, Path]:
+    """The netlist module `name` (in `sv`) verilated on its own into a library (--lib-create):
+    build/rtl/<name>/lib<name>.a and the wrapper <name>.sv, a module of the same name and
+    ports that a larger model instantiates in its place (docs/synthesis.md, the whole unit).
+    Compiled unoptimized, as netlists are. Cached like `build`: the command line and the
+    contents of `sv` (a file that only names the digest of the folder `flags` point -y to
+    belongs there)."""
+    out = build_root() / name
+    cmd = [verilator(), "--cc", "--build", "-O1", "--x-assign", "unique", "--x-initial", "unique", "--assert",
+           "-Wno-fatal", "-Wno-lint", "-Wno-style", "-j", "2", *flags,
+           "-MAKEFLAGS", "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0",
+           "--lib-create", name, "--top-module", name, "--Mdir", str(out), *map(str, sv)]
+    h = hashlib.sha256("\0".join([version(), *cmd]).encode())
+    for f in sv:
+        h.update(f.read_bytes())
+    _build_cached(name, out, out / f"lib{name}.a", cmd, h.hexdigest(), log)
+    return out / f"lib{name}.a", out / f"{name}.sv"
+
+
+def _build_cached(name: str, out: Path, product: Path, cmd: list[str], digest: str, log) -> None:
+    """Run `cmd` (a Verilator build in `out` making `product`) unless `product` was built
+    from the same inputs (`digest`); one builder per name at a time."""
+    root = sources.repo_root()
     stamp = out / "inputs.sha256"
     out.mkdir(parents=True, exist_ok=True)
     with open(out.parent / f".{name}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if exe.exists() and stamp.exists() and stamp.read_text() == h.hexdigest():
-            return exe
+        if product.exists() and stamp.exists() and stamp.read_text() == digest:
+            return
         stamp.unlink(missing_ok=True)
         # Inputs changed: compile from scratch. make's dependency files of the last build may
         # name headers that no longer exist (make then stops), and objects are cheap to redo.
@@ -92,6 +119,5 @@ def build(name: str, target: str, *, params: dict[str, int] | None = None,
             run_logged(["nice", "-n", "10", *cmd], out / "build.log", f"verilator {name}", cwd=root)
         except ToolFailed as exc:
             raise ToolFailed(f"verilator build of {name} failed: {exc}") from None
-        stamp.write_text(h.hexdigest())
+        stamp.write_text(digest)
         log(f"  built {name} in {time.perf_counter() - t0:.0f} s")
-    return exe

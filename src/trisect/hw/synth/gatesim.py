@@ -10,6 +10,9 @@ schema of docs/rtl.md, which becomes a gate-level record (docs/synthesis.md, "ga
 """
 from __future__ import annotations
 
+import hashlib
+import re
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,6 +117,75 @@ def run_gatesim(flow: Flow, gs: GateSim, vectors: int, seed: int) -> dict:
             "log": str(verilator.build_root() / "runs" / f"{label}.log")}
 
 
+_MODULE = re.compile(r"^module (\\\S+|\w+) ?\(.*?^endmodule\n", re.S | re.M)
+_HEADER = re.compile(r"^module (\\\S+|\w+) ?\(", re.M)
+_INSTANCE = re.compile(r"^(  )(\\\S+|\w+)( +\S+ +\()", re.M)
+
+
+def split_netlist(netlist: Path, out: Path, top: str) -> tuple[Path, Path, list[str]]:
+    """The unit's netlist as one file per module, for a build block by block: Verilator
+    inlines a whole netlist into one model (about 24 kB of memory per cell, ~22 GB for the
+    unit, and one C++ compile of it all), so each block instantiated by `top` is verilated
+    on its own into a library (`verilator.build_lib`) and the top links them. Every module
+    goes to `out`/lib/<name>.v, found by `-y`, so that a block's verilation reads only its
+    own subtree; the escaped names Yosys gives uniquified modules are made plain. Returns a
+    file that names the netlist's digest (on each build's file list: the cache key), the
+    library folder and the blocks' module names, largest first."""
+    text = netlist.read_text()
+    mods = {m.group(1): m.group(0) for m in _MODULE.finditer(text)}
+    if top not in mods:
+        raise UserError(f"{netlist} has no module {top}")
+    plain = {}
+    for name in mods:
+        p = name if not name.startswith("\\") else "gl_" + re.sub(r"\W+", "_", name[1:]).strip("_")
+        if p in plain.values():
+            raise UserError(f"{netlist}: two modules become {p} once their names are made plain")
+        plain[name] = p
+    blocks = [m.group(2) for m in _INSTANCE.finditer(mods[top]) if m.group(2) in mods]
+    lib = out / "lib"
+    lib.mkdir(parents=True, exist_ok=True)
+    for f in lib.glob("*.v"):
+        f.unlink()
+    seen, todo = set(), [top]
+    while todo:  # only the top's subtree (the netlist also holds the synthesis wrapper)
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        body = mods[name]
+        todo += [m.group(2) for m in _INSTANCE.finditer(body) if m.group(2) in mods]
+        body = _INSTANCE.sub(lambda m: m.group(1) + plain.get(m.group(2), m.group(2)) + m.group(3), body)
+        (lib / f"{plain[name]}.v").write_text(_HEADER.sub(lambda m: f"module {plain[name]} (", body, count=1))
+    stamp = out / "netlist_digest.v"
+    digest = hashlib.sha256(text.encode()).hexdigest()
+    write_if_changed(stamp, f"// {netlist} sha256 {digest}: its modules are in {lib}/\n")
+    size = {b: _subtree_cells(mods, b) for b in blocks}
+    return stamp, lib, [plain[b] for b in sorted(blocks, key=lambda b: (-size[b], b))]
+
+
+def _subtree_cells(mods: dict, name: str) -> int:
+    body = mods[name]
+    return body.count("\n  sky130_") + sum(_subtree_cells(mods, m.group(2)) for m in _INSTANCE.finditer(body)
+                                           if m.group(2) in mods)
+
+
+def build_unit_netlist_frame(stamp: Path, lib: Path, blocks: list[str], top: str, models: Path,
+                             name: str) -> Path:
+    """The frame harness on the unit's netlist: each block a library (two verilated at a
+    time, the largest first), the top's own cells and the blocks' wrappers verilated with the
+    harness and linked with the libraries."""
+    block_sv = [stamp, models, sources.repo_root() / MACRO_MODELS]
+    flags = ["-y", str(lib), "+libext+.v"]
+
+    def one(b: str):
+        return verilator.build_lib(b, [lib / f"{b}.v", *block_sv], flags=flags, log=say)
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        built = list(pool.map(one, blocks))
+    return frame.build_frame(None, sv=[stamp, models, *(w for _, w in built), lib / f"{top}.v"], netlist=True,
+                             name=name, ldflags=" ".join(str(a) for a, _ in built), log=say)
+
+
 def run_unit_frame(flow: Flow, width: int, height: int, scene: str = "default") -> dict:
     """The whole unit's SKY130 netlist (its SRAM macros as their behavioural models) renders
     a frame in the frame harness; every pixel is compared with `trisect render` and the cycles
@@ -123,8 +195,9 @@ def run_unit_frame(flow: Flow, width: int, height: int, scene: str = "default") 
     say(f"  [{d.name}] gate-level frame: the {frame.TARGET} harness on the SKY130 netlist ({used} cell "
         f"types) and the macros' models ({MACRO_MODELS})")
     harness_digest = sources.rtl_digest(frame.TARGET)
-    gl_exe = frame.build_frame(None, sv=[netlist, models, sources.repo_root() / MACRO_MODELS], netlist=True,
-                               name=f"gl_{d.name}_frame", log=say)
+    stamp, lib, blocks = split_netlist(netlist, netlist.parent / "blocks", d.top)
+    say(f"  [{d.name}] {len(blocks)} blocks verilated one by one: {', '.join(blocks)}")
+    gl_exe = build_unit_netlist_frame(stamp, lib, blocks, d.top, models, f"gl_{d.name}_frame")
     rtl_exe = frame.build_frame(None, log=say)
     mesh, camera, label = resolve(scene, None)
     sc = Scene.from_mesh(mesh)
