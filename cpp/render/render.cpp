@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "model/frustum.hpp"
+
 namespace trisect::render {
 
 void FrameStats::add(const FrameStats& o) {
@@ -133,16 +135,6 @@ struct PacketCull {
   }
 };
 
-double scene_scale(const bvh::Bvh& bvh, const Camera& cam) {
-  double r = 0.0, e = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    r = std::max({r, std::fabs(double(fp::to_float(bvh.bounds.lo[i]))), std::fabs(double(fp::to_float(bvh.bounds.hi[i])))});
-    const double o = fp::to_float(cam.ray(0, 0).o[i]);
-    e += o * o;
-  }
-  return std::sqrt(e) + std::sqrt(3.0) * r;
-}
-
 template <class A>
 FrameStats render_rows_t(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t row_begin, std::uint32_t row_end,
                          const HitBuffers& out, const TraceOptions& opt) {
@@ -157,13 +149,13 @@ FrameStats render_rows_t(const bvh::Bvh& bvh, const Camera& cam, std::uint32_t r
     m.stamp.assign(bvh.nodes.size(), 0);
     m.mask.assign(bvh.nodes.size(), 0);
   }
-  const double scale = packet ? scene_scale(bvh, cam) : 0.0;
+  const fp::bits mag = packet ? model::frustum_magnitude(cam.ray(0, 0).o, bvh.bounds) : 0;
   return parallel_items(n, opt, [&](std::size_t item, bvh::TraceStats& ts, FrameStats& fs, unsigned k) {
     const std::uint32_t x0 = std::uint32_t(item % tiles_x) * T;
     const std::uint32_t y0 = row_begin + std::uint32_t(item / tiles_x) * T;
     const std::uint32_t x1 = std::min(w, x0 + T), y1 = std::min(row_end, y0 + T);
     model::Frustum frustum;
-    if (packet && packet_frustum(cam, x0, y0, x1, y1, scale, frustum)) {
+    if (packet && packet_frustum(cam, x0, y0, x1, y1, mag, frustum)) {
       CullMemo& memo = memos[k];
       ++memo.epoch;
       const PacketCull<A> cull{bvh, frustum, memo, ts.cull_tests};
@@ -200,38 +192,13 @@ std::size_t tile_count(std::uint32_t width, std::uint32_t row_begin, std::uint32
 }
 
 bool packet_frustum(const Camera& cam, std::uint32_t x0, std::uint32_t y0, std::uint32_t x1, std::uint32_t y1,
-                    double scale, model::Frustum& out) {
+                    fp::bits mag, model::Frustum& out) {
   if (x1 <= x0 + 1 || y1 <= y0 + 1) return false;
   // Corner rays in order around the tile: top-left, top-right, bottom-right, bottom-left.
   const std::uint32_t cx[4] = {x0, x1 - 1, x1 - 1, x0}, cy[4] = {y0, y0, y1 - 1, y1 - 1};
-  double d[4][3], o[3], centre[3] = {0, 0, 0};
-  for (int k = 0; k < 4; ++k) {
-    const model::Ray r = cam.ray(cx[k], cy[k]);
-    for (int i = 0; i < 3; ++i) {
-      d[k][i] = fp::to_float(r.d[i]);
-      o[i] = fp::to_float(r.o[i]);
-      centre[i] += d[k][i];
-    }
-  }
-  for (int k = 0; k < 4; ++k) {
-    const double* a = d[k];
-    const double* b = d[(k + 1) % 4];
-    double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(len > 1e-12)) return false;  // corner directions (unit vectors) nearly equal
-    double side = 0.0;
-    for (int i = 0; i < 3; ++i) side += n[i] * centre[i];
-    const double sgn = side < 0.0 ? -1.0 : 1.0;  // inwards: towards the tile's centre ray
-    double dd = 0.0;
-    model::Plane& pl = out.planes[k];
-    for (int i = 0; i < 3; ++i) {
-      n[i] *= sgn / len;
-      dd -= n[i] * o[i];
-      pl.n[i] = fp::from_float(float(n[i]));
-    }
-    pl.d = fp::from_float(float(dd + 1e-4 * scale));
-  }
-  return true;
+  std::array<model::Vec3, 4> c;
+  for (int k = 0; k < 4; ++k) c[k] = cam.ray(cx[k], cy[k]).d;
+  return model::packet_frustum<fp::RefArith>(c, cam.ray(x0, y0).o, mag, out);
 }
 
 Frame render_frame(const bvh::Bvh& bvh, const Camera& cam, const TraceOptions& opt) {

@@ -53,13 +53,12 @@ struct TraceOptions {
 // Work items of a camera band of rows [row_begin, row_end): tiles of cfg::kRenderTile pixels.
 std::size_t tile_count(std::uint32_t width, std::uint32_t row_begin, std::uint32_t row_end);
 
-// Frustum of the camera rays of pixels [x0, x1) x [y0, y1): four planes through the eye and
-// consecutive corner rays, normals unit length and pointing inwards, each pushed outwards by
-// 1e-4 * scale (scale >= |eye| + |any scene point|), far more than the rounding of the
-// rays, of the slab test and of cull(). false if the corner rays do not span a cone (a tile
-// one pixel wide or high): no culling then.
+// Frustum of the camera rays of pixels [x0, x1) x [y0, y1): model::packet_frustum of the tile's
+// corner rays (binary32, the hardware's, conservative for every coordinate of magnitude at
+// most `mag`, see model::frustum_magnitude). false if the corner rays do not span a cone (a
+// tile one pixel wide or high): no culling then.
 bool packet_frustum(const Camera& cam, std::uint32_t x0, std::uint32_t y0, std::uint32_t x1, std::uint32_t y1,
-                    double scale, model::Frustum& out);
+                    fp::bits mag, model::Frustum& out);
 
 // Arbitrary rays.
 FrameStats trace_rays(const bvh::Bvh& bvh, const model::Ray* rays, std::size_t n, const HitBuffers& out,

@@ -15,6 +15,7 @@
 #include <queue>
 #include <stdexcept>
 
+#include "model/frustum.hpp"
 #include "sim/cache.hpp"
 #include "sim/dram.hpp"
 #include "sim/stats.hpp"
@@ -192,10 +193,9 @@ void Simulator::make_packets() {
         }
 }
 
-// The packet frustum: four planes through the common origin and consecutive corner rays,
-// normals pointing inwards, offset outwards by a margin of 2^-12 of the largest coordinate
-// magnitude so that the rounding of the planes, of the ray directions and of the IU's dot
-// products can never cull a box that a ray of the packet hits (docs/simulator.md).
+// The packet frustum (model::packet_frustum, binary32 in hardware order): planes through the
+// common origin and the corner rays, in order around the packet, with a margin that keeps
+// culling conservative for any box of the scene.
 void Simulator::build_frustum(Packet& p) {
   const model::Ray& r0 = rays_[packet_rays_[p.first]];
   for (std::uint32_t i = 0; i < p.count; ++i)
@@ -203,38 +203,9 @@ void Simulator::build_frustum(Packet& p) {
   const std::uint32_t id0 = packet_rays_[p.first], id1 = packet_rays_[p.first + p.count - 1];
   const std::uint32_t x0 = id0 % w_, y0 = id0 / w_, x1 = id1 % w_, y1 = id1 / w_;
   if (x0 == x1 || y0 == y1) return;  // a single row or column: no cone
-  using D3 = std::array<double, 3>;
-  auto dir = [&](std::uint32_t x, std::uint32_t y) {
-    const model::Ray& r = rays_[y * w_ + x];
-    return D3{fp::to_float(r.d[0]), fp::to_float(r.d[1]), fp::to_float(r.d[2])};
-  };
-  const D3 c[4] = {dir(x0, y0), dir(x1, y0), dir(x1, y1), dir(x0, y1)};
-  D3 mid{0, 0, 0};
-  for (const D3& d : c)
-    for (int i = 0; i < 3; ++i) mid[i] += d[i];
-  const D3 o{fp::to_float(r0.o[0]), fp::to_float(r0.o[1]), fp::to_float(r0.o[2])};
-  double mag = 0;
-  for (int i = 0; i < 3; ++i) {
-    mag = std::max({mag, std::fabs(o[i]), std::fabs(double(fp::to_float(bvh_.bounds.lo[i]))),
-                    std::fabs(double(fp::to_float(bvh_.bounds.hi[i])))});
-  }
-  if (!std::isfinite(mag)) return;
-  for (int k = 0; k < 4; ++k) {
-    const D3& a = c[k];
-    const D3& b = c[(k + 1) & 3];
-    D3 n{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(len > 1e-12)) return;
-    double s = (n[0] * mid[0] + n[1] * mid[1] + n[2] * mid[2]) < 0 ? -1.0 / len : 1.0 / len;
-    for (double& x : n) x *= s;
-    const double d = -(n[0] * o[0] + n[1] * o[1] + n[2] * o[2]);
-    const double margin = std::ldexp(std::fabs(n[0]) * mag + std::fabs(n[1]) * mag + std::fabs(n[2]) * mag +
-                                         std::fabs(d) + mag, -12);
-    model::Plane& pl = p.frustum.planes[k];
-    for (int i = 0; i < 3; ++i) pl.n[i] = fp::daz(fp::from_float(float(n[i])));
-    pl.d = fp::daz(fp::from_float(std::nextafter(float(d + margin), INFINITY)));
-  }
-  p.frustum_ok = true;
+  auto dir = [&](std::uint32_t x, std::uint32_t y) { return rays_[y * w_ + x].d; };
+  const std::array<model::Vec3, 4> c = {dir(x0, y0), dir(x1, y0), dir(x1, y1), dir(x0, y1)};
+  p.frustum_ok = model::packet_frustum<A>(c, r0.o, model::frustum_magnitude(r0.o, bvh_.bounds), p.frustum);
 }
 
 void Simulator::add_lines(Thread& t, std::uint64_t lo, std::uint64_t hi, std::uint32_t line_bytes) {

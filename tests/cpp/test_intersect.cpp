@@ -2,11 +2,14 @@
 // path, and agreement with a float64 Moller-Trumbore on random and degenerate cases.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "model/fp32_verify.hpp"
+#include "model/frustum.hpp"
 #include "model/intersect.hpp"
 
 using namespace trisect;
@@ -233,4 +236,134 @@ TEST(Cull, BoxAgainstFrustum) {
       ASSERT_TRUE(all_out) << i;
     }
   }
+}
+
+// ---- packet frustum (model::packet_frustum) ----------------------------------------------
+
+namespace {
+
+// Does the ray o + t d, t >= 0, meet the box? Slab test in float64 on the binary32 inputs.
+bool ray_meets_box64(const Vec3& o, const Vec3& d, const Box& b) {
+  double t0 = 0, t1 = INFINITY;
+  for (int i = 0; i < 3; ++i) {
+    const double oi = to_float(o[i]), di = to_float(d[i]), lo = to_float(b.lo[i]), hi = to_float(b.hi[i]);
+    if (di == 0) {
+      if (oi < lo || oi > hi) return false;
+      continue;
+    }
+    double a = (lo - oi) / di, c = (hi - oi) / di;
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, c);
+  }
+  return t0 <= t1;
+}
+
+}  // namespace
+
+TEST(Frustum, PacketFrustumNeverCullsABoxItsRaysMeet) {
+  // Random pinhole packets (k x k rays, directions affine in the pixel as a camera makes them,
+  // rounded to binary32), narrow (nearly parallel corners) to wide, scenes from 1e-2 to 1e3
+  // units; boxes placed on and just beside the packet's rays, and boxes along rays well
+  // outside it. Every box any ray of the packet meets (float64 slab test) must stay inside;
+  // the host path equals the reference bit for bit; and the far boxes must mostly be culled.
+  fp::SplitMix64 rng{seed_from_env()};
+  fp::FpEnvGuard guard;
+  std::uint64_t met = 0, far_boxes = 0, far_culled = 0, packets = 0;
+  for (int it = 0; it < 20000; ++it) {
+    const double scene = std::pow(10.0, uni(rng) * 5 - 2);
+    const Vec3 o = v3((uni(rng) * 2 - 1) * scene, (uni(rng) * 2 - 1) * scene, (uni(rng) * 2 - 1) * scene);
+    // An orthonormal-ish camera frame from a random forward direction.
+    double f[3] = {uni(rng) * 2 - 1, uni(rng) * 2 - 1, uni(rng) * 2 - 1};
+    const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (fl < 1e-3) continue;
+    for (double& x : f) x /= fl;
+    double r[3] = {f[1], -f[0], 0};
+    if (std::fabs(f[2]) > 0.9) r[0] = 1, r[1] = 0, r[2] = 0;
+    double u[3] = {f[1] * r[2] - f[2] * r[1], f[2] * r[0] - f[0] * r[2], f[0] * r[1] - f[1] * r[0]};
+    auto unit = [](double* v) {
+      const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      for (int i = 0; i < 3; ++i) v[i] /= l;
+    };
+    unit(r);
+    unit(u);
+    const double pixel = std::pow(10.0, uni(rng) * 3.5 - 4.5);  // 3e-5 .. 0.1 rad per pixel
+    const int k = 2 + int(rng.next() % 4);                     // 2x2 .. 5x5 rays
+    auto dir = [&](double x, double y) {  // x, y in pixels from the packet's centre
+      return v3(f[0] + x * pixel * r[0] + y * pixel * u[0], f[1] + x * pixel * r[1] + y * pixel * u[1],
+                f[2] + x * pixel * r[2] + y * pixel * u[2]);
+    };
+    const double h = (k - 1) / 2.0;
+    std::vector<Vec3> rays;
+    for (int y = 0; y < k; ++y)
+      for (int x = 0; x < k; ++x) rays.push_back(dir(x - h, y - h));
+    const std::array<Vec3, 4> corners = {rays[0], rays[k - 1], rays[k * k - 1], rays[k * (k - 1)]};
+    const double bound = scene * (1 + uni(rng) * 3);
+    const Box bounds{v3(-bound, -bound, -bound), v3(bound, bound, bound)};
+    const bits mag = frustum_magnitude(o, bounds);
+    Frustum fr, fh;
+    const bool ok = packet_frustum<fp::RefArith>(corners, o, mag, fr);
+    ASSERT_EQ(ok, packet_frustum<fp::HostArith>(corners, o, mag, fh)) << it;
+    if (!ok) continue;
+    ++packets;
+    for (int p = 0; p < 4; ++p) {
+      ASSERT_EQ(fr.planes[p].n, fh.planes[p].n) << it;
+      ASSERT_EQ(fr.planes[p].d, fh.planes[p].d) << it;
+    }
+    const double lim = to_float(mag);
+    auto make_box = [&](const double* c, double half) {
+      Box b;
+      for (int i = 0; i < 3; ++i) {
+        b.lo[i] = from_float(static_cast<float>(std::max(-lim, c[i] - half)));
+        b.hi[i] = from_float(static_cast<float>(std::min(lim, c[i] + half)));
+      }
+      return b;
+    };
+    for (int j = 0; j < 24; ++j) {
+      // A box around a point on (or, for the far boxes, well outside) the packet's cone.
+      const bool far = j >= 16;
+      const double ex = far ? (uni(rng) < 0.5 ? -1 : 1) * (h + 3 + uni(rng) * 4 * k) : (uni(rng) * 2 - 1) * (h + 0.3);
+      const double ey = far ? (uni(rng) * 2 - 1) * (h + 2) : (uni(rng) * 2 - 1) * (h + 0.3);
+      const Vec3 dv = dir(ex, ey);
+      const double t = std::pow(10.0, uni(rng) * 2 - 1.5) * scene;
+      double c[3];
+      for (int i = 0; i < 3; ++i) c[i] = to_float(o[i]) + t * to_float(dv[i]);
+      const double half = t * pixel * std::pow(10.0, uni(rng) * 3 - 3);  // 1e-3 .. 1 pixel at t
+      if (std::fabs(c[0]) > lim || std::fabs(c[1]) > lim || std::fabs(c[2]) > lim) continue;
+      const Box b = make_box(c, half);
+      const bool outside = cull_ref(fr, b).outside;
+      bool hit = false;
+      for (const Vec3& d : rays) hit = hit || ray_meets_box64(o, d, b);
+      if (hit) {
+        ++met;
+        ASSERT_FALSE(outside) << "packet " << it << " box " << j << ": a ray of the packet meets a culled box";
+      }
+      if (far && !hit) {
+        ++far_boxes;
+        far_culled += outside;
+      }
+    }
+  }
+  std::printf("frustum: %llu packets, %llu boxes met by a ray (none culled), far boxes culled %llu of %llu\n",
+              (unsigned long long)packets, (unsigned long long)met, (unsigned long long)far_culled,
+              (unsigned long long)far_boxes);
+  EXPECT_GT(packets, 15000u);
+  EXPECT_GT(met, 50000u);
+  EXPECT_GT(far_culled * 10, far_boxes * 8);  // culling still works: > 80 % of the far boxes
+}
+
+TEST(Frustum, NoFrustumWithoutACone) {
+  const Vec3 o = v3(0, 0, 0), d = v3(0, 0, 1);
+  const Box bounds{v3(-1, -1, -1), v3(1, 1, 1)};
+  Frustum f;
+  // Parallel corners, a NaN corner, an infinite bound: no frustum (no culling).
+  EXPECT_FALSE(packet_frustum<fp::RefArith>({d, d, d, d}, o, frustum_magnitude(o, bounds), f));
+  EXPECT_FALSE(packet_frustum<fp::RefArith>({d, v3(0.1, 0, 1), v3(NAN, 0.1, 1), v3(0, 0.1, 1)}, o,
+                                            frustum_magnitude(o, bounds), f));
+  const Box inf{v3(-1, -1, -1), v3(INFINITY, 1, 1)};
+  EXPECT_EQ(frustum_magnitude(o, inf), 0x7f800000u);
+  EXPECT_FALSE(packet_frustum<fp::RefArith>({v3(-0.1, -0.1, 1), v3(0.1, -0.1, 1), v3(0.1, 0.1, 1), v3(-0.1, 0.1, 1)},
+                                            o, frustum_magnitude(o, inf), f));
+  EXPECT_TRUE(packet_frustum<fp::RefArith>({v3(-0.1, -0.1, 1), v3(0.1, -0.1, 1), v3(0.1, 0.1, 1), v3(-0.1, 0.1, 1)},
+                                           o, frustum_magnitude(o, bounds), f));
 }

@@ -455,9 +455,9 @@ TEST(Render, PacketModeGivesTheSameFrame) {
 TEST(Render, PacketFrustumContainsTileRays) {
   const render::Camera cam({1, 2, 3}, {0, 0, 0}, {0, 1, 0}, 60, 64, 48);
   model::Frustum f;
-  ASSERT_TRUE(render::packet_frustum(cam, 8, 16, 16, 24, 10.0, f));
-  EXPECT_FALSE(render::packet_frustum(cam, 63, 0, 64, 8, 10.0, f));  // one pixel wide
-  ASSERT_TRUE(render::packet_frustum(cam, 8, 16, 16, 24, 10.0, f));
+  ASSERT_TRUE(render::packet_frustum(cam, 8, 16, 16, 24, fp::from_float(10.0f), f));
+  EXPECT_FALSE(render::packet_frustum(cam, 63, 0, 64, 8, fp::from_float(10.0f), f));  // one pixel wide
+  ASSERT_TRUE(render::packet_frustum(cam, 8, 16, 16, 24, fp::from_float(10.0f), f));
   // Points along every ray of the tile are inside all planes; points along rays of a tile
   // two tiles away are outside at least one.
   auto inside = [&](const Ray& r, float t) {
