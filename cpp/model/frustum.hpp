@@ -24,8 +24,8 @@ inline bits frustum_magnitude(const Vec3& origin, const Box& bounds) {
   bits m = 0;
   for (int i = 0; i < 3; ++i)
     for (bits b : {origin[i], bounds.lo[i], bounds.hi[i]}) {
-      const bits a = b & 0x7fffffffu;
-      m = std::max(m, a >= 0x7f800000u ? 0x7f800000u : a);
+      const bits a = b & ~fp::kSignMask;
+      m = std::max(m, a >= fp::kPosInf ? fp::kPosInf : a);
     }
   return m;
 }
@@ -50,8 +50,8 @@ bool packet_frustum(const std::array<Vec3, 4>& c, const Vec3& o, bits mag, Frust
   using O = VecOps<A>;
   using V = typename A::value;
   using V3 = typename O::V3;
-  auto flip = [](V x) { return A::load(A::store(x) ^ 0x80000000u); };
-  auto abs = [](V x) { return A::load(A::store(x) & 0x7fffffffu); };
+  auto flip = [](V x) { return A::load(A::store(x) ^ fp::kSignMask); };
+  auto abs = [](V x) { return A::load(A::store(x) & ~fp::kSignMask); };
   std::array<V3, 4> d;
   for (int k = 0; k < 4; ++k) d[k] = O::load3(c[k]);
   V3 mid;
@@ -80,7 +80,7 @@ bool packet_frustum(const std::array<Vec3, 4>& c, const Vec3& o, bits mag, Frust
     for (int i = 0; i < 3; ++i) pl.n[i] = A::store(n[i]);
     pl.d = A::store(off);
     for (bits x : {pl.n[0], pl.n[1], pl.n[2], pl.d})
-      if ((x & 0x7f800000u) == 0x7f800000u) return false;
+      if (fp::is_nan(x) || fp::is_inf(x)) return false;
     if (!A::is_finite_nonzero(margin)) return false;  // overflowed or underflowed: no slack
   }
   return true;

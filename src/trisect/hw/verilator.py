@@ -21,6 +21,11 @@ from trisect.hw.synth.process import run_capture, run_logged
 BUILD_DIR = Path("build") / "rtl"
 # The harnesses compare bits with the C++ model: no contraction, no fast math.
 CXXFLAGS = "-std=c++20 -O2 -ffp-contract=off -fno-fast-math"
+# --x-assign/--x-initial unique: registers without reset start random (seeded by the
+# harness), so an undefined value that reaches an output is a mismatch.
+CHECK_FLAGS = ("--x-assign", "unique", "--x-initial", "unique", "--assert", "-Wno-fatal")
+# A netlist's C++ compiled without optimization (gcc -O0 compiles it about 4x faster).
+NETLIST_MAKEFLAGS = ("-MAKEFLAGS", "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0")
 
 
 def build_root() -> Path:
@@ -64,11 +69,8 @@ def build(name: str, target: str, *, params: dict[str, int] | None = None,
                            if p.suffix == ".hpp"} | {root / "cpp"})
     cflags = " ".join([CXXFLAGS, *(f"-I{d}" for d in include_dirs),
                        *(f"-D{k}={v}" for k, v in (defines or {}).items())])
-    # --x-assign/--x-initial unique: registers without reset start random (seeded by the
-    # harness), so an undefined value that reaches an output is a mismatch.
-    cmd = [verilator(), "--cc", "--exe", "--build", opt, "--x-assign", "unique",
-           "--x-initial", "unique", "--assert", "-Wno-fatal", "-j", "2", *flags,
-           *(["-MAKEFLAGS", "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"] if netlist else []),
+    cmd = [verilator(), "--cc", "--exe", "--build", opt, *CHECK_FLAGS, "-j", "2", *flags,
+           *(NETLIST_MAKEFLAGS if netlist else []),
            *param_args(params or {}), "--Mdir", str(out), "--top-module", top, "-o", name,
            *map(str, sv), *map(str, cpp), "-CFLAGS", cflags, "-LDFLAGS", " ".join(["-pthread", *ldflags.split()])]
     h = hashlib.sha256("\0".join([version(), *cmd]).encode())
@@ -87,9 +89,8 @@ def build_lib(name: str, sv: list[Path], *, flags: list[str] | tuple = (), log=p
     contents of `sv` (a file that only names the digest of the folder `flags` point -y to
     belongs there)."""
     out = build_root() / name
-    cmd = [verilator(), "--cc", "--build", "-O1", "--x-assign", "unique", "--x-initial", "unique", "--assert",
-           "-Wno-fatal", "-Wno-lint", "-Wno-style", "-j", "2", *flags,
-           "-MAKEFLAGS", "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0",
+    cmd = [verilator(), "--cc", "--build", "-O1", *CHECK_FLAGS, "-Wno-lint", "-Wno-style", "-j", "2", *flags,
+           *NETLIST_MAKEFLAGS,
            "--lib-create", name, "--top-module", name, "--Mdir", str(out), *map(str, sv)]
     h = hashlib.sha256("\0".join([version(), *cmd]).encode())
     for f in sv:
