@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 import subprocess
 import sys
 
@@ -88,6 +89,69 @@ def test_design_names():
         parse_designs("iu_fold3_cull0")
 
 
+def test_design_names_at_other_pipeline_depths():
+    """The ASIC depth sweep's names place the same designs: one spelling each, the
+    configuration's ranges."""
+    d = fpga_design("iu_fold2_cull1_AddStages3_MulStages3")
+    assert d.top == IU_TOP and (d.params["AddStages"], d.params["MulStages"], d.params["RecStages"]) == (3, 3, 3)
+    t = fpga_design("tu_step_MulStages4")
+    assert t.top == TU_TOP and (t.params["AddStages"], t.params["MulStages"]) == (2, 4)
+    assert parse_designs("tu_step_AddStages3_MulStages3") == ["tu_step_AddStages3_MulStages3"]
+    for bad, message in [("iu_fold2_cull1_MulStages3_AddStages3", "is spelled 'iu_fold2_cull1_AddStages3_MulStages3'"),
+                         ("iu_fold2_cull1_MulStages2", "is spelled 'iu_fold2_cull1'"),
+                         ("iu_fold2_cull1_MulStages9", "MulStages must be in 0..8"),
+                         ("iu_fold2_cull1_Fold1", "not a pipeline depth"),
+                         ("tu_step_RecStages3", "not a pipeline depth of tu_step"),
+                         ("tu_step_MulStages3_MulStages3", "given twice"),
+                         ("iu_fold2_cull1_", "not a pipeline depth")]:
+        with pytest.raises(UserError, match=re.escape(message)):
+            fpga_design(bad)
+    assert store.command_for(IU_TOP, d.params) == "trisect fpga --designs iu_fold2_cull1_AddStages3_MulStages3"
+
+
+def _routed(name: str, mhz: float, lut: int, dsp: int) -> dict:
+    d = fpga_design(name)
+    res = {k: {"used": u, "available": a} for k, u, a in (("LUT4", lut, 83640), ("FF", 1, 83640),
+                                                        ("MULT18X18D", dsp, 156))}
+    return {**_entry(name, sources.rtl_digest(d.target)), "fmax_mhz": {"median": mhz}, "seeds": [1, 2, 3],
+            "utilization": res}
+
+
+def test_ecp5_rows_simulate_each_routed_depth_at_its_slower_clock(tmp_path):
+    """bench paper's FPGA table: a row per depth with both datapaths routed, clocked by the
+    slower one, the frame simulated at that depth and clock; a depth without its TU is no row."""
+    from trisect.bench import ecp5
+    from trisect.config import load_config
+    from trisect.render import resolve
+    from trisect.sim.budget import Budget
+    from trisect.sim.evaluate import evaluate
+
+    store.merge(tmp_path, "entries", {
+        "iu_fold2_cull1": _routed("iu_fold2_cull1", 46.0, 20000, 60),
+        "tu_step": _routed("tu", 52.0, 19000, 56),
+        "iu_fold2_cull1_AddStages3_MulStages3": _routed("iu_fold2_cull1_AddStages3_MulStages3", 71.0, 21000, 60),
+        "tu_step_AddStages3_MulStages3": _routed("tu_step_AddStages3_MulStages3", 68.5, 19500, 56),
+        "iu_fold2_cull1_AddStages4_MulStages4": _routed("iu_fold2_cull1_AddStages4_MulStages4", 90.0, 22000, 60),
+    }, {})
+    mesh, cam, _ = resolve("default", None)
+    cfg = load_config(None, [])
+    table = ecp5.rows(cfg, mesh, cam, 32, 24, Budget(), lambda s: None, directory=tmp_path)
+    rows = table["rows"]
+    assert [r["depth"] for r in rows] == ["2/2/3/0", "3/3/3/0"] and rows[0]["configured"]
+    assert [(r["clock_mhz"], r["limited_by"]) for r in rows] == [(46.0, "IU"), (68.5, "TU")]
+    assert rows[1]["lut4"] == 40500 and rows[1]["mult18"] == 116
+    deeper = load_config(None, [("iu", "add_stages", 3), ("iu", "mul_stages", 3)])
+    want = evaluate(mesh, cam, deeper, 32, 24, clock_mhz=68.5).metrics["cycles"]
+    assert rows[1]["cycles"] == want != rows[0]["cycles"]
+    assert rows[1]["fps_vs_rpu"] is None  # 32x24 is not the RPU's frame
+    md = "\n".join(ecp5.markdown(table))
+    assert "Saarland RPU" in md and "| 3/3/3/0 | **68.5**" in md and "no ratio" in md
+    met = {t["target"]: t["met"] for t in ecp5.targets(table)}
+    assert met == {"ECP5 routed clock": True, "ECP5 conference fps": None, "whole unit fits the ECP5-85": False}
+    empty = ecp5.rows(cfg, mesh, cam, 32, 24, Budget(), lambda s: None, directory=tmp_path / "none")
+    assert empty["rows"] == [] and "trisect fpga --designs" in empty["missing"]
+
+
 def test_mult18x18d_model_covers_only_the_bypassed_configuration():
     v = cell_models.mult18x18d_model()
     assert v.count("module MULT18X18D") == 1 and "$fatal" in v
@@ -99,6 +163,7 @@ def test_mult18x18d_model_covers_only_the_bypassed_configuration():
 
 @pytest.mark.parametrize("argv, message", [
     (["fpga", "--designs", "iu_fold9_cull0"], "unknown FPGA design"),
+    (["fpga", "--designs", "tu_step_MulStages3_AddStages3"], "is spelled"),
     (["fpga", "--seeds", "0"], "--seeds"),
     (["fpga", "--seeds", "33"], "--seeds"),
     (["fpga", "--jobs", "0"], "--jobs"),

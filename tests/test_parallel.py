@@ -69,3 +69,26 @@ def _sweep_on_local_ray_equals_serial(tmp_path):
     r = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     values, failed = json.loads(r.stdout.strip().splitlines()[-1])
     assert values == [None, 8] and failed == [BAD]
+
+
+def test_ray_bench_runs_and_compares_tables(tmp_path):
+    """`trisect bench ray` on a tiny sweep: it times both runs and finds the tables equal (its
+    speed-up on points this small is not the point; the benchmark runs conference)."""
+    pytest.importorskip("ray", reason="the cluster extra (pip install .[cluster]) is not installed")
+    out = tmp_path / "bench.json"
+    r = subprocess.run([sys.executable, "-m", "trisect", "bench", "ray", "default", "--width", "16", "--height", "12",
+                        "--repeat", "1", "--clock-mhz", "100", "--no-progress", "--json", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode in (0, 3), r.stderr  # 3: the tiny points miss the speed-up target, as expected
+    rep = json.loads(out.read_text())
+    assert rep["tables_identical"] and rep["distinct_worker_processes"] == 2
+    assert len(rep["points"]) == 8 and len(rep["serial_s"]) == len(rep["ray_s"]) == 1
+    assert rep["speedup"] == pytest.approx(rep["serial_median_s"] / rep["ray_median_s"], rel=0.02)
+    assert rep["met"] == (rep["ratio_to_ideal"] <= rep["target_ratio"])
+
+
+@pytest.mark.parametrize("bad", [["--workers", "0"], ["--repeat", "0"], ["--set", "sim.threads=0"]])
+def test_ray_bench_refuses_bad_options(bad):
+    r = subprocess.run([sys.executable, "-m", "trisect", "bench", "ray", "default", *bad], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 2, r.stderr

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from trisect import manifest
+from trisect.bench import ecp5
 from trisect.bench.embree import Embree
 from trisect.outputs import AtomicGroup
 from trisect.sim.budget import Budget, workload
@@ -117,7 +118,8 @@ def _fmt(x, nd=2):
     return "n/a" if x is None else f"{x:.{nd}f}"
 
 
-def markdown(results: list[dict], cfg_name: str, targets: list[dict], width: int, height: int) -> str:
+def markdown(results: list[dict], cfg_name: str, targets: list[dict], width: int, height: int,
+             fpga: dict | None = None) -> str:
     first = results[0]
     area, m0 = first["area"], first["metrics"]
     L = [f"# trisect vs the paper: six scenes at {width}x{height} (`trisect bench paper`)", "",
@@ -177,6 +179,8 @@ def markdown(results: list[dict], cfg_name: str, targets: list[dict], width: int
                  f"{h['node']:.1%} / {h['index']:.1%} / {h['vertex']:.1%} | "
                  f"{tr:.2f} : {it:.0f} : {cu:.3f} | {m['external_bytes'] / 1e6:.2f} | "
                  f"{r['bvh_nodes']:,} / {r['bvh_depth']} | {r['sim_seconds']:.2f} |")
+    if fpga is not None:
+        L += ecp5.markdown(fpga)
     L += ["", "## Targets (conference)", "", "| target | measured | goal | met | note |", "|---|---|---|---|---|"]
     for t in targets:
         met = "not checked" if t["met"] is None else ("yes" if t["met"] else "NO")
@@ -275,9 +279,11 @@ def conference_targets(results: list[dict]) -> list[dict]:
 
 
 def run(scenes: list[str], cfg: dict, width: int, height: int, *, clock_mhz: float | None, budget: Budget,
-        embree: bool, repeat: int, log: Callable[[str], None], estimate: bool = False) -> dict:
+        embree: bool, repeat: int, log: Callable[[str], None], estimate: bool = False,
+        fpga_rows: bool = True) -> dict:
     """Every scene of `scenes` whose data is present (conference `repeat` times for the
-    timing); the synthesis lookup happens before any scene is loaded."""
+    timing), and with conference the FPGA rows (trisect.bench.ecp5); the synthesis lookup
+    happens before any scene is loaded."""
     if repeat < 1:
         raise ValueError(f"--repeat must be >= 1, got {repeat}")
     for n in scenes:
@@ -294,4 +300,10 @@ def run(scenes: list[str], cfg: dict, width: int, height: int, *, clock_mhz: flo
             continue
         results.append(simulate_scene(n, cfg, width, height, clock_mhz=clock_mhz, budget=budget, embree=embree,
                                       repeat=repeat if n == "conference" else 1, log=log, estimate=estimate))
-    return {"results": results, "missing": missing, "targets": conference_targets(results), "paper": PAPER}
+    targets, fpga = conference_targets(results), None
+    if any(r["scene"] == "conference" for r in results) and fpga_rows:
+        e = manifest.get_scene("conference")
+        log("the ECP5 rows (conference at each routed depth's clock):")
+        fpga = ecp5.rows(cfg, e.load(), e.camera(), width, height, budget, log)
+        targets += ecp5.targets(fpga)
+    return {"results": results, "missing": missing, "targets": targets, "paper": PAPER, "fpga": fpga}

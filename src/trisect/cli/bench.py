@@ -9,8 +9,8 @@ import sys
 from pathlib import Path
 
 from trisect._config import CONFIG
-from trisect.bench import embree, fp, paper
-from trisect.cli.args import add_command, image_size, thread_count
+from trisect.bench import embree, fp, paper, ray_sweep
+from trisect.cli.args import add_command, image_size, int_in, thread_count
 from trisect.cli.sim import (
     BUDGET_HELP,
     add_estimate_option,
@@ -19,8 +19,10 @@ from trisect.cli.sim import (
     check_output_dirs,
     config_of,
 )
+from trisect.config import parse_set
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_TARGET_MISSED, UserError
 from trisect.outputs import atomic_group, write_json
+from trisect.render import resolve
 
 MAX_THREADS = 1024  # the C++ checks start one std::thread each: far more cannot start at all
 
@@ -90,7 +92,7 @@ def run_paper(args) -> int:
         print("no scene data found (../shared/data/meshes)", file=sys.stderr)
         return EXIT_FAILURE
     name = args.config or "default"
-    md = paper.markdown(results, name, targets, args.width, args.height)
+    md = paper.markdown(results, name, targets, args.width, args.height, rep["fpga"])
     if rep["missing"]:
         md += f"\nSkipped (data not found): {', '.join(rep['missing'])}\n"
     out = Path(args.out)
@@ -98,7 +100,8 @@ def run_paper(args) -> int:
     with atomic_group() as group:
         group.path(out / "report.md").write_text(md)
         group.path(out / "report.json").write_text(json.dumps(
-            {"config_name": name, "config": cfg, "paper": rep["paper"], "results": results, "targets": targets},
+            {"config_name": name, "config": cfg, "paper": rep["paper"], "results": results, "targets": targets,
+             "fpga": rep["fpga"]},
             indent=1, sort_keys=True) + "\n")
         files = paper.plots(results, out, group)
     for t in targets:
@@ -106,6 +109,36 @@ def run_paper(args) -> int:
         print(f"  target {t['target']}: {t['measured']} (goal {t['goal']}) {met} - {t['note']}")
     print(f"wrote {out / 'report.md'}, {out / 'report.json'}, " + ", ".join(str(f) for f in files))
     return EXIT_OK if all(t["met"] is True for t in targets) else EXIT_TARGET_MISSED
+
+
+def run_ray(args) -> int:
+    config_of(args)  # the configuration and --set are checked before Ray starts
+    check_output_dirs(args.json)
+    try:
+        mesh, camera, label = resolve(args.scene, None)
+        rep = ray_sweep.run(mesh, camera, label, args.config, parse_set(args.set), args.width, args.height,
+                            workers=args.workers, repeat=args.repeat, clock_mhz=args.clock_mhz,
+                            budget=budget_of(args), log=print,
+                            point_lines=not args.no_progress)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    except RuntimeError as exc:
+        print(f"trisect: failure: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+    print(f"serial {rep['serial_median_s']:.1f} s, Ray {rep['ray_median_s']:.1f} s (medians of {rep['repeat']}; "
+          f"Ray start-up {rep['ray_startup_s']:.1f} s not counted)")
+    print(f"speed-up {rep['speedup']:.2f}x of ideal {rep['ideal_speedup']}x: ratio {rep['ratio_to_ideal']:.3f} "
+          f"(target <= {rep['target_ratio']}); no schedule of these points can end before "
+          f"{rep['schedule_bound_s']:.1f} s (longest point's simulation "
+          f"{max(rep['point_simulation_median_s'].values()):.1f} s)")
+    print("tables: Ray = serial byte for byte" if rep["tables_identical"] else
+          "tables: Ray and serial DIFFER", file=sys.stdout if rep["tables_identical"] else sys.stderr)
+    if args.json:
+        write_json(args.json, rep)
+    if not rep["tables_identical"]:
+        return EXIT_FAILURE
+    print("ray bench:", "PASS" if rep["met"] else "target MISSED")
+    return EXIT_OK if rep["met"] else EXIT_TARGET_MISSED
 
 
 def register(sub) -> None:
@@ -148,3 +181,20 @@ def register(sub) -> None:
     add_simulation_options(q)
     add_estimate_option(q)
     q.set_defaults(func=run_paper)
+
+    r = add_command(bench, "ray", "a conference-size sweep serially and on a local Ray: speed-up vs ideal",
+                    ray_sweep.__doc__, "needs the cluster extra (pip install 'trisect[cluster]').\n\n"
+                    "examples:\n"
+                    "  trisect bench ray                          conference 512x384, 2 workers, 3 repeats\n"
+                    "  trisect bench ray default --width 64 --height 48 --repeat 1   a quick check\n\n"
+                    "exit codes: 0 target met, 1 failure (a point failed, Ray and serial differ), "
+                    "2 bad input, 3 target missed, 130 interrupted.")
+    r.add_argument("scene", nargs="?", default="conference", help="scene (default %(default)s)")
+    r.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
+    r.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
+    r.add_argument("--workers", type=int_in(1, 1024), default=2, help="Ray workers (CPUs; default %(default)s)")
+    r.add_argument("--repeat", type=int_in(1, 100), default=3,
+                   help="runs of each (serial, Ray); medians are reported (default %(default)s)")
+    r.add_argument("--json", metavar="FILE", help="write the report as JSON")
+    add_simulation_options(r)
+    r.set_defaults(func=run_ray)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from trisect._config import CONFIG
+from trisect._config import CONFIG, iu_pipeline_latency, tu_latency
 from trisect.hw import results, sources
 from trisect.outputs import write_text
 
@@ -95,20 +95,59 @@ def _util(e: dict, k: str) -> str:
     return f"{u['used']:,} ({u['percent']:.1f} %)" if u["used"] else "0"
 
 
+STAGE_PARAMS = ("AddStages", "MulStages", "RecStages", "CmpStages")
+
+
+def _depth_of(e: dict) -> str:
+    return "/".join(str(e["params"][k]) for k in STAGE_PARAMS if k in e["params"])
+
+
+def _at_other_depth(e: dict) -> bool:
+    """An IU or node step placed at pipeline depths other than the configured ones."""
+    if e["design"] not in ("trisect_iu", "trisect_tu_step"):
+        return False
+    iu = CONFIG["iu"]
+    want = {"AddStages": iu["add_stages"], "MulStages": iu["mul_stages"], "RecStages": iu["rec_stages"],
+            "CmpStages": iu["cmp_stages"]}
+    return any(e["params"][k] != want[k] for k in STAGE_PARAMS if k in e["params"])
+
+
+def fpga_depth_table(fpga: dict) -> str:
+    """Seed 1 of the configured IU and node step against the same designs at other depths."""
+    L = ["| design | depth | latency (cycles) | LUT4 | FF | Fmax, seed 1 | critical path, seed 1 |",
+         "|---|---|---:|---:|---:|---:|---:|"]
+    ents = sorted(((n, e) for n, e in fpga["entries"].items() if e["design"] in ("trisect_iu", "trisect_tu_step")),
+                  key=lambda kv: (kv[1]["design"], _at_other_depth(kv[1]), kv[0]))
+    for n, e in ents:
+        p, s1 = e["params"], next((s for s in e["per_seed"] if s["seed"] == 1), None)
+        if s1 is None:
+            continue
+        lat = (iu_pipeline_latency(p["Fold"], p["AddStages"], p["MulStages"], p["RecStages"], p["CmpStages"]) + 1
+               if e["design"] == "trisect_iu" else tu_latency(p["AddStages"], p["MulStages"]))
+        L.append(f"| `{n}` | {_depth_of(e)}{'' if _at_other_depth(e) else ' (configured)'} | {lat} | "
+                 f"{e['utilization']['LUT4']['used']:,} | {e['utilization']['FF']['used']:,} | "
+                 f"**{s1['fmax_mhz']:.2f} MHz** | {s1['critical_path_ns']:.2f} ns, {s1['logic_levels']} levels |")
+    return "\n".join(L)
+
+
 def fpga_table(fpga: dict) -> str:
+    """The place-and-route table of the designs at their configured depths (fpga_depth_table
+    has the others)."""
     L = ["| design | LUT4 (of 83,640) | FF (of 83,640) | MULT18X18D (of 156) | DP16KD (of 208) | "
          "Fmax median | min .. max (spread) | seeds |",
          "|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for name, e in fpga["entries"].items():
+    entries = sorted(((n, e) for n, e in fpga["entries"].items() if not _at_other_depth(e)),
+                     key=lambda kv: (kv[0] not in FPGA_LABELS, kv[1]["design"], kv[0]))
+    for name, e in entries:
         f = e["fmax_mhz"]
         L.append(f"| {FPGA_LABELS.get(name, name)} | {_util(e, 'LUT4')} | {_util(e, 'FF')} | "
                  f"{_util(e, 'MULT18X18D')} | {_util(e, 'DP16KD')} | **{f['median']:.2f} MHz** | "
                  f"{f['min']:.2f} .. {f['max']:.2f} ({f['spread_mhz']:.2f} MHz, "
                  f"{f['spread_percent']:.1f} %) | {len(e['seeds'])} |")
-    seeds = " / ".join(str(s) for s in next(iter(fpga["entries"].values()))["seeds"])
-    per = ", ".join(f"{n.split('_')[0].upper()} " + " / ".join(f"{p['fmax_mhz']:.2f}" for p in e["per_seed"])
-                    for n, e in fpga["entries"].items())
-    L += ["", f"Per seed (MHz, seeds {seeds}): {per}."]
+    per = "; ".join(f"`{n}` " + " / ".join(f"{p['fmax_mhz']:.2f}" for p in e["per_seed"])
+                    + f" (seed{'s' if len(e['seeds']) > 1 else ''} {' / '.join(map(str, e['seeds']))})"
+                    for n, e in entries)
+    L += ["", f"Per seed (MHz): {per}."]
     return "\n".join(L)
 
 
@@ -146,7 +185,7 @@ def regions(directory: Path | None = None) -> dict[str, dict[str, str]]:
         if _unit_entries(synth):
             out["docs/synthesis.md"]["unit-results"] = unit_table(synth)
     if fpga.get("entries"):
-        out["docs/fpga.md"] = {"fpga-results": fpga_table(fpga)}
+        out["docs/fpga.md"] = {"fpga-results": fpga_table(fpga), "fpga-depth": fpga_depth_table(fpga)}
     return out
 
 

@@ -152,12 +152,14 @@ def plan(whats: list[str], config_name: str | None, sets: Sets, mesh: Mesh, came
 def run_sweeps(points: list[Point], width: int, height: int, *, clock_mhz: float | None,
                budget: Budget, log: Callable[[str], None],
                progress: Callable[[str], tuple[Callable[[], None], Progress]] | None = None,
-               backend: Backend = SERIAL) -> tuple[dict[str, list[dict]], list[str]]:
+               backend: Backend = SERIAL,
+               sim_seconds: dict[str, float] | None = None) -> tuple[dict[str, list[dict]], list[str]]:
     """Run the points: first every check that needs no mesh file (synthesis lookup, and the
     budget of the points on the sweep's own scene), then each point as a task (a point on
     another mesh checks its budget when its mesh is loaded). `progress(label)` gives a
     point's (close, callback) pair of a progress display (serial runs). Returns the tables
-    (failed points left out) and the failures ('sweep point: error')."""
+    (failed points left out) and the failures ('sweep point: error'); `sim_seconds`, when
+    given, gets each finished point's simulation wall seconds ('sweep point': s)."""
     shared: dict[int, Workload] = {}  # the workload of the mesh the configuration points share
     tasks = []
     for p in points:
@@ -183,6 +185,8 @@ def run_sweeps(points: list[Point], width: int, height: int, *, clock_mhz: float
             log(f"  {o.label.split(' ', 1)[1]:>16s}: FAILED: {o.error}")
             return
         r = o.value["row"]
+        if sim_seconds is not None:
+            sim_seconds[o.label] = o.value["sim_s"]
         if r["simulator_only"]:
             if (sweep, "simulator only") not in said:
                 said.add((sweep, "simulator only"))

@@ -1,13 +1,17 @@
 """What the FPGA flow places and routes: the IU configurations (names of
 trisect._config.IU_CONFIGS), the traversal node step (`tu`) and, as small designs for tests
 and for comparison, the FP units alone (fp_mul, fp_add, fp_rec, fp_cmp). The designs are the
-ASIC flow's (hw.synth.designs): same tops, parameters and names."""
+ASIC flow's (hw.synth.designs): same tops, parameters and names, so also the pipeline depths
+of `trisect synth depth`: iu_fold2_cull1_AddStages3_MulStages3 is that IU at AddStages 3 and
+MulStages 3 (the other depths as configured), tu_step_MulStages4 the node step likewise."""
 from __future__ import annotations
 
-from trisect._config import IU_CONFIGS
+import re
+
+from trisect._config import DESCRIPTORS, IU_CONFIGS
 from trisect.errors import UserError
-from trisect.hw.synth.designs import (FP_UNITS, Design, configured_iu_name, iu_design, make_design,
-                                      tu_design)
+from trisect.hw.synth.designs import (FP_UNITS, IU_TOP, TU_TOP, Design, configured_iu_name, default_params,
+                                      iu_design, make_design, tu_design)
 
 FP_NAMES = {u.removeprefix("trisect_"): u for u in FP_UNITS}
 # the post-synthesis simulation drives a co-simulation harness, which exists for these
@@ -23,6 +27,27 @@ def default_designs() -> list[str]:
     return [configured_iu_name(), "tu"]
 
 
+STAGE_KEYS = {"AddStages": "iu.add_stages", "MulStages": "iu.mul_stages", "RecStages": "iu.rec_stages",
+              "CmpStages": "iu.cmp_stages"}  # a depth parameter and the configuration value it overrides
+
+
+def _stages(name: str, base: str, top: str) -> dict[str, int]:
+    """The depth parameters of `name` = base + _<Param><n>..., each within the configuration's range."""
+    out: dict[str, int] = {}
+    for tok in name[len(base) + 1:].split("_"):
+        m = re.fullmatch(r"([A-Za-z]+)(\d+)", tok)
+        if m and m[1] in out:
+            raise UserError(f"FPGA design {name!r}: {m[1]} given twice")
+        if not m or m[1] not in STAGE_KEYS or m[1] not in default_params(top):
+            raise UserError(f"FPGA design {name!r}: {tok!r} is not a pipeline depth of {base} (e.g. "
+                            f"{base}_{'_'.join(sorted(k + '3' for k in STAGE_KEYS if k in default_params(top)))})")
+        d = DESCRIPTORS[STAGE_KEYS[m[1]]]
+        if not d["min"] <= int(m[2]) <= d["max"]:
+            raise UserError(f"FPGA design {name!r}: {m[1]} must be in {d['min']}..{d['max']}")
+        out[m[1]] = int(m[2])
+    return out
+
+
 def fpga_design(name: str) -> Design:
     if name in IU_CONFIGS:
         return iu_design(name)
@@ -30,7 +55,16 @@ def fpga_design(name: str) -> Design:
         return tu_design()
     if name in FP_NAMES:
         return make_design(FP_NAMES[name], {})
-    raise UserError(f"unknown FPGA design {name!r} (choose from {', '.join(design_names())})")
+    for base, top in [*((c, IU_TOP) for c in IU_CONFIGS), ("tu_step", TU_TOP)]:
+        if name.startswith(base + "_"):
+            stages = _stages(name, base, top)
+            d = iu_design(base, **stages) if top == IU_TOP else make_design(TU_TOP, stages)
+            if d.name != name:  # one spelling per design, so that fpga.json has one entry for it
+                raise UserError(f"FPGA design {name!r} is spelled {d.name!r} (depths in alphabetical order, "
+                                "configured values left out)")
+            return d
+    raise UserError(f"unknown FPGA design {name!r} (choose from {', '.join(design_names())}, or one of the "
+                    "IU configurations or tu_step at other pipeline depths, e.g. iu_fold2_cull1_MulStages3)")
 
 
 def parse_designs(text: str) -> list[str]:

@@ -16,7 +16,8 @@ from pathlib import Path
 
 from trisect.hw import results
 from trisect.hw.fpga import device
-from trisect.hw.fpga.designs import design_names
+from trisect.errors import UserError
+from trisect.hw.fpga.designs import design_names, fpga_design
 from trisect.hw.synth.designs import design_name, normalize_params
 from trisect.outputs import write_json
 
@@ -43,9 +44,11 @@ def command_for(design: str, params: dict, freq_mhz: float = device.DEFAULT_FREQ
     name = design_name(design, rtl_params(design, params))
     name = "tu" if name == "tu_step" else name
     opt = "" if freq_mhz == device.DEFAULT_FREQ_MHZ else f" --freq-mhz {freq_mhz:g}"
-    if name not in design_names():
-        return (f"`trisect fpga` places the named designs only ({', '.join(design_names())}); "
-                f"{name} is not one of them")
+    try:
+        fpga_design(name)
+    except UserError:
+        return (f"`trisect fpga` places the named designs only ({', '.join(design_names())}, and the IU "
+                f"configurations and tu_step at other pipeline depths); {name} is not one of them")
     return f"trisect fpga --designs {name}{opt}"
 
 
