@@ -131,8 +131,9 @@ def run(mesh: Mesh, camera: Camera, scene: str, config_name: str | None, sets: l
         "point_parameter": "sim.threads", "points": [p.label for p in pts], "workers": workers,
         "distinct_worker_processes": distinct, "repeat": repeat,
         "ray_startup_s": round(startup_s, 2),
-        "serial_s": [round(x, 2) for x in serial_s], "ray_s": [round(x, 2) for x in ray_s],
-        "serial_median_s": round(serial, 2), "ray_median_s": round(on_ray, 2),
+        # to 0.1 ms: the speed-up must follow from the stored medians even for tiny points
+        "serial_s": [round(x, 4) for x in serial_s], "ray_s": [round(x, 4) for x in ray_s],
+        "serial_median_s": round(serial, 4), "ray_median_s": round(on_ray, 4),
         "point_simulation_median_s": point_median,
         # no schedule of these points on `ideal` workers can end sooner than this
         "schedule_bound_s": round(max(longest, serial / ideal), 2),

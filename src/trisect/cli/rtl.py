@@ -23,7 +23,6 @@ from trisect import outputs, shade
 from trisect._config import CONFIG, IU_CONFIGS
 from trisect.cli.args import add_command, image_size, int_in
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UserError
-from trisect.config import load_config, simulator_only
 from trisect.hw import blocks, cosim, lint, resources, streams
 from trisect.hw import frame as fr
 from trisect.render import resolve
@@ -236,14 +235,7 @@ def _cmd_frame(args) -> int:
         if not (a.isdigit() and b.isdigit()) or int(b) < int(a):
             raise UserError(f"--wave expects FROM:TO cycles with FROM <= TO, got {args.wave!r}")
         wave = (int(a), int(b))
-    try:
-        cfg = load_config(args.config)
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
-    only = simulator_only(cfg)
-    if only:
-        raise UserError(f"configuration {args.config}: the RTL does not implement {'; '.join(only)} "
-                        "(simulator only: use trisect sim)")
+    cfg = fr.hardware_config(args.config)
     if args.against_sim and (args.backpressure or args.extra_latency or args.reset_at or args.dram_latency
                              or args.dram_bytes_per_cycle):
         raise UserError("--against-sim compares with the simulator's memory timing: drop --backpressure, "

@@ -13,8 +13,9 @@ Modes:
   unit     the whole ray tracing unit (trisect_rtu) with its SRAMs of more than
            storage.flop_max_bits bits as OpenRAM macro black boxes (smaller ones flip-flops):
            logic area per block, macros at their LEF area, total, Fmax with the macro pins
-           unconstrained and with the macros' datasheet timing [-P Name=Value ...]; about an
-           hour (generic synthesis once, then one mapping per library)
+           unconstrained and with the macros' datasheet timing [--config NAME] [-P Name=Value
+           ...]; 12-50 min (generic synthesis once, then one mapping per library; idle to
+           loaded machine)
   module   any module: --module NAME [-P Name=Value ...]
   sweep    pipeline-depth sweep of the FP units alone (Stages 0..N): clock/area trade-off
            + PNG; its Stages-0 points give the area floor in synth.md
@@ -39,6 +40,7 @@ from trisect.cli.args import add_command, add_flow_options, add_netlist_run_opti
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.parallel import backend
 from trisect.hw import doc_figures, results, sources
+from trisect.hw.frame import hardware_config, parameters_for
 from trisect.hw.synth import process
 from trisect.hw.synth.analysis import targets
 from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, MULT_STYLES, RTU_TOP, SWEEP_UNITS,
@@ -139,6 +141,13 @@ def parse_params(pairs: list[str] | None) -> dict:
     return params
 
 
+def unit_params(args) -> dict:
+    """unit mode: the top's -G overrides of --config (a named configuration, as `trisect rtl
+    frame --config` builds it), then each -P on top."""
+    params = parameters_for(hardware_config(args.config)) if args.config else {}
+    return {**params, **parse_params(args.param)}
+
+
 def _opts(args) -> str:
     """The options that key results, as they would be typed again."""
     s = f" --mult {args.mult}" if args.mult != DEFAULT_MULT else ""
@@ -160,7 +169,9 @@ def _validate(args, repo: Path) -> None:
     if args.mode == "iu":
         parse_configs(args.configs)
     if args.mode == "unit":
-        rtu_design(parse_params(args.param), args.mult, args.period_ns)
+        rtu_design(unit_params(args), args.mult, args.period_ns)
+    elif args.config:
+        raise UserError("--config names the unit to synthesize: only with mode 'unit'")
     if args.mode == "module":
         if not args.module:
             raise UserError("mode 'module' needs --module NAME")
@@ -248,7 +259,7 @@ def unit_summary(e: dict) -> list[str]:
 
 def _run_unit(flow, args, repo, out) -> int:
     libs = parse_libs(args.lib, repo)
-    d = rtu_design(parse_params(args.param), args.mult, args.period_ns)
+    d = rtu_design(unit_params(args), args.mult, args.period_ns)
     defaults = default_params(RTU_TOP)
     p = "".join(f" -P {k}={v}" for k, v in d.params.items() if v != defaults.get(k))
     rc = _run_entries(flow, args, repo, out, [d], libs,
@@ -359,6 +370,7 @@ EPILOG = """examples:
   trisect synth --lib sky130hd --configs fold2 --period-ns 5
   trisect synth module --module trisect_fp_mul -P Stages=2 --lib sky130hd
   trisect synth unit --jobs 1                   the whole unit (SRAM macros as black boxes) x both libraries
+  trisect synth unit --config mshr2 --lib sky130hd   the unit of a named configuration
   trisect synth sweep --units mul,add,rec --stages 0,1,2,3,4
   trisect synth depth --depths 1/1/1,2/2/3 --jobs 2   whole-IU pipeline depth
   trisect synth gatesim --design fp --vectors 100000
@@ -388,6 +400,9 @@ def register(sub) -> None:
     p.add_argument("--module", help="module mode: top module name")
     p.add_argument("-P", "--param", action="append", metavar="NAME=VALUE",
                    help="module and unit modes: parameter override (repeatable)")
+    p.add_argument("--config", metavar="NAME",
+                   help="unit mode: the unit of a named configuration (trisect sim --list-configs) or "
+                        ".toml, with the -G overrides trisect rtl frame --config builds; -P adds to it")
     p.add_argument("--units", default="mul,add,rec", help="sweep: FP units (default mul,add,rec)")
     p.add_argument("--stages", default="0,1,2,3,4",
                    help="sweep: Stages values (default 0,1,2,3,4; Stages 0 feeds the area floor)")

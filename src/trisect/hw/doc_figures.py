@@ -13,6 +13,7 @@ from pathlib import Path
 
 from trisect._config import CONFIG, iu_pipeline_latency, tu_latency
 from trisect.hw import results, sources
+from trisect.hw.synth.designs import RTU_TOP, default_params
 from trisect.outputs import write_text
 
 SYNTH_ROWS = (  # (label, library, entry name)
@@ -87,6 +88,31 @@ def unit_table(synth: dict) -> str:
     row("Fmax, macro pins unconstrained (the logic alone)",
         lambda e: f"**{e['fmax_mhz']:.1f} MHz** ({e['critical_path_ns']:.2f} ns)")
     row("Fmax with the macros' datasheet timing (the unit's clock)", mt)
+    return "\n".join(L)
+
+
+def _variant(e: dict) -> str:
+    """The parameters in which a whole-unit entry differs from the configured unit."""
+    defaults = default_params(RTU_TOP)
+    over = {k: v for k, v in e["params"].items() if k != "Mult" and defaults.get(k) != v}
+    return ", ".join(f"{k}={v}" for k, v in sorted(over.items())) or "the configured unit (`rtu`)"
+
+
+def unit_variants_table(synth: dict) -> str:
+    """Every synthesized whole unit, one row per parameter set (the configured unit first):
+    logic, unit area and clock (the macros' datasheet timing) in each library."""
+    u = _utilization()
+    names = sorted({n for lib, _ in UNIT_LIBS for n, e in synth.get(lib, {}).items()
+                    if e.get("design") == RTU_TOP}, key=lambda n: (n != UNIT, n))
+    L = ["| unit: parameters other than the configured unit's | " + " | ".join(
+             f"{label}: logic, unit, clock" for _, label in UNIT_LIBS) + " |",
+         "|---|" + "---|" * len(UNIT_LIBS)]
+    for n in names:
+        ents = [synth.get(lib, {}).get(n) for lib, _ in UNIT_LIBS]
+        first = next(e for e in ents if e)
+        cells = [f"{e['area_um2'] / 1e6:.3f} mm², {_unit_mm2(e, u):.3f} mm², "
+                 f"{e['macro_timing']['fmax_mhz']:.1f} MHz" if e else "not synthesized" for e in ents]
+        L.append(f"| {_variant(first)} | " + " | ".join(cells) + " |")
     return "\n".join(L)
 
 
@@ -184,6 +210,7 @@ def regions(directory: Path | None = None) -> dict[str, dict[str, str]]:
         out["docs/synthesis.md"] = {"synth-results": synth_table(synth)}
         if _unit_entries(synth):
             out["docs/synthesis.md"]["unit-results"] = unit_table(synth)
+            out["docs/synthesis.md"]["unit-variants"] = unit_variants_table(synth)
     if fpga.get("entries"):
         out["docs/fpga.md"] = {"fpga-results": fpga_table(fpga), "fpga-depth": fpga_depth_table(fpga)}
     return out

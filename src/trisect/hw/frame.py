@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from trisect import _core, _regs
-from trisect.config import core_dict
+from trisect.config import core_dict, load_config, simulator_only
 from trisect.camera import directions
 from trisect.scene import Frame
 from trisect._config import CONFIG, DESCRIPTORS
@@ -92,6 +92,20 @@ def top_parameters() -> dict[str, str]:
         return {}
     return dict(re.findall(r"parameter\s+(?:int\s+unsigned\s+|int\s+|bit\s+|logic\s+)?(\w+)\s*=\s*([^,]+)",
                            m.group(1)))
+
+
+def hardware_config(name: str | None) -> dict:
+    """The configuration `name` (named, a .toml path, or None: the default) that the RTL unit is
+    built from; a UserError if it cannot be loaded or uses settings only the simulator has."""
+    try:
+        cfg = load_config(name)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    only = simulator_only(cfg)
+    if only:
+        raise UserError(f"configuration {name}: the RTL does not implement {'; '.join(only)} "
+                        "(simulator only: use trisect sim)")
+    return cfg
 
 
 def parameters_for(cfg: dict, known: dict[str, str] | None = None) -> dict[str, int]:

@@ -12,8 +12,7 @@ import sys
 from pathlib import Path
 
 from trisect.errors import UserError
-from trisect.hw.synth.process import run_capture
-from trisect.hw.synth.tools import VERSION_TIMEOUT_S, find_yosys
+from trisect.hw.synth.tools import find_yosys, version_line
 
 DEVICE = "LFE5U-85F"
 NEXTPNR_DEVICE = "--85k"
@@ -50,20 +49,12 @@ def find_ecppack() -> str | None:
         return None
 
 
-def _version_line(cmd: list[str], marker: str) -> str:
-    """The line of a tool's version output that contains `marker` (YoWASP prints a
-    'Preparing to run ...' line first)."""
-    lines = run_capture(cmd, VERSION_TIMEOUT_S).splitlines()
-    found = [ln.strip() for ln in lines if marker in ln]
-    return found[0] if found else "unknown"
-
-
 def tool_versions(yosys: str, nextpnr: str, ecppack: str | None) -> dict:
-    out = {"yosys": _version_line([yosys, "-V"], "Yosys"),
-           "nextpnr": _version_line([nextpnr, "--version"], "nextpnr")}
+    out = {"yosys": version_line([yosys, "-V"], "Yosys"),
+           "nextpnr": version_line([nextpnr, "--version"], "nextpnr")}
     if ecppack:
         # ecppack has no version option: its usage error names the version
-        out["ecppack"] = _version_line([ecppack], "Version")
+        out["ecppack"] = version_line([ecppack], "Version")
     return out
 
 

@@ -7,6 +7,7 @@ every cache stamp and result, since another Yosys maps the same RTL differently)
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -58,13 +59,20 @@ def yowasp_env(paths: list[Path]) -> dict:
     return env
 
 
-def _first_line(cmd: list[str]) -> str:
-    lines = run_capture(cmd, VERSION_TIMEOUT_S).strip().splitlines()
-    return lines[0] if lines else "unknown"
+# YoWASP's notice on stderr while it compiles a tool on its first run; never the version
+YOWASP_NOTICE = re.compile(r"Preparing to run \S+\. This might take a while\.\.\.")
+
+
+def version_line(cmd: list[str], marker: str | None = None) -> str:
+    """The first line of a tool's version output (the first containing `marker`, if given),
+    never YoWASP's first-run notice: the version keys every cache stamp and result."""
+    lines = [ln.strip() for ln in run_capture(cmd, VERSION_TIMEOUT_S).splitlines()]
+    found = [ln for ln in lines if ln and not YOWASP_NOTICE.fullmatch(ln) and (marker is None or marker in ln)]
+    return found[0] if found else "unknown"
 
 
 def tool_versions(yosys: str, mapper: str) -> dict:
     """First line of each tool's version output: part of every cache stamp and result."""
-    yosys_v = _first_line([yosys, "-V"])
-    return {"yosys": yosys_v, "yosys_map": yosys_v if mapper == yosys else _first_line([mapper, "-V"]),
-            "opensta": _first_line([find_tool("sta", "opensta"), "-version"])}
+    yosys_v = version_line([yosys, "-V"], "Yosys")
+    return {"yosys": yosys_v, "yosys_map": yosys_v if mapper == yosys else version_line([mapper, "-V"], "Yosys"),
+            "opensta": version_line([find_tool("sta", "opensta"), "-version"])}
