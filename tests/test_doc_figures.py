@@ -35,3 +35,21 @@ def test_a_moved_figure_is_caught(tmp_path):
     data["sky130hd"]["iu_fold2_cull1"]["fmax_mhz"] += 1.0
     (tmp_path / "synth.json").write_text(json.dumps(data))
     assert doc_figures.stale_regions(REPO, tmp_path) == ["docs/synthesis.md: region 'synth-results'"]
+
+
+def test_every_synthesized_unit_has_a_row():
+    """The table of synthesized units lists each parameter set once, the configured unit first,
+    with a library it was not synthesized in said so; a new entry makes the region stale."""
+    import copy
+
+    synth = results.load("synth.json")
+    table = doc_figures.unit_variants_table(synth)
+    rows = table.splitlines()[2:]
+    units = {n for lib in ("sky130hd", "sg13g2") for n, e in synth[lib].items() if e["design"] == "trisect_rtu"}
+    assert len(rows) == len(units) and rows[0].startswith("| the configured unit (`rtu`) |")
+    extra = copy.deepcopy(synth)
+    e = copy.deepcopy(extra["sky130hd"]["rtu"])
+    e["params"]["SimThreads"], e["name"] = 4, "rtu_SimThreads4"
+    extra["sky130hd"]["rtu_SimThreads4"] = e
+    row = doc_figures.unit_variants_table(extra).splitlines()[-1]
+    assert row.startswith("| SimThreads=4 |") and row.endswith("| not synthesized |"), row
