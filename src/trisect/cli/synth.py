@@ -44,7 +44,7 @@ from trisect.hw.frame import hardware_config, parameters_for
 from trisect.hw.synth import process
 from trisect.hw.synth.analysis import targets
 from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, MULT_STYLES, RTU_TOP, SWEEP_UNITS,
-                                      configured_iu_name, default_params, iu_design, make_design,
+                                      configured_iu_name, iu_design, make_design,
                                       rtu_design, tu_design)
 from trisect.hw.synth.flow import Flow, run_designs_on
 from trisect.hw.synth.gatesim import UNIT, gatesim_design, gatesim_names, run_gatesim, run_unit_frame
@@ -260,10 +260,8 @@ def unit_summary(e: dict) -> list[str]:
 def _run_unit(flow, args, repo, out) -> int:
     libs = parse_libs(args.lib, repo)
     d = rtu_design(unit_params(args), args.mult, args.period_ns)
-    defaults = default_params(RTU_TOP)
-    p = "".join(f" -P {k}={v}" for k, v in d.params.items() if v != defaults.get(k))
     rc = _run_entries(flow, args, repo, out, [d], libs,
-                      f"trisect synth unit{p} --lib {args.lib}{_opts(args)}")
+                      results.command_for(RTU_TOP, {**d.params, "Mult": args.mult}, args.lib, args.period_ns))
     data = results.load("synth.json", out)
     for ln in libs:
         e = data.get(ln, {}).get(d.name)

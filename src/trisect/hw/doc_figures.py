@@ -13,7 +13,7 @@ from pathlib import Path
 
 from trisect._config import CONFIG, iu_pipeline_latency, tu_latency
 from trisect.hw import results, sources
-from trisect.hw.synth.designs import RTU_TOP, default_params
+from trisect.hw.synth.designs import RTU_TOP, overrides
 from trisect.outputs import write_text
 
 SYNTH_ROWS = (  # (label, library, entry name)
@@ -93,8 +93,7 @@ def unit_table(synth: dict) -> str:
 
 def _variant(e: dict) -> str:
     """The parameters in which a whole-unit entry differs from the configured unit."""
-    defaults = default_params(RTU_TOP)
-    over = {k: v for k, v in e["params"].items() if k != "Mult" and defaults.get(k) != v}
+    over = overrides(RTU_TOP, e["params"])
     return ", ".join(f"{k}={v}" for k, v in sorted(over.items())) or "the configured unit (`rtu`)"
 
 

@@ -30,7 +30,7 @@ from pathlib import Path
 from trisect.errors import UserError
 from trisect.hw import sources
 from trisect.hw.synth.designs import (DEFAULT_MULT, DEFAULT_PERIOD_NS, IU_TOP, RTU_TOP, TU_TOP, default_params,
-                                      iu_config_name, normalize_params, rtl_available, target_for)
+                                      iu_config_name, normalize_params, overrides, rtl_available, target_for)
 from trisect.outputs import write_json
 
 SYNTH_SCHEMA = 2
@@ -87,7 +87,7 @@ def command_for(design: str, params: dict, lib: str = "sky130hd",
     if design == TU_TOP and p == defaults:
         return f"trisect synth --configs tu{opts}"
     if design == RTU_TOP:
-        return "trisect synth unit" + "".join(f" -P {k}={v}" for k, v in p.items() if v != defaults.get(k)) + opts
+        return "trisect synth unit" + "".join(f" -P {k}={v}" for k, v in overrides(design, p).items()) + opts
     return (f"trisect synth module --module {design} "
             + " ".join(f"-P {k}={v}" for k, v in p.items()) + opts)
 

@@ -180,6 +180,13 @@ def configured_iu_name() -> str:
     return iu_config_name(p["Fold"], p["Cull"])
 
 
+def overrides(top: str, params: dict) -> dict:
+    """The parameters of `params` whose values differ from the configured ones of `top` (the
+    multiplier style aside: it is an option of its own)."""
+    defaults = default_params(top)
+    return {k: v for k, v in params.items() if k != "Mult" and v != defaults.get(k)}
+
+
 def design_name(top: str, params: dict, mult: str = DEFAULT_MULT,
                 period_ns: float = DEFAULT_PERIOD_NS) -> str:
     """Readable and unique per (top, parameters, options): the IU configuration's name (or
@@ -190,12 +197,9 @@ def design_name(top: str, params: dict, mult: str = DEFAULT_MULT,
         base = iu_config_name(params["Fold"], params["Cull"])
         shown = {k: v for k, v in params.items()
                  if k not in ("Fold", "Cull") and v != defaults.get(k)}
-    elif top == TU_TOP:
-        base = "tu_step"
-        shown = {k: v for k, v in params.items() if v != defaults.get(k)}
-    elif top == RTU_TOP:
-        base = "rtu"
-        shown = {k: v for k, v in params.items() if v != defaults.get(k)}
+    elif top in (TU_TOP, RTU_TOP):
+        base = "tu_step" if top == TU_TOP else "rtu"
+        shown = overrides(top, params)
     else:
         base = top.removeprefix("trisect_")
         shown = {k: v for k, v in params.items() if k not in defaults or v != defaults[k]}
