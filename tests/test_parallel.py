@@ -29,10 +29,27 @@ def test_serial_tasks_keep_going_after_a_failure():
     assert failures(out) == [BAD]
 
 
-@pytest.mark.parametrize("address", ["nohost", ":6379", "host:", "host:99999", "host:x"])
+@pytest.mark.parametrize("address", ["nohost", ":6379", "host:", "host:99999", "host:x", "host:\u00b2",
+                                     "host:\uff11"])
 def test_bad_address(address):
     with pytest.raises(UserError, match="HOST:PORT"):
         backend(False, address)
+
+
+def test_unreachable_cluster_is_one_clear_error_within_seconds():
+    """ray.init would retry an address nobody listens on for minutes: a TCP probe first."""
+    import socket
+    import time
+
+    pytest.importorskip("ray", reason="the cluster extra (pip install .[cluster]) is not installed")
+
+    with socket.socket() as s:  # a port that was free a moment ago: nothing listens there
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    t = time.monotonic()
+    with pytest.raises(UserError, match="no Ray cluster head answers"):
+        run_tasks(TASK, ["1"], ["a"], backend(False, f"127.0.0.1:{port}"))
+    assert time.monotonic() - t < 10
 
 
 def test_default_sweep_does_not_import_ray(tmp_path):

@@ -305,6 +305,23 @@ def test_cli_refuses_over_budget_quickly(argv, option):
     assert took < 30, f"refusal took {took:.1f} s"
 
 
+def test_dram_timing_at_the_ends_of_its_range():
+    """A latency of no cycle is refused (the memory port answers a cycle later at the
+    earliest); the slowest memory the configuration allows still ends the frame (the
+    engine's hang guard scales with the memory's time)."""
+    entry = manifest.get_scene("default")
+    mesh, cam = entry.load(), entry.camera()
+    for lat in ("0", "1e-12"):
+        with pytest.raises(ValueError, match=r"is no cycle at 100 MHz.*> 0 \(up to 10 ns is one cycle\)"):
+            evaluate(mesh, cam, load_config(None, parse_set([f"dram.latency_ns={lat}"])), 8, 6, clock_mhz=100.0)
+    fast = evaluate(mesh, cam, load_config(None, parse_set(["dram.latency_ns=10"])), 8, 6, clock_mhz=100.0)
+    slow = evaluate(mesh, cam, load_config(None, parse_set(["dram.latency_ns=1000000"])), 8, 6, clock_mhz=100.0)
+    thin = evaluate(mesh, cam, load_config(None, parse_set(["dram.bandwidth_gbps=0.001"])), 8, 6, clock_mhz=100.0)
+    for k in ("hit", "t", "triangle_id"):
+        assert np.array_equal(slow.result[k], fast.result[k]) and np.array_equal(thin.result[k], fast.result[k])
+    assert slow.metrics["cycles"] > 100 * fast.metrics["cycles"] and thin.metrics["cycles"] > 10 * fast.metrics["cycles"]
+
+
 MEMORY_PROBE = """
 import json, resource, sys
 from trisect import manifest, shade

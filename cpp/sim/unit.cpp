@@ -11,6 +11,7 @@
 #include <bit>
 #include <chrono>
 #include <deque>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -62,6 +63,20 @@ constexpr unsigned kWrOrderDepth = 4;          // trisect_mem_port WrOrderDepth 
 constexpr bits kPosInf = 0x7f800000u;
 
 std::uint64_t up(std::uint64_t x, std::uint64_t a) { return (x + a - 1) / a * a; }
+
+// The DRAM latency in cycles, at least one: the unit's memory port (and the frame harness's
+// AXI memory) answers a request in a later cycle than the one that issued it.
+std::uint32_t port_latency(const SimConfig& cfg) {
+  const std::uint32_t lat = cfg.dram_latency_cycles();
+  if (lat < 1) {
+    std::ostringstream m;
+    m << "dram.latency_ns = " << cfg.dram.latency_ns << " is no cycle at " << cfg.sim.clock_mhz
+      << " MHz; the unit's memory port answers a cycle later at the earliest: give dram.latency_ns > 0 (up to "
+      << 1000.0 / cfg.sim.clock_mhz << " ns is one cycle)";
+    throw std::invalid_argument(m.str());
+  }
+  return lat;
+}
 
 // trisect_mem_port in front of the frame harness's memory (verif/axi_mem.hpp, no jitter).
 // Reads: AR in cycle a_i = max(n_i, a_{i-1} + 1) in request order (cycle, then reader
@@ -209,7 +224,7 @@ class Unit {
  public:
   Unit(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays, std::uint32_t w, std::uint32_t h, const SimConfig& cfg)
       : bvh_(bvh), rays_(rays), w_(w), h_(h), cfg_(cfg), T_(cfg.sim.threads), P_(cfg.packet_rays()),
-        layout_(make_layout(bvh, cfg, w, h)), mem_(cfg.dram_latency_cycles(), cfg.dram_millibytes_per_cycle()),
+        layout_(make_layout(bvh, cfg, w, h)), mem_(port_latency(cfg), cfg.dram_millibytes_per_cycle()),
         node_(cfg.cache.node, mem_.dram()), index_(cfg.cache.index, mem_.dram()), vertex_(cfg.cache.vertex, mem_.dram()),
         raygen_(raygen_params(cfg)), tu_(tu_params(cfg)), stack_(stack_geometry(cfg)),
         writer_(result::Params{}),
@@ -396,7 +411,10 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
   using Clock = std::chrono::steady_clock;
   const auto period = std::chrono::milliseconds(kInterruptPeriodMs);
   auto next_poll = Clock::now() + period;
-  const std::uint64_t guard = 20000ull * total + 2000000ull;
+  // A frame that runs past this is stuck: 20,000 cycles per ray at the fastest memory, plus
+  // 400 slow-memory accesses (latency + one node line on the bus) per ray.
+  const std::uint64_t access = cfg_.dram_latency_cycles() + 64000ull / cfg_.dram_millibytes_per_cycle() + 1;
+  const std::uint64_t guard = (20000ull + 400ull * access) * total + 2000000ull + 1000ull * access;
 
   for (std::uint64_t now = 0; !done; ++now) {
     if (interrupt && (now & 255u) == 0 && Clock::now() >= next_poll) {

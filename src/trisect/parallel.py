@@ -13,6 +13,7 @@ must be module-level (Ray pickles them by reference) and their results plain dat
 from __future__ import annotations
 
 import atexit
+import socket
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -21,6 +22,7 @@ from typing import Any
 from trisect.errors import UserError
 
 POLL_S = 0.25  # how often the driver looks for finished Ray tasks (and for Ctrl-C)
+PROBE_S = 5.0  # how long a cluster head may take to accept a TCP connection
 
 
 @dataclass(frozen=True)
@@ -42,7 +44,7 @@ def backend(ray: bool, address: str | None) -> Backend:
     """The backend of --ray / --address (an address implies Ray)."""
     if address is not None:
         host, _, port = address.rpartition(":")
-        if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        if not host or not (port.isascii() and port.isdigit()) or not 0 < int(port) < 65536:
             raise UserError(f"--address {address!r}: expected HOST:PORT of a running Ray cluster's head "
                             "(e.g. 10.0.0.5:6379)")
     return Backend(ray or address is not None, address)
@@ -88,6 +90,17 @@ def _apply(fn, item):
     return fn(item)
 
 
+def _probe(address: str, timeout_s: float = PROBE_S) -> None:
+    """A TCP connection to a cluster's head, so that an unreachable address is one clear error
+    (ray.init retries it for minutes)."""
+    host, _, port = address.rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise UserError(f"--address {address}: no Ray cluster head answers there ({exc.strerror or exc}); "
+                        "start one with `ray start --head` or check the address") from None
+
+
 def _run_ray(fn, items, labels, be: Backend, on_done, progress: bool) -> list[Outcome]:
     try:
         import ray
@@ -96,6 +109,8 @@ def _run_ray(fn, items, labels, be: Backend, on_done, progress: bool) -> list[Ou
     from tqdm import tqdm
 
     if not ray.is_initialized():  # once per process: the next run_tasks reuses it
+        if be.address:
+            _probe(be.address)
         try:
             ray.init(address=be.address, include_dashboard=False, log_to_driver=True,
                      configure_logging=False)
