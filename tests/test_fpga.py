@@ -19,9 +19,10 @@ from trisect.errors import UserError
 from trisect.hw import results, sources
 from trisect.hw.fpga import cell_models, device, store
 from trisect.hw.fpga.designs import default_designs, fpga_design, parse_designs
-from trisect.hw.fpga.pnr_report import clock_timing, utilization
+from trisect.hw.fpga.flow import WRAP_TOP, FpgaFlow, run_designs
+from trisect.hw.fpga.pnr_report import clock_timing, over_capacity, utilization
 from trisect.hw.fpga.wrapper import wrapper_verilog
-from trisect.hw.synth.designs import IU_TOP, TU_TOP
+from trisect.hw.synth.designs import IU_TOP, RTU_TOP, TU_TOP
 from trisect.errors import ToolFailed
 
 
@@ -85,6 +86,8 @@ def test_design_names():
     assert parse_designs("all")[-1] == "tu" and "iu_fold2_cull1" in parse_designs("all")
     assert parse_designs("tu_step,fp_mul") == ["tu", "fp_mul"]
     assert fpga_design("tu").top == TU_TOP and fpga_design(default_designs()[0]).top == IU_TOP
+    assert fpga_design("rtu").top == RTU_TOP and parse_designs("rtu,tu") == ["rtu", "tu"]
+    assert "rtu" not in parse_designs("all")  # the whole unit is an hour's synthesis: named, not implied
     with pytest.raises(UserError, match="unknown FPGA design"):
         parse_designs("iu_fold3_cull0")
 
@@ -148,8 +151,106 @@ def test_ecp5_rows_simulate_each_routed_depth_at_its_slower_clock(tmp_path):
     assert "Saarland RPU" in md and "| 3/3/3/0 | **68.5**" in md and "no ratio" in md
     met = {t["target"]: t["met"] for t in ecp5.targets(table)}
     assert met == {"ECP5 routed clock": True, "ECP5 conference fps": None, "whole unit fits the ECP5-85": False}
+    assert table["unit"]["measured"] is False  # no FPGA entry of the unit: extrapolated, and said so
+    # with the unit's packed entry: its utilization, and the blocks that take the most
+    flow = _CannedFlow(tmp_path / "build", {"rtu": _util(LUT4=309052, MULT18X18D=273)})
+    store.merge(tmp_path, "entries", run_designs(flow, [fpga_design("rtu")], [1], 1)[0], {})
+    table = ecp5.rows(cfg, mesh, cam, 32, 24, Budget(), lambda s: None, directory=tmp_path)
+    fits = next(t for t in ecp5.targets(table) if t["target"] == "whole unit fits the ECP5-85")
+    assert fits["met"] is False and fits["measured"] == "LUT4 370 %, MULT18X18D 175 %"
+    assert "LUT4 309,052 of 83,640 (370 %): u_leaf 920, u_iu 308" in fits["note"]
+    assert "MULT18X18D 273 of 156 (175 %): u_iu 60" in fits["note"]
+    assert "`trisect fpga --designs rtu`" in "\n".join(ecp5.markdown(table))
     empty = ecp5.rows(cfg, mesh, cam, 32, 24, Budget(), lambda s: None, directory=tmp_path / "none")
     assert empty["rows"] == [] and "trisect fpga --designs" in empty["missing"]
+
+
+def _util(**used) -> dict:
+    avail = {"LUT4": 83640, "FF": 83640, "MULT18X18D": 156, "DP16KD": 208, "LUTRAM": 10455, "IO": 365}
+    return {k: {"bel": device.RESOURCES[k], "used": used.get(k, 1), "available": a,
+                "percent": round(100.0 * used.get(k, 1) / a, 2)} for k, a in avail.items()}
+
+
+def _stat(top: str, blocks: dict[str, dict]) -> dict:
+    """Yosys `stat -json` of the wrapper around `top`, `top` instantiating one module per
+    block ({instance: cells}), named as slang names them."""
+    mods = {f"\\{WRAP_TOP}": {"num_cells_by_type": {"LUT4": 7, "TRELLIS_FF": 9, top: 1}},
+            f"\\{top}": {"num_cells_by_type": {"LUT4": 5, **{f"m{i}${top}.{b}": 1 for i, b in enumerate(blocks)}}}}
+    for i, (b, cells) in enumerate(blocks.items()):
+        mods[f"\\m{i}${top}.{b}"] = {"num_cells_by_type": {**cells, "$scopeinfo": 2}}
+    return {"modules": mods}
+
+
+class _CannedFlow(FpgaFlow):
+    """The flow's bookkeeping (pack first, place only what fits, entries) on canned tool
+    results: build directories as synth_ecp5 leaves them, pack and place-and-route reports."""
+
+    def __init__(self, build, packed: dict):
+        self.build, self.freq_mhz, self.ecppack = build, 100.0, None
+        self.versions, self.packed, self.placed = {"nextpnr": "canned"}, packed, []
+
+    def synth(self, d, nobram=False):
+        out = self.design_dir(d)
+        out.mkdir(parents=True, exist_ok=True)
+        blocks = {"u_leaf": {"LUT4": 900, "CCU2C": 10, "TRELLIS_FF": 40},
+                  "u_iu": {"LUT4": 300, "MULT18X18D": 60, "TRELLIS_DPR16X4": 2}} if d.top == RTU_TOP else {}
+        (out / "stat.json").write_text(json.dumps(_stat(d.top, blocks)))
+        (out / "chains.json").write_text(json.dumps({"in_bits": 3, "out_bits": 2}))
+        (out / "rtl_digest").write_text(sources.rtl_digest(d.target))
+        (out / "synth_runtime_s").write_text("12.5")
+        return out
+
+    def pack(self, d):
+        util = self.packed[d.name]
+        return {"utilization": util, "over": over_capacity(util), "runtime_s": 1.0}
+
+    def pnr(self, d, seed):
+        self.placed.append((d.name, seed))
+        cp = {"from": "a.Q", "to": "b.D", "delay_ns": 10.0, "logic_levels": 3, "delay_by_type_ns": {}}
+        return {"seed": seed, "fmax_mhz": 100.0 - seed, "critical_path": cp, "utilization": self.packed[d.name],
+                "runtime_s": 2.0}
+
+
+def test_a_design_that_does_not_fit_is_packed_not_placed(tmp_path):
+    """Every design is packed first; one over the device's capacity gets its packed
+    utilization and per-block cells (no seeds, no clock), the others are placed at every
+    seed; the report, the docs table and the block table show both kinds."""
+    from trisect.hw import doc_figures
+    from trisect.hw.fpga import report
+
+    flow = _CannedFlow(tmp_path, {"rtu": _util(LUT4=309052, MULT18X18D=273),
+                                  "fp_mul": _util(LUT4=326, MULT18X18D=4)})
+    entries, failed = run_designs(flow, [fpga_design("rtu"), fpga_design("fp_mul")], [1, 2], 1)
+    assert failed == [] and flow.placed == [("fp_mul", 1), ("fp_mul", 2)]
+    unit, mul = entries["rtu"], entries["fp_mul"]
+    assert not store.placed(unit) and store.placed(mul) and mul["fmax_mhz"]["median"] == 98.5
+    assert unit["over_capacity"] == ["LUT4", "MULT18X18D"] and unit["seeds"] == [] and unit["per_seed"] == []
+    assert unit["utilization"]["LUT4"]["percent"] == 369.5 and unit["runtime_s"] == {"synth": 12.5, "pack": 1.0}
+    cells = unit["yosys_cells"]
+    assert cells["block"] == {"CCU2C": 10, "LUT4": 1205, "MULT18X18D": 60, "TRELLIS_DPR16X4": 2, "TRELLIS_FF": 40}
+    assert cells["wrapper"] == {"LUT4": 7, "TRELLIS_FF": 9} and "sub_blocks" not in mul["yosys_cells"]
+    assert cells["sub_blocks"]["(top level)"] == {"LUT4": 5}
+    rows = store.block_usage(unit)
+    assert [(r["block"], r["lut4_sites"]) for r in rows] == [("u_leaf", 920), ("u_iu", 308), ("(top level)", 5)]
+    store.merge(tmp_path, "entries", entries, {})
+    md = report.markdown(store.load(tmp_path))
+    assert "| rtu | 309,052 / 83,640 (369.5 %) |" in md and "does not fit | LUT4, MULT18X18D over 100 %" in md
+    assert "### rtu: the blocks" in md and "| `u_leaf` | 920 (1.1 %) | 900 | 10 | 0 | 40 | 0 | 0 |" in md
+    assert "| all blocks | 1,233 (1.5 %) |" in md
+    table = doc_figures.fpga_table(store.load(tmp_path))
+    assert "**does not fit** (LUT4, MULT18X18D over 100 %)" in table and "`rtu` " not in table.split("Per seed")[1]
+    assert "fpga-unit" in doc_figures.regions(tmp_path)["docs/fpga.md"]
+
+
+def test_yosys_statistics_of_unnamed_sub_blocks_are_refused(tmp_path):
+    from trisect.hw.fpga.flow import _yosys_cells
+
+    stat = _stat("trisect_rtu", {"u_a": {"LUT4": 1}})
+    stat["modules"]["\\trisect_rtu"]["num_cells_by_type"]["plain_module"] = 1
+    stat["modules"]["\\plain_module"] = {"num_cells_by_type": {"LUT4": 2}}
+    (tmp_path / "stat.json").write_text(json.dumps(stat))
+    with pytest.raises(ToolFailed, match="not named"):
+        _yosys_cells(tmp_path / "stat.json", "trisect_rtu")
 
 
 def test_mult18x18d_model_covers_only_the_bypassed_configuration():
@@ -169,6 +270,7 @@ def test_mult18x18d_model_covers_only_the_bypassed_configuration():
     (["fpga", "--jobs", "0"], "--jobs"),
     (["fpga", "--freq-mhz", "-5"], "--freq-mhz"),
     (["fpga", "postsim", "--designs", "fp_mul"], "harness"),
+    (["fpga", "postsim", "--designs", "rtu"], "harness"),
 ])
 def test_bad_input_is_a_usage_error(argv, message, capsys):
     assert cli.main(argv) == 2
@@ -213,6 +315,10 @@ def test_shipped_results_are_of_the_current_rtl():
     assert entries, "no FPGA results shipped: run `trisect fpga`"
     for name, e in entries.items():
         store.lookup(e["design"], e["params"], freq_mhz=e["freq_target_mhz"])
+        if not store.placed(e):  # packed only: it needs more of a resource than the device has
+            assert e["over_capacity"] == over_capacity(e["utilization"]) != [], name
+            assert e["seeds"] == [] and e["critical_path"] is None, name
+            continue
         fmax = [s["fmax_mhz"] for s in e["per_seed"]]
         assert e["seeds"] == [s["seed"] for s in e["per_seed"]] and min(fmax) > 0, name
         assert e["fmax_mhz"]["min"] == min(fmax) and e["fmax_mhz"]["max"] == max(fmax), name
@@ -241,6 +347,9 @@ def test_fp_mul_placed_and_routed(tmp_path):
         assert set(u) == {"bel", "used", "available", "percent"}
         assert u["available"] > 0 and u["percent"] == round(100 * u["used"] / u["available"], 2)
     assert e["utilization"]["LUT4"]["available"] == 83640  # the LFE5U-85F
+    # placement does not change the packing: the pack step's utilization is the routed one
+    packed = utilization(json.loads((tmp_path / "build" / "fp_mul" / "pack" / "report.json").read_text()))
+    assert {k: packed[k]["used"] for k in RESOURCES} == {k: e["utilization"][k]["used"] for k in RESOURCES}
     assert e["utilization"]["MULT18X18D"]["used"] >= 1
     block = e["yosys_cells"]["block"]
     assert block.get("MULT18X18D", 0) >= 1 and not any(c.startswith("$") for c in block)

@@ -6,10 +6,10 @@ Our rows are the pipeline depths at which both datapaths, the intersection unit 
 configuration and the traversal node step, have a current place-and-route result in
 fpga.json. A row's clock is the slower of the two routed Fmax medians, and its conference
 frame is simulated at that clock with the configuration at that depth (the depth changes
-the latencies, the clock changes the DRAM's latency in cycles). What is not measured is said
-so: the rest of the unit (scheduler, caches, stacks, leaf fetch, ...) is not placed, and its
-size on the FPGA is extrapolated from the SKY130 synthesis, where the whole unit's logic is a
-measured multiple of the IU's and TU's.
+the latencies, the clock changes the DRAM's latency in cycles). The whole unit
+(`trisect fpga --designs rtu`) is packed: where it does not fit, its utilization and the
+blocks that take the most are reported and no clock of it exists; without that entry (another
+configuration) its size is extrapolated from the SKY130 synthesis and said so.
 """
 from __future__ import annotations
 
@@ -49,6 +49,29 @@ def depth_configs(cfg: dict, directory: Path | None = None) -> list[dict]:
         out.append(c)
     out.sort(key=lambda c: (iu_params(c) != want, [c["iu"][k] for k in STAGES.values()]))
     return out
+
+
+def _unit_fpga(cfg: dict, directory: Path | None) -> dict | None:
+    """The whole unit's FPGA entry of `cfg`, summarized: utilization, whether it fits, and the
+    blocks that take the most of each resource over 100 %."""
+    try:
+        e = store.lookup(RTU_TOP, unit_params(cfg), directory=directory)
+    except MissingResult:
+        return None
+    u, blocks = e["utilization"], store.block_usage(e)
+    over = [] if store.placed(e) else e["over_capacity"]
+    key = {"LUT4": "lut4_sites", "MULT18X18D": "mult18", "FF": "ff", "DP16KD": "dp16kd", "LUTRAM": "lutram"}
+    why = []
+    for k in over:
+        if k in key and blocks:
+            top = sorted(blocks, key=lambda b: -b[key[k]])[:3]
+            why.append(f"{k} {u[k]['used']:,} of {u[k]['available']:,} ({u[k]['percent']:.0f} %): "
+                       + ", ".join(f"{b['block']} {b[key[k]]:,}" for b in top))
+    return {"measured": True, "fits": store.placed(e), "name": e["name"], "over": over,
+            "percent": {k: u[k]["percent"] for k in ("LUT4", "FF", "MULT18X18D", "DP16KD")},
+            "fmax_mhz": e["fmax_mhz"]["median"] if store.placed(e) else None,
+            "note": ("packed (nextpnr --pack-only), does not fit: " + "; ".join(why) if over else
+                     f"placed and routed at {e['fmax_mhz']['median']:.1f} MHz")}
 
 
 def _unit_ratio(cfg: dict) -> tuple[float, str] | None:
@@ -105,10 +128,12 @@ def rows(cfg: dict, mesh: Mesh, camera: Camera, width: int, height: int, budget:
             f"{clock:.1f} MHz, {m['cycles']:,} cycles, {m['fps']:.2f} fps"
             + (f" ({row['fps_vs_rpu']:.2f}x the RPU's)" if same_frame else "") + ", "
             f"IU + TU {lut:,} LUT4 ({row['lut4_percent']:.0f} %)")
-    ratio = _unit_ratio(cfg)
+    unit = _unit_fpga(cfg, directory)
+    if unit is None:
+        ratio = _unit_ratio(cfg)
+        unit = None if ratio is None else {"measured": False, "logic_ratio": ratio[0], "note": ratio[1]}
     return {"rows": out, "missing": None if out else "every routed depth is of other RTL",
-            "unit": None if ratio is None else {"logic_ratio": ratio[0], "note": ratio[1]},
-            "width": width, "height": height}
+            "unit": unit, "width": width, "height": height}
 
 
 def _depth(c: dict) -> str:
@@ -135,12 +160,21 @@ def markdown(table: dict) -> list[str]:
                  + ("n/a" if r["fps_vs_rpu"] is None else f"{r['fps_vs_rpu']:.2f}x") + f" | {r['cycles']:,} | "
                  f"{r['lut4']:,} ({r['lut4_percent']:.0f} %) | {r['mult18']} ({r['mult18_percent']:.0f} %) | "
                  "IU and TU node step, each alone |")
-    u = table["unit"]
-    L += ["", "Not placed: the rest of the unit. " + (
-        f"Extrapolated, it does not fit: {u['note']}; at that ratio the unit would need about "
-        f"{u['logic_ratio'] * table['rows'][0]['lut4_percent']:.0f} % of the device's LUT4 (the device has "
-        f"{table['rows'][0]['ff_available']:,} flip-flops)." if u else "(no whole-unit synthesis to extrapolate from)"), ""]
+    L += ["", _unit_sentence(table), ""]
     return L
+
+
+def _unit_sentence(table: dict) -> str:
+    u = table["unit"]
+    if u is None:
+        return "The whole unit: no FPGA result and no whole-unit synthesis to extrapolate from."
+    if u["measured"]:
+        p = u["percent"]
+        return (f"The whole unit (`trisect fpga --designs {u['name']}`): LUT4 {p['LUT4']:.0f} %, FF {p['FF']:.0f} %, "
+                f"MULT18X18D {p['MULT18X18D']:.0f} %, DP16KD {p['DP16KD']:.0f} % of the device; {u['note']}.")
+    return (f"The whole unit is not placed. Extrapolated, it does not fit: {u['note']}; at that ratio the unit "
+            f"would need about {u['logic_ratio'] * table['rows'][0]['lut4_percent']:.0f} % of the device's LUT4 "
+            f"(the device has {table['rows'][0]['ff_available']:,} flip-flops).")
 
 
 def targets(table: dict) -> list[dict]:
@@ -161,6 +195,9 @@ def targets(table: dict) -> list[dict]:
          "note": (f"{best['fps_vs_rpu']:.2f}x the RPU's {RPU['fps']} fps" if best["fps_vs_rpu"] is not None else
                   f"not checked: the frame is not the RPU's {RPU['width']}x{RPU['height']}")
                  + f"; at {best['clock_mhz']:.1f} MHz, depth {best['depth']}"},
-        {"target": "whole unit fits the ECP5-85", "measured": "not placed", "goal": "LUT, DSP, BRAM <= 100 %",
-         "met": False, "note": u["note"] if u else "no whole-unit synthesis"},
+        {"target": "whole unit fits the ECP5-85",
+         "measured": (("fits" if u["fits"] else ", ".join(f"{k} {u['percent'][k]:.0f} %" for k in u["over"]))
+                      if u and u["measured"] else "not placed"),
+         "goal": "LUT, DSP, BRAM <= 100 %", "met": bool(u and u["measured"] and u["fits"]),
+         "note": u["note"] if u else "no whole-unit synthesis"},
     ]

@@ -1,10 +1,12 @@
-"""`trisect fpga`: the intersection unit and the traversal node step placed and routed on a
-Lattice ECP5 LFE5U-85F (docs/fpga.md).
+"""`trisect fpga`: the intersection unit, the traversal node step and the whole ray tracing
+unit on a Lattice ECP5 LFE5U-85F (docs/fpga.md).
 
 Modes:
-  pnr      (default) Yosys synth_ecp5 + nextpnr-ecp5 at --seeds placer seeds: utilization
-           (LUT4, FF, MULT18X18D, DP16KD), routed Fmax (median and spread over the seeds),
-           critical path, bitstream (ecppack)
+  pnr      (default) Yosys synth_ecp5, nextpnr-ecp5's packing, and, for a design that fits
+           the device, place and route at --seeds placer seeds: utilization (LUT4, FF,
+           MULT18X18D, DP16KD), routed Fmax (median and spread over the seeds), critical
+           path, bitstream (ecppack). A design that does not fit is reported with its packed
+           utilization (and, for the whole unit, each block's cells) and no clock.
   postsim  post-synthesis simulation of the ECP5 netlist with the ECP5 cell models, driven
            by the co-simulation harness against the bit-accurate model
   report   rewrite fpga.md from fpga.json
@@ -116,6 +118,7 @@ EPILOG = f"""designs: {', '.join(design_names())}, all (IU configurations + tu)
 examples:
   trisect fpga                                   the configured IU and the TU node step, 3 seeds
   trisect fpga --designs iu_fold2_cull1,tu --seeds 3 --jobs 2
+  trisect fpga --designs rtu                     the whole unit as configured (synth_ecp5 ~30 min, 4 GB)
   trisect fpga --designs fp_mul --seeds 1        one FP unit alone (a quick check)
   trisect fpga postsim --designs iu_fold2_cull1 --vectors 100000
   trisect fpga report                            rewrite fpga.md from fpga.json

@@ -13,6 +13,8 @@ from pathlib import Path
 
 from trisect._config import CONFIG, iu_pipeline_latency, tu_latency
 from trisect.hw import results, sources
+from trisect.hw.fpga import report as fpga_report
+from trisect.hw.fpga import store as fpga_store
 from trisect.hw.synth.designs import RTU_TOP, overrides
 from trisect.outputs import write_text
 
@@ -26,7 +28,7 @@ SYNTH_ROWS = (  # (label, library, entry name)
     ("TU node step, IHP SG13G2", "sg13g2", "tu_step"),
 )
 FPGA_LABELS = {"iu_fold2_cull1": "IU, Fold 2 + culling (`iu_fold2_cull1`)",
-               "tu_step": "TU node step (`tu_step`)"}
+               "tu_step": "TU node step (`tu_step`)", "rtu": "the whole unit (`rtu`)"}
 CONFIGURED = ("sky130hd", "iu_fold2_cull1")
 UNIT = "rtu"  # the whole unit at the configured sizes (`trisect synth unit`)
 UNIT_LIBS = (("sky130hd", "SKY130 HD"), ("sg13g2", "SG13G2"))
@@ -165,13 +167,18 @@ def fpga_table(fpga: dict) -> str:
                      key=lambda kv: (kv[0] not in FPGA_LABELS, kv[1]["design"], kv[0]))
     for name, e in entries:
         f = e["fmax_mhz"]
-        L.append(f"| {FPGA_LABELS.get(name, name)} | {_util(e, 'LUT4')} | {_util(e, 'FF')} | "
-                 f"{_util(e, 'MULT18X18D')} | {_util(e, 'DP16KD')} | **{f['median']:.2f} MHz** | "
+        cells = (f"| {FPGA_LABELS.get(name, name)} | {_util(e, 'LUT4')} | {_util(e, 'FF')} | "
+                 f"{_util(e, 'MULT18X18D')} | {_util(e, 'DP16KD')} | ")
+        if not fpga_store.placed(e):
+            L.append(cells + f"**does not fit** ({', '.join(e['over_capacity'])} over 100 %) | "
+                     "not placed: packed only | - |")
+            continue
+        L.append(cells + f"**{f['median']:.2f} MHz** | "
                  f"{f['min']:.2f} .. {f['max']:.2f} ({f['spread_mhz']:.2f} MHz, "
                  f"{f['spread_percent']:.1f} %) | {len(e['seeds'])} |")
     per = "; ".join(f"`{n}` " + " / ".join(f"{p['fmax_mhz']:.2f}" for p in e["per_seed"])
                     + f" (seed{'s' if len(e['seeds']) > 1 else ''} {' / '.join(map(str, e['seeds']))})"
-                    for n, e in entries)
+                    for n, e in entries if fpga_store.placed(e))
     L += ["", f"Per seed (MHz): {per}."]
     return "\n".join(L)
 
@@ -212,6 +219,8 @@ def regions(directory: Path | None = None) -> dict[str, dict[str, str]]:
             out["docs/synthesis.md"]["unit-variants"] = unit_variants_table(synth)
     if fpga.get("entries"):
         out["docs/fpga.md"] = {"fpga-results": fpga_table(fpga), "fpga-depth": fpga_depth_table(fpga)}
+        if UNIT in fpga["entries"]:
+            out["docs/fpga.md"]["fpga-unit"] = fpga_report.block_table(fpga["entries"][UNIT])
     return out
 
 

@@ -1,6 +1,8 @@
 """What the FPGA flow places and routes: the IU configurations (names of
 trisect._config.IU_CONFIGS), the traversal node step (`tu`) and, as small designs for tests
-and for comparison, the FP units alone (fp_mul, fp_add, fp_rec, fp_cmp). The designs are the
+and for comparison, the FP units alone (fp_mul, fp_add, fp_rec, fp_cmp), and the whole ray tracing
+unit as configured (`rtu`, trisect_rtu; its storage as behavioural arrays, which synth_ecp5 maps
+onto block RAM or LUT RAM, instead of the ASIC flow's SRAM macros). The designs are the
 ASIC flow's (hw.synth.designs): same tops, parameters and names, so also the pipeline depths
 of `trisect synth depth`: iu_fold2_cull1_AddStages3_MulStages3 is that IU at AddStages 3 and
 MulStages 3 (the other depths as configured), tu_step_MulStages4 the node step likewise."""
@@ -11,15 +13,16 @@ import re
 from trisect._config import DESCRIPTORS, IU_CONFIGS
 from trisect.errors import UserError
 from trisect.hw.synth.designs import (FP_UNITS, IU_TOP, TU_TOP, Design, configured_iu_name, default_params,
-                                      iu_design, make_design, tu_design)
+                                      iu_design, make_design, rtu_design, tu_design)
 
 FP_NAMES = {u.removeprefix("trisect_"): u for u in FP_UNITS}
 # the post-synthesis simulation drives a co-simulation harness, which exists for these
 POSTSIM_NAMES = (*IU_CONFIGS, "tu")
+UNIT = "rtu"
 
 
 def design_names() -> list[str]:
-    return [*IU_CONFIGS, "tu", *FP_NAMES]
+    return [*IU_CONFIGS, "tu", UNIT, *FP_NAMES]
 
 
 def default_designs() -> list[str]:
@@ -55,6 +58,8 @@ def fpga_design(name: str) -> Design:
         return tu_design()
     if name in FP_NAMES:
         return make_design(FP_NAMES[name], {})
+    if name == UNIT:
+        return rtu_design()
     for base, top in [*((c, IU_TOP) for c in IU_CONFIGS), ("tu_step", TU_TOP)]:
         if name.startswith(base + "_"):
             stages = _stages(name, base, top)

@@ -34,6 +34,11 @@ def utilization(report: dict) -> dict:
     return out
 
 
+def over_capacity(util: dict) -> list[str]:
+    """The resources of `utilization` a design needs more of than the device has."""
+    return [k for k, u in util.items() if u["used"] > u["available"]]
+
+
 def _endpoint(ep: dict) -> str:
     return f"{ep['cell']}.{ep['port']}"
 

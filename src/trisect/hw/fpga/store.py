@@ -2,7 +2,9 @@
 with the package), and their lookup.
 
     {"schema": 1,
-     "entries": {name: entry},        # place and route (hw.fpga.flow.FpgaFlow.entry)
+     "entries": {name: entry},        # place and route (hw.fpga.flow.FpgaFlow.entry), or the
+                                      # packed utilization of a design that does not fit
+                                      # (FpgaFlow.unplaced_entry: fmax_mhz null, over_capacity)
      "postsim": {name: record},       # post-synthesis simulation (hw.fpga.postsim)
      "meta": {...}}
 
@@ -72,6 +74,29 @@ def lookup(design: str, params: dict, *, freq_mhz: float = device.DEFAULT_FREQ_M
                                     f"{str(entry.get('rtl_digest'))[:12]}, sources now "
                                     f"{now[:12]}); rerun `{cmd}`")
     return {**entry, "source": f"{FPGA_FILE} entries.{name}"}
+
+
+def placed(entry: dict) -> bool:
+    """Whether an entry was placed and routed (else the design does not fit the device and
+    the entry has its packed utilization only)."""
+    return entry.get("fmax_mhz") is not None
+
+
+def lut4_sites(cells: dict) -> int:
+    """The LUT4 sites (nextpnr's TRELLIS_COMB) Yosys' cells take: a LUT4 one, a CCU2C carry
+    cell two, a DPR16X4 LUT RAM four (its slice pair's LUTs). nextpnr's packer adds a few
+    feed-through LUTs on top, so the sum over the blocks is a little below its count."""
+    return cells.get("LUT4", 0) + 2 * cells.get("CCU2C", 0) + 4 * cells.get("TRELLIS_DPR16X4", 0)
+
+
+def block_usage(entry: dict) -> list[dict]:
+    """Yosys' cells of each sub-block of a design synthesized with its blocks kept (the
+    whole unit), the largest in LUT4 sites first; [] for other designs."""
+    rows = [{"block": b, "lut4_sites": lut4_sites(c), "lut4": c.get("LUT4", 0), "ccu2c": c.get("CCU2C", 0),
+             "lutram": c.get("TRELLIS_DPR16X4", 0), "ff": c.get("TRELLIS_FF", 0),
+             "mult18": c.get("MULT18X18D", 0), "dp16kd": c.get("DP16KD", 0)}
+            for b, c in entry.get("yosys_cells", {}).get("sub_blocks", {}).items()]
+    return sorted(rows, key=lambda r: (-r["lut4_sites"], r["block"]))
 
 
 def merge(directory: Path, section: str, new: dict, meta: dict) -> dict:
