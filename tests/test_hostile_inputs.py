@@ -14,12 +14,14 @@ import math
 import subprocess
 import sys
 import textwrap
+import warnings
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
+import trisect.mesh
 from trisect import Camera, CameraError, LimitError, Scene, SceneError, cli, load_mesh, obj
 from trisect.errors import UserError
 from trisect.limits import MAX_MESH_ENV
@@ -130,7 +132,64 @@ MESH_CASES = {
     "index_negative.ply": (ply(4, 1, SQ + "3 0 -1 2\n"), ["refers to vertex -1"]),
     "two_corners.ply": (ply(4, 1, SQ + "2 0 1\n"), ["face 0 has 2 corner(s)"]),
     "no_faces.ply": (ply(4, 0, SQ), ["no faces"]),
+    # plain ASCII numbers only (Python's float() and int() take "1_0", fullwidth digits)
+    "underscore_coord.obj": ("v 1_0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", ["line 1", "malformed vertex"]),
+    "fullwidth_coord.obj": ("v 0 0 0\nv \uff11 0 0\nv 0 1 0\nf 1 2 3\n", ["line 2", "malformed vertex"]),
+    "junk_after_coord.obj": ("v 0 0 0\nv 1 0 0e\nv 0 1 0\nf 1 2 3\n", ["line 2", "malformed vertex"]),
+    "index_5000_digits.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 " + "9" * 5000 + "\n",
+                              ["line 4", "does not fit 64 bits"]),
+    "underscore_index.obj": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3_0\n", ["line 4", "malformed face index"]),
+    "underscore.ply": (ply(4, 1, "0 0 0\n1_0 0 0\n1 1 0\n0 1 0\n3 0 1 2\n"),
+                       ["line 11", "vertex 1", "malformed number '1_0'"]),
+    "fullwidth.ply": (ply(4, 1, "0 0 0\n\uff11 0 0\n1 1 0\n0 1 0\n3 0 1 2\n"), ["line 11", "malformed number"]),
+    "underscore_index.ply": (ply(4, 1, SQ + "3 0 1 2_0\n"), ["line 14", "malformed vertex index '2_0'"]),
+    # --- PLY, values against their declared types
+    "uchar_300.ply": (PLY_HEAD.replace("float", "uchar").format(nv=3, nf=1) + "0 0 0\n300 0 0\n0 1 0\n3 0 1 2\n",
+                      ["line 11", "vertex 1", "300 out of range 0..255", "x: uchar"]),
+    "uchar_fraction.ply": (PLY_HEAD.replace("float", "uchar").format(nv=3, nf=1) + "0 0 0\n1.5 0 0\n0 1 0\n3 0 1 2\n",
+                           ["line 11", "malformed integer '1.5'"]),
+    "uchar_negative.ply": (PLY_HEAD.replace("float", "uchar").format(nv=3, nf=1) + "0 0 0\n1 0 0\n0 -1 0\n3 0 1 2\n",
+                           ["line 12", "-1 out of range"]),
+    "list_length_256.ply": (ply(4, 1, SQ + "256 " + "0 1 2 " * 85 + "3\n"),
+                            ["line 14", "face 0", "list length 256 out of range 0..255"]),
+    "list_length_fraction.ply": (ply(4, 1, SQ + "3.0 0 1 2\n"), ["line 14", "malformed list length '3.0'"]),
+    "list_length_word_mixed.ply": (ply(4, 2, SQ + "3 0 1 2\nfour 0 1 2 3\n"), ["line 15", "malformed list length"]),
+    "index_float.ply": (ply(4, 1, SQ + "3 0 1 2.0\n"), ["line 14", "malformed vertex index '2.0'"]),
+    "index_over_64_bits.ply": (ply(4, 1, SQ + "3 0 1 99999999999999999999\n"),
+                               ["line 14", "face 0", "vertex index 99999999999999999999 out of range"]),
+    "index_over_int.ply": (ply(4, 2, SQ + "3 0 1 2\n4 0 1 2 2147483648\n"),
+                           ["line 15", "face 1", "out of range -2147483648..2147483647"]),
+    "word_in_skipped_element.ply": (
+        PLY_HEAD.replace("element face", "element edge 1\nproperty int a\nproperty int b\nelement face")
+        .format(nv=4, nf=1) + SQ + "zz qq\n3 0 1 2\n", ["line 17", "edge 0", "malformed integer 'zz'"]),
+    "word_in_skipped_property.ply": (
+        PLY_HEAD.replace("property float z\n", "property float z\nproperty float nx\n").format(nv=3, nf=1)
+        + "0 0 0 1\n1 0 0 n\n0 1 0 1\n3 0 1 2\n", ["line 12", "vertex 1", "malformed number 'n' (nx: float)"]),
+    "flags_out_of_range.ply": (
+        PLY_HEAD.replace("vertex_indices\n", "vertex_indices\nproperty uchar flags\n").format(nv=4, nf=2)
+        + SQ + "3 0 1 2 7\n3 0 2 3 256\n", ["line 16", "face 1", "256 out of range 0..255 (flags: uchar)"]),
+    # --- PLY, ambiguous headers
+    "duplicate_property.ply": (PLY_HEAD.replace("property float x\n", "property float x\nproperty float x\n")
+                               .format(nv=3, nf=1) + "0 5 0 0\n1 5 0 0\n0 5 1 0\n3 0 1 2\n",
+                               ["header line 5", "second property 'x'"]),
+    "duplicate_face_element.ply": (PLY_HEAD.format(nv=4, nf=1).replace(
+        "end_header", "element face 1\nproperty list uchar int vertex_indices\nend_header")
+        + SQ + "3 0 1 2\n3 0 2 3\n", ["header line 9", "second element 'face'"]),
+    "duplicate_vertex_element.ply": (PLY_HEAD.format(nv=3, nf=1).replace(
+        "element face", "element vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face")
+        + "0 0 0\n1 0 0\n0 1 0\n" * 2 + "3 0 1 2\n", ["header line 7", "second element 'vertex'"]),
+    "both_face_lists.ply": (PLY_HEAD.replace("vertex_indices\n",
+                                            "vertex_indices\nproperty list uchar int vertex_index\n")
+                            .format(nv=4, nf=1) + SQ + "3 0 1 2 3 5 5 5\n",
+                            ["both 'vertex_indices' and 'vertex_index'"]),
     # --- PLY, binary
+    "bin_len_ffffffff.ply": (ply_bin(3, 1, BIN_V + np.array([0xffffffff, 0, 1, 2], "<u4").tobytes())
+                             .replace(b"list uchar int", b"list uint int"), ["truncated", "face", "entry 0 of 1"]),
+    "bin_len_7fffffff.ply": (ply_bin(3, 1, BIN_V + np.array([0x7fffffff, 0, 1, 2], "<i4").tobytes())
+                             .replace(b"list uchar int", b"list int uchar"), ["truncated", "face", "entry 0 of 1"]),
+    "bin_len_huge_records.ply": (ply_bin(3, 1, BIN_V + np.array([0xffffffff, 0, 1, 2], "<u4").tobytes() + b"\x00")
+                                 .replace(b"list uchar int vertex_indices", b"list uint int vertex_indices\n"
+                                          b"property uchar flags"), ["truncated", "face"]),
     "bin_faces_cut.ply": (ply_bin(3, 2, BIN_V + BIN_F + BIN_F[:7]), ["truncated", "face", "entry 1 of 2"]),
     "bin_vertices_cut.ply": (ply_bin(3, 1, BIN_V[:30]), ["truncated", "vertex", "entry 2 of 3"]),
     "bin_trailing.ply": (ply_bin(3, 1, BIN_V + BIN_F + b"\x00\x00"), ["2 bytes of data after the last"]),
@@ -173,6 +232,62 @@ def test_decompression_cap(tmp_path, monkeypatch):
     monkeypatch.delenv(MAX_MESH_ENV)
     with pytest.raises(SceneError, match="more than 1000 bytes"):
         load_mesh(p, max_bytes=1000)
+
+
+@pytest.mark.parametrize("form", ["obj", "ply", "ply_bin", "ply_records"])
+def test_triangle_limit_counted_while_parsing(tmp_path, monkeypatch, form):
+    """Fan triangles are counted as the file is read: the polygon that takes the count past
+    MAX_TRIANGLES is named and nothing after it is read (a broken face follows that would be
+    the error otherwise)."""
+    monkeypatch.setattr(trisect.mesh, "MAX_TRIANGLES", 1000)
+    monkeypatch.setattr(obj, "CHUNK_BYTES", 64)
+    faces = [[0, 1, 2], [0, 1, 2] * 200, [0, 1, 2] * 1000]   # 1 + 598 + 2998 triangles
+    if form == "obj":
+        name, data = "m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n" + "".join(
+            "f " + " ".join(str(i + 1) for i in f) + "\n" for f in faces) + "f 1 2 x\n"
+    elif form == "ply":
+        name, data = "m.ply", ply(3, len(faces) + 1, "0 0 0\n1 0 0\n0 1 0\n" + "".join(
+            f"{len(f)} " + " ".join(map(str, f)) + "\n" for f in faces) + "3 0 1 x\n")
+        data = data.replace("list uchar", "list ushort")      # lengths up to 3000
+    else:
+        flags = b"\x07" if form == "ply_records" else b""
+        body = b"".join(np.array([len(f)], "<u2").tobytes() + np.array(f, "<i4").tobytes() + flags for f in faces)
+        name, data = "m.ply", ply_bin(3, len(faces) + 1, BIN_V + body + b"\xff" * 9).replace(
+            b"list uchar int vertex_indices\n",
+            b"list ushort int vertex_indices\n" + (b"property uchar flags\n" if flags else b""))
+    msg = expect_scene_error(write(tmp_path, name, data), "more than 1000 triangles",
+                             "the BVH format holds at most 1000")
+    assert {"obj": "line 6", "ply": "line 15"}.get(form, "face 2") in msg, msg
+
+
+def test_triangle_limit_exact(tmp_path, monkeypatch):
+    monkeypatch.setattr(trisect.mesh, "MAX_TRIANGLES", 4)
+    quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 2 3\nf 1 3 4\n"
+    assert len(load_mesh(write(tmp_path, "a.obj", quad)).faces) == 4
+    expect_scene_error(write(tmp_path, "b.obj", quad + "f 2 3 4\n"), "line 8", "more than 4 triangles")
+    faces = SQ + "4 0 1 2 3\n3 0 1 2\n3 0 2 3\n"
+    assert len(load_mesh(write(tmp_path, "a.ply", ply(4, 3, faces))).faces) == 4
+    expect_scene_error(write(tmp_path, "b.ply", ply(4, 4, faces + "3 1 2 3\n")), "line 17", "more than 4")
+
+
+def test_binary_garbage_gives_no_warning(tmp_path):
+    """Signalling NaNs and random bytes in a binary PLY: an error line, no numpy RuntimeWarning
+    printed before it."""
+    snan = np.array([0x7f800001, 0, 0, 0, 0, 0, 0, 0, 0], "<u4").tobytes()
+    rng = np.random.default_rng(3)
+    print("seed 3")
+    bodies = [snan + BIN_F] + [rng.bytes(36 + 13) for _ in range(200)]
+    head = PLY_HEAD.replace("float", "double").replace("ascii", "binary_little_endian")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for k, body in enumerate(bodies):
+            p = write(tmp_path, f"g{k}.ply", ply_bin(3, 1, body) if k == 0 else
+                      head.format(nv=1, nf=1).encode() + body)
+            try:
+                assert_valid_mesh(load_mesh(p))
+            except SceneError as exc:
+                assert p in str(exc)
+    expect_scene_error(write(tmp_path, "snan.ply", ply_bin(3, 1, snan + BIN_F)), "vertex 0", "non-finite")
 
 
 PEAK_RSS = textwrap.dedent("""
@@ -405,11 +520,53 @@ def test_scene_construction_never_crashes(verts, faces):
     assert np.isfinite(s.vertices).all()
 
 
+@pytest.mark.parametrize("scale, error", [(1e13, "overflow"), (3e38, "overflow"), (1e-8, "underflow"),
+                                          (1e-40, "underflow"), (1e12, None), (1e-7, None), (0, None)])
+def test_scene_coordinate_range(scale, error):
+    """Coordinates where the binary32 hit test's products overflow (hits silently lost: 0 hits
+    at 1e13) or underflow are refused, saying the range and to rescale; the range's ends work."""
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]]) * scale
+    if error:
+        with pytest.raises(SceneError, match=f"working range.*1e-07 to 1e\\+12.*{error}.*rescale the scene"):
+            Scene(v, [[0, 1, 2]])
+        return
+    s = Scene(v, [[0, 1, 2]])
+    assert s.degenerate_triangles == (1 if scale == 0 else 0)
+    if scale:
+        eye = (0.25 * scale, 0.25 * scale, 0.5 * scale)
+        frame = s.render(Camera(eye, (0.25 * scale, 0.25 * scale, 0), (0, 1, 0), 30), 8, 8)
+        assert frame.hit.all()
+        h = s.intersect([eye], [[0, 0, -1]])
+        assert h.hit[0] and np.isclose(h.t[0], 0.5 * scale, rtol=1e-6)
+
+
+def test_eye_and_origins_range():
+    s = Scene(np.eye(3), [[0, 1, 2]])
+    with pytest.raises(SceneError, match="camera eye.*working range.*move the camera closer"):
+        s.render(Camera((2e12, 0, 0), (0, 0, 0), (0, 0, 1)), 4, 4)
+    for o in ([1e13, 0, 0], [np.inf, 0, 0]):
+        with pytest.raises(SceneError, match="origins.*working range"):
+            s.intersect([[0.2, 0.2, 1], o], [[0, 0, -1], [1, 0, 0]])
+    assert not s.intersect([[np.nan, 0, 0]], [[1, 0, 0]]).hit[0]      # NaN: never hits, as before
+
+
+def test_degenerate_count_as_the_hardware_sees_it(tmp_path):
+    """Subnormal coordinates read as zero in the units: a triangle of them is degenerate
+    (it used to be counted as not, the float64 area being 5e-81)."""
+    v = [[0, 0, 0], [1e-40, 0, 0], [0, 1e-40, 0], [1, 0, 0], [0, 1, 0]]
+    s = Scene(v, [[0, 1, 2], [0, 3, 4], [1, 3, 4]])
+    assert s.degenerate_triangles == 1
+    p = write(tmp_path, "big.obj", "v 0 0 0\nv 1e13 0 0\nv 0 1e13 0\nf 1 2 3\n")
+    with pytest.raises(SceneError, match="big.obj: .*working range"):
+        Scene.load(p)
+
+
 @SETTINGS
 @given(n=st.integers(1, 30), data=st.data())
 def test_scene_owns_its_arrays(n, data):
+    # one unit vertex keeps the scene in the coordinate range whatever tiny values are drawn
     v = np.array(data.draw(st.lists(st.lists(st.floats(-1e3, 1e3, width=32), min_size=3, max_size=3),
-                                    min_size=3, max_size=30)), np.float32)
+                                    min_size=2, max_size=29)) + [[1, 1, 1]], np.float32)
     f = np.array(data.draw(st.lists(st.lists(st.integers(0, len(v) - 1), min_size=3, max_size=3),
                                     min_size=1, max_size=n)), np.uint32)
     s = Scene(v, f)

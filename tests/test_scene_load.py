@@ -7,6 +7,7 @@ import gzip
 import numpy as np
 import pytest
 
+from trisect import obj
 from trisect.scene import SceneError, load_mesh
 
 TRI_OBJ = """# two triangles sharing an edge
@@ -156,3 +157,37 @@ def test_ply_polygons_keep_file_order(tmp_path):
     m = load_mesh(write(tmp_path, "qb.ply", ply_binary(verts, [(0, 1, 2, 3), (1, 4, 2, 3)])))
     np.testing.assert_array_equal(m.faces, [[0, 1, 2], [0, 2, 3], [1, 4, 2], [1, 2, 3]])
     assert m.polygons_triangulated == 2
+
+
+@pytest.mark.parametrize("chunk", [5, 7, 1 << 20])
+def test_obj_bom_and_line_endings(tmp_path, monkeypatch, chunk):
+    """LF, CR LF, a lone CR (old Mac OS) and mixtures end lines alike, also when a CR LF is
+    split between two reads; a UTF-8 byte order mark is skipped (it used to hide the first
+    vertex). Errors keep their line numbers."""
+    monkeypatch.setattr(obj, "CHUNK_BYTES", chunk)
+    ref = load_mesh(write(tmp_path, "ref.obj", TRI_OBJ))
+    lines = TRI_OBJ.split("\n")
+    variants = {"crlf": "\r\n".join(lines), "cr": "\r".join(lines), "bom": "\ufeff" + TRI_OBJ,
+                "bom_cr_no_final": "\ufeff" + "\r".join(lines).rstrip("\r"),
+                "mixed": "".join(ln + ("\r", "\n", "\r\n")[k % 3] for k, ln in enumerate(lines))}
+    for name, text in variants.items():
+        m = load_mesh(write(tmp_path, f"{name}.obj", text))
+        np.testing.assert_array_equal(m.vertices, ref.vertices)
+        np.testing.assert_array_equal(m.faces, ref.faces)
+    bad = "\ufeffv 0 0 0\rv 1 0 0\r\n\rv 0 1 0\rf 1 2 4\r"
+    with pytest.raises(SceneError, match="line 5: face 1 refers to vertex 4"):
+        load_mesh(write(tmp_path, "bad.obj", bad))
+
+
+def test_numbers_that_look_hostile_but_are_valid(tmp_path):
+    """Leading zeros (thousands of them: numpy and int() refuse over 4300 digits), signs,
+    exponents and '5.' / '.5' forms are plain decimal numbers and load as such."""
+    zeros = "0" * 5000
+    text = f"v +0 -0. .5e0\nv 1E0 {zeros}0 0\nv 0 5.e-1 0\nf 1 2 {zeros}3\n"
+    m = load_mesh(write(tmp_path, "z.obj", text))
+    np.testing.assert_array_equal(m.vertices, [[0, 0, 0.5], [1, 0, 0], [0, 0.5, 0]])
+    np.testing.assert_array_equal(m.faces, [[0, 1, 2]])
+    m = load_mesh(write(tmp_path, "z.ply", ply_ascii([("+0", "-0.", ".5e0"), ("1E0", "0", "0"), ("0", "5.e-1", "0")],
+                                                      [("0", "+1", "0002")])))
+    np.testing.assert_array_equal(m.vertices, [[0, 0, 0.5], [1, 0, 0], [0, 0.5, 0]])
+    np.testing.assert_array_equal(m.faces, [[0, 1, 2]])

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from trisect import obj, ply
 from trisect.limits import MAX_MESH_ENV, max_mesh_bytes
-from trisect.mesh import MAX_TRIANGLES, Mesh, SceneError
+from trisect.mesh import Mesh, SceneError
 
 __all__ = ["SUPPORTED", "mesh_format", "open_mesh", "load_mesh"]
 
@@ -98,8 +98,5 @@ def load_mesh(path: str | Path, *, max_bytes: int | None = None) -> Mesh:
     max_bytes caps the bytes read after decompression (default: trisect.limits.max_mesh_bytes())."""
     path = Path(path)
     kind = mesh_format(path)
-    with open_mesh(path, max_bytes) as stream:
-        mesh = obj.parse_obj(path, stream) if kind == "obj" else ply.parse_ply(path, stream)
-    if len(mesh.faces) > MAX_TRIANGLES:
-        raise SceneError(f"{path}: {len(mesh.faces)} triangles; the BVH format holds at most {MAX_TRIANGLES}")
-    return mesh
+    with open_mesh(path, max_bytes) as stream:   # the parsers refuse more than MAX_TRIANGLES as they read
+        return obj.parse_obj(path, stream) if kind == "obj" else ply.parse_ply(path, stream)

@@ -1,10 +1,11 @@
 """Wavefront OBJ parser: streamed in bounded chunks, vectorized within each chunk.
 
-Reads `v` (first three numbers), `f` (`a`, `a/b`, `a//c`, `a/b/c`; 1-based, negative =
+Reads `v` (first three numbers, plain ASCII decimal), `f` (`a`, `a/b`, `a//c`, `a/b/c`; 1-based, negative =
 counted back from the vertices read so far), `g`/`o`/`usemtl` (the group of the following
 faces) and ignores every other statement (`vt`, `vn`, `l`, `s`, ...). Not trimesh: trimesh
 splits an OBJ into one geometry per material, each carrying the whole vertex array, which loses
-the shared vertex array and the group of each face.
+the shared vertex array and the group of each face. Lines end with LF, CR LF or a lone CR
+(old Mac OS); a UTF-8 byte order mark at the start is skipped.
 
 Memory: the stream is cut into chunks of whole lines of about CHUNK_BYTES; each chunk is
 classified with numpy and its numbers parsed with compiled regular expressions (no Python loop
@@ -20,17 +21,20 @@ from typing import BinaryIO
 
 import numpy as np
 
-from trisect.mesh import Mesh, SceneError, fan, to_float32
+from trisect.mesh import NUMBER, Mesh, SceneError, count_triangles, fan, integers, show, to_float32
 
 __all__ = ["parse_obj", "CHUNK_BYTES", "MAX_LINE_BYTES"]
 
 CHUNK_BYTES = 1 << 20
 MAX_LINE_BYTES = 1 << 20   # one line longer than this is not an OBJ statement
 
-_V_RE = re.compile(rb"^v +(\S+) +(\S+) +(\S+)", re.M)
+# x y z: three numbers, each followed by a blank or the end of the line
+_V_RE = re.compile(rb"^v +(%s) +(%s) +(%s)(?![^ \n])" % (NUMBER, NUMBER, NUMBER), re.M)
+_NUMBER_RE = re.compile(NUMBER)
 # A plain triangle line; the captured heads are the vertex indices of "a", "a/b", "a//c", "a/b/c".
 _F3_RE = re.compile(rb"^f +(-?\d+)(?:/\S*)? +(-?\d+)(?:/\S*)? +(-?\d+)(?:/\S*)? *$", re.M)
-_BLANKS = bytes.maketrans(b"\t\r\f\v", b"    ")
+_BLANKS = bytes.maketrans(b"\t\f\v", b"   ")   # CR is a line end (parse_obj)
+_BOM = b"\xef\xbb\xbf"
 
 
 class _Builder:
@@ -44,6 +48,7 @@ class _Builder:
         self.counts: list[np.ndarray] = []        # corners per face
         self.face_lines: list[np.ndarray] = []
         self.nv = 0
+        self.triangles = 0                        # fan triangles of the faces so far
         self.group_ids: dict[str, int] = {}
         self.group_names: list[str] = []
         self.marks: tuple[list[int], list[int]] = ([], [])     # (g/o lines, usemtl lines)
@@ -101,22 +106,13 @@ class _Builder:
         if nv_chunk:
             # x y z [w] [r g b]: only the first three numbers matter
             vt = _V_RE.findall(raw)
-            if len(vt) != nv_chunk:
+            if len(vt) != nv_chunk:          # some v line does not start with three numbers
                 for k in v_local:
-                    if len(line(k).split()) < 4:
-                        raise SceneError(f"{path}: line {line0 + k + 1}: malformed vertex '{text(k)}' "
+                    xyz = line(k).split()[1:4]
+                    if len(xyz) < 3 or not all(_NUMBER_RE.fullmatch(c) for c in xyz):
+                        raise SceneError(f"{path}: line {line0 + k + 1}: malformed vertex '{show(line(k))}' "
                                          "(expected three numbers)")
-            try:
-                verts = np.array(vt, dtype=bytes).reshape(nv_chunk, 3).astype(np.float64)
-            except ValueError:
-                for i, xyz in enumerate(vt):
-                    try:
-                        [float(c) for c in xyz]
-                    except ValueError:
-                        k = v_local[i]
-                        raise SceneError(f"{path}: line {line0 + k + 1}: malformed vertex '{text(k)}' "
-                                         "(expected three numbers)") from None
-                raise
+            verts = np.array(vt, dtype=bytes).reshape(nv_chunk, 3).astype(np.float64)
             del vt
             nv0 = self.nv
             self.vertices.append(to_float32(
@@ -132,8 +128,8 @@ class _Builder:
         # Fast path when every face line is a plain triangle, else line by line (polygons,
         # errors). Only the vertex index of each corner matters.
         ft = _F3_RE.findall(raw)
-        if len(ft) == nf:
-            heads = np.array(ft, dtype=bytes).ravel()
+        fast = len(ft) == nf
+        if fast:
             counts = np.full(nf, 3, dtype=np.int64)
         else:
             toks = [line(k).split()[1:] for k in f_local]
@@ -142,20 +138,25 @@ class _Builder:
                 k = int(np.argmax(counts < 3))
                 raise SceneError(f"{path}: line {line0 + f_local[k] + 1}: face with {counts[k]} corner(s); "
                                  "a face needs at least 3")
+        self.triangles = count_triangles(self.triangles, counts,
+                                         lambda k: f"{path}: line {line0 + f_local[k] + 1}")
+        if fast:
+            heads = np.array(ft, dtype=bytes).ravel()
+        else:
             for k, t in enumerate(toks):
                 for tok in t:
                     h = tok.split(b"/", 1)[0]
                     if not (h.lstrip(b"-").isdigit() and h.count(b"-") <= 1):
                         raise SceneError(f"{path}: line {line0 + f_local[k] + 1}: malformed face index "
-                                         f"'{tok.decode('utf-8', 'replace')}'")
+                                         f"'{show(tok)}'")
             heads = np.array([tok.split(b"/", 1)[0] for t in toks for tok in t], dtype=bytes)
             del toks
         del ft
-        try:
-            idx = heads.astype(np.int64)
-        except (ValueError, OverflowError):
-            raise SceneError(f"{path}: a face index does not fit 64 bits") from None
         face_of = np.repeat(np.arange(nf), counts)
+        idx, j = integers(heads, -(1 << 63), (1 << 63) - 1)   # heads: ASCII digits, maybe a minus
+        if j is not None:
+            raise SceneError(f"{path}: line {line0 + f_local[face_of[j]] + 1}: face index "
+                             f"{show(heads[j])} does not fit 64 bits")
         # 1-based; negative indices count back from the last vertex defined before the face
         neg = idx < 0
         pos = idx - 1
@@ -168,7 +169,7 @@ class _Builder:
                 j = int(np.argmax(bad))
                 k = int(face_of[j])
                 raise SceneError(
-                    f"{path}: line {line0 + f_local[k] + 1}: face refers to vertex {heads[j].decode()}, "
+                    f"{path}: line {line0 + f_local[k] + 1}: face refers to vertex {show(heads[j])}, "
                     f"but only {int(v_before[np.flatnonzero(neg).searchsorted(j)])} vertices precede it")
         zero = idx == 0
         if zero.any():
@@ -227,22 +228,35 @@ def parse_obj(path: Path, stream: BinaryIO) -> Mesh:
     b = _Builder(path)
     tail = b""
     line0 = 0
+    block = stream.read(CHUNK_BYTES)
+    if block.startswith(_BOM):
+        block = block[len(_BOM):]
     while True:
-        block = stream.read(CHUNK_BYTES)
         if not block:
+            if tail.endswith(b"\r"):
+                tail = tail[:-1]
             if tail:
                 b.chunk(tail + b"\n", line0)
             break
         data = tail + block if tail else block
+        # CR LF and a lone CR end a line as LF does; a CR that ends the data may be the first
+        # half of a CR LF, so it waits for the next block
+        cr = data.endswith(b"\r")
+        if cr:
+            data = data[:-1]
+        if b"\r" in data:
+            data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
         cut = data.rfind(b"\n")
         if cut < 0:
             if len(data) > MAX_LINE_BYTES:
                 raise SceneError(f"{path}: line {line0 + 1} is longer than {MAX_LINE_BYTES >> 20} MB: "
                                  "not an OBJ file")
-            tail = data
+            tail = data + b"\r" if cr else data
+            block = stream.read(CHUNK_BYTES)
             continue
-        whole, tail = data[:cut + 1], data[cut + 1:]
+        whole, tail = data[:cut + 1], data[cut + 1:] + (b"\r" if cr else b"")
         if whole.strip():               # a chunk of blank lines only advances the line count
             b.chunk(whole, line0)
         line0 += whole.count(b"\n")
+        block = stream.read(CHUNK_BYTES)
     return b.mesh()

@@ -3,7 +3,8 @@ with the bit-accurate arithmetic; `Hits` and `Frame` are its results.
 
 Mesh files are read by trisect.mesh_io (OBJ, PLY, gzip), cameras are trisect.camera.
 Degenerate (zero-area) triangles are kept: the intersection test never hits them (det = 0);
-they are counted in `Scene.degenerate_triangles`.
+they are counted in `Scene.degenerate_triangles`. Coordinates must lie in the hit test's working
+range (COORD_MIN, COORD_MAX below, docs/scenes.md "Coordinate range").
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ from trisect.limits import check_frame
 from trisect.mesh import MAX_TRIANGLES, Mesh, SceneError
 from trisect.mesh_io import load_mesh
 
-__all__ = ["Scene", "Hits", "Frame", "FRAME_BYTES_PER_PIXEL",
+__all__ = ["Scene", "Hits", "Frame", "FRAME_BYTES_PER_PIXEL", "COORD_MIN", "COORD_MAX",
            # defined elsewhere, importable from here as well because Scene's API uses them
            "Camera", "Mesh", "SceneError", "load_mesh"]
 
@@ -31,6 +32,16 @@ FRAME_BYTES_PER_PIXEL = 21
 MAX_THREADS = 4096  # as cpp/python/bind_scene.cpp checks
 # Degenerate-triangle count: faces per pass (keeps the float64 temporaries bounded).
 _DEGENERATE_BATCH = 1 << 20
+# The working range of the binary32 hit test, as the largest |coordinate| R of the vertices
+# (and of the camera eye or ray origins). Its largest product, (T x E1) . E2, is at most
+# (2 sqrt(3) R)^3 (an edge or eye-to-vertex vector is at most the diagonal of [-R, R]^3):
+# 4.2e37 at R = 1e12, under FLT_MAX = 3.4e38, which it passes near R = 2e12 (t' = inf: the hit
+# is lost). Below R = 1e-7 that product for a triangle at the scene's float32 resolution
+# (edges ~ R * 2^-24) falls under FLT_MIN = 1.2e-38 and is flushed to zero (a wrong t), and
+# subnormal coordinates read as zero. R = 0 (every triangle degenerate) is accepted.
+COORD_MAX = 1e12
+COORD_MIN = 1e-7
+_FLT_TINY = float(np.finfo(np.float32).tiny)
 
 
 # ----------------------------------------------------------------------------------------
@@ -84,9 +95,24 @@ def _as_array(name: str, a, dtype, cols: int | None) -> np.ndarray:
     return arr
 
 
+def _largest(a: np.ndarray) -> float:
+    """max |a| ignoring NaN (0 for an empty array)."""
+    return float(np.fmax.reduce(np.abs(a), axis=None)) if a.size else 0.0
+
+
+def _out_of_range(what: str, r: float, fix: str) -> SceneError:
+    return SceneError(
+        f"{what}: a coordinate of magnitude {r:.3g} is outside the working range of the binary32 hit "
+        f"test (largest |coordinate| from {COORD_MIN:g} to {COORD_MAX:g}, or 0): its products would "
+        f"{'overflow' if r > COORD_MAX else 'underflow'} and hits be lost; {fix}")
+
+
 def _degenerate_count(vertices: np.ndarray, faces: np.ndarray) -> int:
-    """Triangles of zero area (in float64), counted in batches of faces."""
+    """Triangles of zero area as the hardware sees them: float32 vertices with subnormal
+    coordinates flushed to zero (the units read them as zero), the area in float64, counted
+    in batches of faces."""
     v = vertices.astype(np.float64)
+    v[np.abs(v) < _FLT_TINY] = 0.0
     count = 0
     for k in range(0, len(faces), _DEGENERATE_BATCH):
         f = faces[k:k + _DEGENERATE_BATCH]
@@ -150,6 +176,9 @@ class Scene:
         if not np.isfinite(v32).all():
             i = int(np.argmax(~np.isfinite(v32).all(axis=1)))
             raise SceneError(f"vertices: vertex {i} is not finite in float32 ({v[i].tolist()})")
+        r = _largest(v32)
+        if r > COORD_MAX or 0 < r < COORD_MIN:
+            raise _out_of_range(name or "vertices", r, "rescale the scene")
         self.vertices: np.ndarray = v32
         self.faces: np.ndarray = np.array(f, dtype=np.uint32, order="C", copy=True)
         self.groups = None
@@ -244,6 +273,8 @@ class Scene:
         with np.errstate(over="ignore", invalid="ignore"):
             o32 = np.ascontiguousarray(o, dtype=np.float32)
             d32 = np.ascontiguousarray(d, dtype=np.float32)
+        if _largest(o32) > COORD_MAX:
+            raise _out_of_range("origins", _largest(o32), "move the ray origins closer or rescale the scene")
         lo = self._ray_param("tmin", tmin, n)
         hi = self._ray_param("tmax", tmax, n)
         threads = _threads(threads)
@@ -285,6 +316,10 @@ class Scene:
             raise SceneError(f"camera: expected a trisect.Camera, got {type(camera).__name__}")
         width, height = check_image_size(width, height)
         check_frame(width, height, FRAME_BYTES_PER_PIXEL)
+        r = _largest(np.asarray(camera.eye, dtype=np.float32))
+        if r > COORD_MAX:
+            raise _out_of_range(f"camera eye {tuple(float(c) for c in camera.eye)}", r,
+                                "move the camera closer or rescale the scene")
         threads = _threads(threads)
         if progress is not None and not callable(progress):
             raise SceneError(f"progress must be a callable or None, got {type(progress).__name__}")
