@@ -138,8 +138,8 @@ def test_failed_run_leaves_nothing_and_keeps_previous(tmp_path, monkeypatch, cap
 
 @pytest.mark.parametrize("args, expect", [
     (["--width", "16384", "--height", "16384"], "budget"),          # 16384^2 frame: about 7 GB
-    (["-o", "{tmp}/afile/x.png"], "Not a directory"),             # OSError on the output path
-    (["--stats", "{tmp}/afile/s.json"], "Not a directory"),
+    (["-o", "{tmp}/afile/x.png"], "is not a directory"),
+    (["--stats", "{tmp}/afile/s.json"], "is not a directory"),
     (["--npy", "{tmp}/afile"], "needs a directory"),
     (["-o", "{tmp}"], "is a directory"),
     (["--threads", "100000"], "threads must be in"),
@@ -195,3 +195,107 @@ def test_ctrl_c_exit_130_within_a_second(tmp_path):
     assert latency < 1.0
     assert png.read_bytes() == b"previous"
     assert sorted(q.name for q in tmp_path.iterdir()) == ["big.png"]
+
+
+TRIANGLE = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+
+
+@pytest.mark.parametrize("argv, expect", [
+    (["render", "{tmp}/m.obj", "-o", "{tmp}/m.obj"], "give a name ending in .png"),   # would overwrite the mesh
+    (["render", "{tmp}/m.obj", "-o", "{tmp}/a.png", "--stats", "{tmp}/m.obj"], "is the input"),
+    (["render", "-o", "{tmp}/a.png", "--stats", "{tmp}/a.png"], "also the output of -o"),
+    (["render", "-o", "{tmp}/a.png", "--stats", "{tmp}/hit.npy", "--npy", "{tmp}"], "also the output of --stats"),
+    (["render", "-o", "{tmp}/out.jpg"], "give a name ending in .png"),
+    (["sim", "-o", "{tmp}"], "is a directory"),
+    (["sim", "-o", "{tmp}/a.png", "--stats", "{tmp}/a.png"], "also the output of -o"),
+    (["sim", "--config", "{tmp}/c.toml", "--stats", "{tmp}/c.toml"], "is the input"),
+    (["sim", "--stats", "{tmp}/missing/s.json"], "does not exist"),
+    (["sweep", "default", "--out", "{tmp}/m.obj"], "needs a directory"),
+    (["bench", "paper", "--out", "{tmp}/m.obj"], "needs a directory"),
+    (["bench", "fp", "--json", "{tmp}/missing/r.json"], "does not exist"),
+    (["bench", "embree", "--json", "{tmp}"], "is a directory"),
+    (["bench", "ray", "default", "--json", "{tmp}/missing/r.json"], "does not exist"),
+])
+def test_outputs_checked_before_any_work(tmp_path, capsys, argv, expect):
+    """Every command checks all its outputs first (trisect.outputs.check_outputs): distinct,
+    none an input, in an existing directory, not a directory, a suffix of their format."""
+    (tmp_path / "m.obj").write_text(TRIANGLE)
+    (tmp_path / "c.toml").write_text("[sim]\nthreads = 8\n")
+    t0 = time.perf_counter()
+    code = cli.main([a.replace("{tmp}", str(tmp_path)) for a in argv])
+    err = capsys.readouterr().err
+    assert code == cli.EXIT_USAGE and expect in err and len(err.strip().splitlines()) == 1, err
+    assert time.perf_counter() - t0 < 10
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml", "m.obj"]
+    assert (tmp_path / "m.obj").read_text() == TRIANGLE
+
+
+@pytest.mark.parametrize("argv, expect", [
+    (["sweep", "default", "--what", ","], "the list of sweeps is empty"),
+    (["bench", "paper", "--scenes", " , "], "the list of scenes is empty"),
+    (["bench", "embree", "{tmp}/m.obj"], "unknown scene"),
+    (["rtl", "capture", "{tmp}/m.obj", "-o", "{tmp}/x.bin"], "unknown scene"),
+])
+def test_selection_errors_say_what_is_wrong(tmp_path, capsys, argv, expect):
+    (tmp_path / "m.obj").write_text(TRIANGLE)
+    assert cli.main([a.replace("{tmp}", str(tmp_path)) for a in argv]) == cli.EXIT_USAGE
+    err = capsys.readouterr().err
+    assert expect in err and "mesh file" not in err and len(err.strip().splitlines()) == 1, err
+    assert cli.main(["render", "no-such-scene"]) == cli.EXIT_USAGE
+    assert "or give a mesh file path" in capsys.readouterr().err  # render does take one
+
+
+@pytest.mark.parametrize("argv", [
+    ["bench", "embree", "--build-limit", "nan"], ["bench", "embree", "--render-limit", "0"],
+    ["bench", "embree", "--build-limit", "inf"],
+    ["bench", "paper", "--repeat", "0"], ["bench", "fp", "--pairs", "1.5"], ["bench", "fp", "--pairs", "nan"],
+    ["bench", "fp", "--seed", "\uff11"], ["render", "--width", "\uff11\uff10"], ["render", "--threads", "\u00b2"],
+    ["sim", "--clock-mhz", "nan"], ["sweep", "--max-cycles", "inf"],
+])
+def test_numeric_options_refuse_nan_inf_and_non_ascii_digits(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code == cli.EXIT_USAGE and "Traceback" not in capsys.readouterr().err
+
+
+def test_help_gives_the_exit_codes_the_commands_return(capsys):
+    for argv, words in ((["--help"], "3 bench paper or bench ray"), (["bench", "--help"], "paper and ray exit 3")):
+        with pytest.raises(SystemExit):
+            cli.main(argv)
+        assert words in " ".join(capsys.readouterr().out.split()), argv
+
+
+def test_setting_without_rtl_parameter_is_simulator_only(tmp_path, capsys):
+    """sim.cull_min_rays has no parameter in the RTL top: the run is simulator only (cycles, no
+    area), not refused as a unit the hardware lookup cannot name."""
+    st = tmp_path / "s.json"
+    for extra in ([], ["--clock-mhz", "100"]):
+        assert cli.main(["sim", "--set", "sim.cull_min_rays=3", "--width", "16", "--height", "12", "--no-progress",
+                         "--stats", str(st), *extra]) == cli.EXIT_OK
+        assert capsys.readouterr().out.startswith("SIMULATOR ONLY: sim.cull_min_rays = 3 (the RTL has 2")
+        data = json.loads(st.read_text())
+        assert data["simulator_only"] == ["sim.cull_min_rays = 3 (the RTL has 2: no parameter of trisect_rtu)"]
+        assert data["area"] is None and data["metrics"]["fps"] > 0
+
+
+@pytest.mark.parametrize("files, expect", [
+    ({}, "holds no results"),
+    ({"synth.json": b"[]"}, "synth.json holds a JSON list"),
+    ({"synth.json": b"\xff\xfe{}"}, "synth.json is not UTF-8 text"),
+    ({"synth.json": b"[" * 100_000 + b"]" * 100_000}, "synth.json is nested too deeply"),
+    ({"synth.json": json.dumps({"schema": 2, "sky130hd": {"iu": {"area_um2": "big"}}}).encode()},
+     "synth.json or"),
+    ({"synth.json": json.dumps({"schema": 2, "sky130hd": {"iu": {}}}).encode()}, "KeyError: 'area_um2'"),
+    ({"iu_depth.json": json.dumps({"points": [{"add_stages": 1}]}).encode()}, "iu_depth.json: a malformed entry"),
+    ({"gatesim.json": json.dumps({"runs": [5]}).encode()}, "gatesim.json: a malformed entry"),
+])
+def test_synth_report_of_malformed_results(tmp_path, capsys, files, expect):
+    """synth report: a results file that is not a JSON object, or an entry it cannot render, is
+    one line naming the file and the command that rewrites it; no results at all is an error."""
+    for name, data in files.items():
+        (tmp_path / name).write_bytes(data)
+    assert cli.main(["synth", "report", "--out", str(tmp_path)]) == cli.EXIT_USAGE
+    err = capsys.readouterr().err
+    assert expect in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert files == {} or "rerun the command that wrote it (`trisect synth" in err
+    assert not (tmp_path / "synth.md").exists()

@@ -312,6 +312,21 @@ def test_set_messages(text, message):
     assert message in str(exc.value) and "\n" not in str(exc.value), exc.value
 
 
+@pytest.mark.parametrize("value, message", [
+    ("[" * 2000 + "]" * 2000, "nested too deeply"),
+    ("{a=" * 2000 + "1" + "}" * 2000, "nested too deeply"),
+    ("8.0", "sim.threads must be int (an integer), got 8.0 (a float)"),
+    ("1e3", "got 1000.0 (a float)"),
+    ("inf", "got inf (a float)"),
+])
+def test_set_values_no_key_takes(value, message):
+    """A parser's recursion limit is a clear error, and a float for an integer key shows the
+    float (the C++ message prints 8.0 as 8)."""
+    with pytest.raises(ConfigError, match=re.escape(message)) as exc:
+        config.load_config(None, config.parse_set([f"sim.threads={value}"]))
+    assert "\n" not in str(exc.value) and len(str(exc.value)) < 200
+
+
 def test_set_values_parse_as_toml():
     cfg = config.load_config(None, config.parse_set(["cache.vertex.replacement=fifo", "sim.leaf_overlap=true",
                                                      "dram.latency_ns=30", "iu.add_stages=1"]))
@@ -358,6 +373,8 @@ def test_named_configs_ship_as_package_data():
     ("[traversal]\nlatency = 4\n", "traversal.latency is derived"),
     ("[sim\nthreads = 4\n", "not valid TOML"),
     ("[sim]\nthreads = " + "9" * 5000 + "\n", "bad.toml"),
+    ("[sim]\nthreads = " + "[" * 5000 + "]" * 5000 + "\n", "bad.toml: arrays or tables nested too deeply"),
+    ("[sim]\nthreads = 8.0\n", "got 8.0"),
 ])
 def test_bad_config_files(tmp_path, text, message):
     p = tmp_path / "bad.toml"

@@ -242,6 +242,22 @@ def test_a_design_that_does_not_fit_is_packed_not_placed(tmp_path):
     assert "fpga-unit" in doc_figures.regions(tmp_path)["docs/fpga.md"]
 
 
+@pytest.mark.parametrize("text, message", [
+    (None, "holds no results"), ("[]", "not the object"), ('{"schema": 7, "entries": {}}', "schema 7"),
+    ('{"schema": 1, "entries": {"x": {"utilization": 5}}}', "malformed entry"),
+    (b"\xff\xfe", "not UTF-8"),
+])
+def test_fpga_report_of_a_broken_results_file_is_one_clear_error(tmp_path, capsys, text, message):
+    if isinstance(text, bytes):
+        (tmp_path / "fpga.json").write_bytes(text)
+    elif text is not None:
+        (tmp_path / "fpga.json").write_text(text)
+    assert cli.main(["fpga", "report", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not (tmp_path / "fpga.md").exists()
+
+
 def test_yosys_statistics_of_unnamed_sub_blocks_are_refused(tmp_path):
     from trisect.hw.fpga.flow import _yosys_cells
 

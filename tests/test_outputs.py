@@ -65,3 +65,39 @@ def test_write_helpers_and_unwritable_path(tmp_path):
         outputs.write_text(tmp_path / "file" / "y.txt", "x")
     with pytest.raises(OSError):
         outputs.write_text(tmp_path / "missing-dir" / "y.txt", "x")
+
+
+def test_check_outputs_refuses_before_any_work(tmp_path):
+    """Every output is checked up front: its directory, its format's suffix, a directory that
+    is a file, and no two outputs (nor an output and an input) the same file, links and
+    spellings included."""
+    from trisect.errors import UserError
+    from trisect.outputs import PNG, Output, check_outputs
+
+    mesh = tmp_path / "m.obj"
+    mesh.write_text("v 0 0 0\n")
+    (tmp_path / "raw").mkdir()
+    (tmp_path / "link.png").symlink_to(mesh)
+    cases = [
+        ([Output("-o", tmp_path / "m.png", PNG), Output("--stats", tmp_path / "raw/../m.png")], "also the output of -o"),
+        ([Output("--stats", mesh)], "is the input"),
+        ([Output("-o", tmp_path / "link.png", PNG)], "is the input"),
+        ([Output("-o", tmp_path / "x.jpg", PNG)], "give a name ending in .png"),
+        ([Output("-o", tmp_path / "raw", PNG)], "is a directory"),
+        ([Output("-o", tmp_path / "no-dir" / "x.png", PNG)], "does not exist"),
+        ([Output("-o", mesh / "x.png", PNG)], "is not a directory"),
+        ([Output("--npy", mesh, names=("hit.npy",))], "needs a directory"),
+        ([Output("--npy", tmp_path / "a" / "b", names=("hit.npy",))], "does not exist"),
+        ([Output("-o", tmp_path / "raw" / "hit.npy"), Output("--npy", tmp_path / "raw", names=("hit.npy",))],
+         "also the output of -o"),
+    ]
+    for outs, message in cases:
+        with pytest.raises(UserError, match=message):
+            check_outputs(outs, inputs=[mesh, None])
+    (tmp_path / "raw" / "t.npy").mkdir()
+    with pytest.raises(UserError, match="is a directory; --npy writes a file"):
+        check_outputs([Output("--npy", tmp_path / "raw", names=("t.npy",))])
+    # fine: new names, an upper-case suffix, missing parents of a directory that makes them
+    check_outputs([Output("-o", tmp_path / "A.PNG", PNG), Output("--stats", tmp_path / "s.json"), Output("--x", None),
+                   Output("--out", tmp_path / "a" / "b", names=("r.md",), parents=True)], inputs=[mesh])
+    assert listing(tmp_path) == ["link.png", "m.obj", "raw"]

@@ -250,9 +250,12 @@ def test_cli_rejects_bad_config(capsys):
     assert "invalid choice" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("bad", ["1/1/1", "0/2/3/0", "2/2/x/0", "2/9/3/0"])
+@pytest.mark.parametrize("bad", ["1/1/1", "0/2/3/0", "2/2/x/0", "2/9/3/0", "\u00b2/1/1/1", "\uff11/1/1/1",
+                                 " 1/1/1/1", "1_0/1/1/1", "-1/1/1/1", "2/-1/1/1", "1/1/1/1/"])
 def test_cli_rejects_bad_stages(bad, capsys):
-    assert main(["rtl", "cosim", "--stages", bad]) == 2
+    """Only plain ASCII decimal digits: str.isdigit() takes '²' (int() then fails) and int()
+    takes a fullwidth '１' as 1."""
+    assert main(["rtl", "cosim", f"--stages={bad}"]) == 2
     err = capsys.readouterr().err
     assert "--stages" in err and len(err.strip().splitlines()) == 1
 
@@ -262,6 +265,84 @@ def test_cli_rejects_bad_seed(bad, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["rtl", "cosim", "--seed", bad])
     assert exc.value.code == 2
+
+
+@pytest.mark.parametrize("option, value", [
+    *[("--clock-mhz", v) for v in ("nan", "inf", "-inf", "1e400", "-5", "0", "x")],
+    *[("--dram-bytes-per-cycle", v) for v in ("nan", "inf", "1e400", "0", "-3", "1e-300", "1e7")],
+    ("--dram-latency", "0"), ("--reset-at", "0"), ("--backpressure", "\uff11"),
+])
+def test_frame_numeric_options_are_checked(option, value, capsys):
+    """Refused by argparse (exit 2) before anything is built: no NaN or infinity reaching
+    round(), no 0 silently ignored, no negative bandwidth clamped."""
+    with pytest.raises(SystemExit) as exc:
+        main(["rtl", "frame", f"{option}={value}"])
+    assert exc.value.code == 2
+    assert option in capsys.readouterr().err
+
+
+def test_frame_clock_out_of_the_timing_range_is_a_usage_error(capsys):
+    assert main(["rtl", "frame", "--clock-mhz", "1e-300"]) == 2
+    err = capsys.readouterr().err
+    assert "DRAM timing at a 1e-300 MHz unit clock" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--wave", "\u00b2:5"], "--wave expects FROM:TO"),
+    (["--wave", "\uff11:5"], "--wave expects FROM:TO"),
+    (["--wave", "5:3"], "--wave expects FROM:TO"),
+    (["--wave", "1:2:3"], "--wave expects FROM:TO"),
+    (["--wave=-1:3"], "--wave expects FROM:TO"),
+    (["-o", "{tmp}/f.jpg"], "give a name ending in .png"),
+    (["-o", "{tmp}/f.png", "--stats", "{tmp}/f.png"], "also the output of -o"),
+    (["-o", "{tmp}"], "is a directory"),
+    (["--stats", "{tmp}/missing/s.json"], "does not exist"),
+    (["--wave", "0:5", "--wave-file", "{tmp}/w.vcd"], "give a name ending in .fst"),
+    (["{tmp}/m.obj", "--stats", "{tmp}/m.obj"], "is the input"),
+    (["--config", "{tmp}/c.toml", "-o", "{tmp}/x.png", "--stats", "{tmp}/c.toml"], "is the input"),
+    (["--config", "paper"], "sim.cull_min_rays = 9 (the RTL has 2: no parameter of trisect_rtu)"),
+])
+def test_frame_refuses_before_building(argv, message, tmp_path, capsys):
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "c.toml").write_text("[sim]\nthreads = 8\n")
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    t0 = time.perf_counter()
+    assert main(["rtl", "frame", "--width", "8", "--height", "6", "--no-progress", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert time.perf_counter() - t0 < 10
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml", "m.obj"]
+
+
+def test_capture_and_json_outputs_checked_first(tmp_path, capsys):
+    """rtl capture makes no missing directory (no command does) and takes manifest scenes only,
+    as its message says; a --json that cannot be written is refused before any harness runs."""
+    assert main(["rtl", "capture", "default", "-o", str(tmp_path / "missing" / "x.bin")]) == 2
+    assert "does not exist" in capsys.readouterr().err and not (tmp_path / "missing").exists()
+    (tmp_path / "m.obj").write_text("v 0 0 0\n")
+    assert main(["rtl", "capture", str(tmp_path / "m.obj"), "-o", str(tmp_path / "x.bin")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown scene" in err and "mesh file" not in err
+    for action in ("cosim", "blocks", "resources"):
+        assert main(["rtl", action, "--json", str(tmp_path / "missing" / "r.json")]) == 2
+        assert "does not exist" in capsys.readouterr().err
+
+
+def test_every_setting_the_unit_has_no_parameter_for_is_simulator_only():
+    """A changed value the RTL top takes no parameter for is simulator only (so trisect sim
+    reports no hardware figure, trisect rtl frame refuses it), whichever key it is."""
+    from trisect.config import load_config, parse_set
+    from trisect.hw import frame as fr
+
+    cfg = load_config(None, parse_set(["sim.cull_min_rays=3", "sim.threads=4"]))
+    assert fr.not_in_rtl(cfg) == ["sim.cull_min_rays = 3 (the RTL has 2: no parameter of trisect_rtu)"]
+    known = set(fr.top_parameters()) - {"SimThreads"}
+    assert fr.unparameterized(cfg, known) == [
+        "sim.threads = 4 (the RTL has 8: no parameter of trisect_rtu)",
+        "sim.cull_min_rays = 3 (the RTL has 2: no parameter of trisect_rtu)"]
+    assert fr.not_in_rtl(load_config()) == [] and fr.parameters_for(load_config("mshr2"))
+    with pytest.raises(UserError, match="simulator only"):
+        fr.parameters_for(cfg)
 
 
 def _descendants(pid: int) -> list[int]:

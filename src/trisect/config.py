@@ -142,6 +142,8 @@ def _read(src: Traversable | Path, where: str) -> dict:
         raise ConfigError(f"{where}: not valid TOML: {exc}") from None
     except ValueError as exc:  # e.g. an integer with more digits than Python converts
         raise ConfigError(f"{where}: {exc}") from None
+    except RecursionError:  # tomllib recurses into each nested array or inline table
+        raise ConfigError(f"{where}: arrays or tables nested too deeply: not a configuration file") from None
 
 
 def parse_set(items: list[str] | None) -> list[tuple[str, str, object]]:
@@ -160,6 +162,9 @@ def parse_set(items: list[str] | None) -> list[tuple[str, str, object]]:
         except ValueError:  # Python refuses integers of more than 4300 digits
             raise ConfigError(f"--set {lhs.strip()}: a value of {len(rhs.strip())} characters is far outside "
                               "any allowed range") from None
+        except RecursionError:  # tomllib recurses into each nested array or inline table
+            raise ConfigError(f"--set {lhs.strip()}: arrays or tables nested too deeply: no key takes "
+                              "such a value") from None
         out.append((section, key, value))
     return out
 
@@ -183,8 +188,12 @@ def _has(cfg: dict, path: str) -> bool:
 
 def validate(cfg: dict, where: str = "config") -> None:
     """The C++ validator on every runtime value: ConfigError naming the key and what is allowed."""
+    values = core_dict(cfg)
+    for path, v in values.items():
+        if DESCRIPTORS[path]["type"] == "int" and isinstance(v, float):  # the C++ message shows 8.0 as 8
+            raise ConfigError(f"{where}: {path} must be int (an integer), got {v!r} (a float)")
     try:
-        _core.sim_validate(core_dict(cfg))
+        _core.sim_validate(values)
     except ValueError as exc:
         raise ConfigError(f"{where}: {exc}") from None
 
@@ -201,12 +210,17 @@ def _normalize(cfg: dict) -> None:
             _put(cfg, path, getattr(_config, fn)(*(int(_get(cfg, a)) for a in args)))
 
 
+def config_file(name: str | None) -> Path | None:
+    """The file a --config value names when it is a path rather than a named configuration."""
+    return Path(name) if name and (name.endswith(".toml") or "/" in name or "\\" in name) else None
+
+
 def load_config(name: str | None = None, sets: list[tuple[str, str, object]] | None = None) -> dict:
     """Defaults + the named configuration (or .toml path) + --set overrides, validated."""
     cfg = base_config()
     if name:
-        if name.endswith(".toml") or "/" in name or "\\" in name:
-            src: Traversable | Path = Path(name)
+        src: Traversable | Path | None = config_file(name)
+        if src is not None:
             if not src.is_file():
                 raise ConfigError(f"{name}: no such configuration file")
         elif name in list_configs():

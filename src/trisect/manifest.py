@@ -141,9 +141,11 @@ def scene_names() -> list[str]:
     return list(load_manifest())
 
 
-def get_scene(name: str) -> ManifestScene:
+def get_scene(name: str, *, or_file: bool = False) -> ManifestScene:
+    """The manifest scene `name`; SceneError naming the known ones (and, `or_file`, saying that
+    the caller also takes a mesh file path)."""
     scenes = load_manifest()
     if name not in scenes:
-        raise SceneError(f"unknown scene '{name}' (manifest scenes: {', '.join(scenes)}; or give a mesh "
-                         f"file path)")
+        raise SceneError(f"unknown scene '{name}' (manifest scenes: {', '.join(scenes)}"
+                         + ("; or give a mesh file path)" if or_file else ")"))
     return scenes[name]

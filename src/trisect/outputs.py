@@ -14,6 +14,12 @@ on POSIX file systems). Only a process killed outright (SIGKILL, power loss) can
         np.save(group.path("b.npy"), b)
 
 Errors creating or renaming the file are OSError (the CLI reports them as one line, exit 2).
+
+Every command checks its outputs before it starts any work (`check_outputs`): a refusal after a
+long run loses the run.
+
+    check_outputs([Output("-o", "frame.png", PNG), Output("--stats", "s.json"),
+                   Output("--npy", "raw", names=("hit.npy", "t.npy"))], inputs=["mesh.obj"])
 """
 from __future__ import annotations
 
@@ -22,10 +28,77 @@ import os
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterable, Iterator, NamedTuple
+
+from trisect.errors import UserError
 
 __all__ = ["atomic_path", "atomic_group", "AtomicGroup", "write_text", "write_bytes", "write_json",
-           "json_text"]
+           "json_text", "Output", "check_outputs", "PNG"]
+
+PNG = (".png",)  # the only image format trisect writes
+
+
+class Output(NamedTuple):
+    """One output of a command, as the user named it (`path` None: not asked for)."""
+    option: str                              # "-o", "--stats": for the messages
+    path: str | os.PathLike | None
+    suffixes: tuple[str, ...] = ()           # the suffixes its format allows (lower case); () any
+    names: tuple[str, ...] | None = None     # a directory that receives these files; None: a file
+    parents: bool = False                    # a directory whose missing parents are created
+
+
+def _same(p: Path):
+    """What identifies a file: its inode when it exists (links, case-insensitive file systems),
+    else its resolved path."""
+    try:
+        st = p.stat()
+        return st.st_dev, st.st_ino
+    except OSError:
+        return p.resolve()
+
+
+def _writable_dir(d: Path, what: str) -> None:
+    if not d.is_dir():
+        raise UserError(f"{what}: output directory {d} " + ("is not a directory" if d.exists() else "does not exist"))
+    if not os.access(d, os.W_OK | os.X_OK):
+        raise UserError(f"{what}: cannot write in {d}")
+
+
+def check_outputs(outs: Iterable[Output], inputs: Iterable[str | os.PathLike | None] = ()) -> None:
+    """UserError unless every output can be written as asked, checked before any work: each
+    file's directory exists and is writable, the file is not a directory and has a suffix of
+    its format; a directory is one (or can be made); no two outputs are the same file and none
+    is one of the `inputs`."""
+    seen: dict[Any, str] = {_same(Path(p)): f"the input {p}" for p in inputs if p is not None}
+    for o in outs:
+        if o.path is None:
+            continue
+        p = Path(o.path)
+        if o.names is None:
+            if p.is_dir():
+                raise UserError(f"{p}: is a directory; {o.option} needs a file name")
+            if o.suffixes and p.suffix.lower() not in o.suffixes:
+                raise UserError(f"{p}: {o.option} writes {o.suffixes[0][1:].upper()} data: give a name "
+                                f"ending in {' or '.join(o.suffixes)}")
+            _writable_dir(p.parent, f"{p}")
+            files = [p]
+        else:
+            if p.exists() and not p.is_dir():
+                raise UserError(f"{p}: {o.option} needs a directory, and this is a file")
+            if not p.exists():
+                parent = p.parent
+                while o.parents and not parent.exists() and parent != parent.parent:
+                    parent = parent.parent  # mkdir(parents=True) makes the rest
+                _writable_dir(parent, f"{p}")
+            files = [p / n for n in o.names]
+            for f in files:
+                if f.is_dir():
+                    raise UserError(f"{f}: is a directory; {o.option} writes a file of that name")
+        for f in files:
+            key = _same(f)
+            if key in seen:
+                raise UserError(f"{o.option} {f} is {seen[key]}: choose another name")
+            seen[key] = f"also the output of {o.option}"
 
 
 def _umask() -> int:

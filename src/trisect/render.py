@@ -13,7 +13,7 @@ from trisect.mesh import Mesh, SceneError
 from trisect.mesh_io import SUPPORTED, load_mesh
 from trisect.scene import FRAME_BYTES_PER_PIXEL, Frame, Scene
 
-__all__ = ["is_mesh_path", "resolve", "frame_stats", "OUTPUT_BYTES_PER_PIXEL", "check_output_frame"]
+__all__ = ["is_mesh_path", "scene_source", "resolve", "frame_stats", "OUTPUT_BYTES_PER_PIXEL", "check_output_frame"]
 
 # A frame written to disk: the renderer's buffers, the shaded uint8 RGB image and the copy the
 # PNG encoder makes (shade.py shades in bounded batches of pixels).
@@ -30,6 +30,15 @@ def is_mesh_path(s: str) -> bool:
     return os.sep in s or s.lower().endswith(SUPPORTED) or Path(s).exists()
 
 
+def scene_source(scene_arg: str) -> tuple[str, Path | None]:
+    """(label, mesh file) of a scene argument without loading it: what the outputs are named
+    after, and the file they must not overwrite (None for the generated scene); SceneError for
+    an unknown name."""
+    if is_mesh_path(scene_arg):
+        return Path(scene_arg).name.split(".")[0] or "mesh", Path(scene_arg)
+    return scene_arg, manifest.get_scene(scene_arg, or_file=True).path
+
+
 def resolve(scene_arg: str, camera_name: str | None) -> tuple[Mesh, Camera, str]:
     """(mesh, camera, label) for a manifest name or a mesh path; SceneError on bad input.
     A mesh path gets a camera framing its bounding box."""
@@ -38,8 +47,8 @@ def resolve(scene_arg: str, camera_name: str | None) -> tuple[Mesh, Camera, str]
             raise SceneError(f"--camera needs a manifest scene; {scene_arg} is a file (use --eye/--target)")
         mesh = load_mesh(scene_arg)
         lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
-        return mesh, Camera.framing(lo, hi), Path(scene_arg).name.split(".")[0] or "mesh"
-    entry = manifest.get_scene(scene_arg)
+        return mesh, Camera.framing(lo, hi), scene_source(scene_arg)[0]
+    entry = manifest.get_scene(scene_arg, or_file=True)
     camera = entry.camera(camera_name)
     return entry.load(), camera, scene_arg
 

@@ -19,7 +19,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="trisect",
         description="Open ray-triangle intersection hardware: render scenes with the "
         "bit-accurate model, simulate the unit cycle by cycle, synthesize it.",
-        epilog="Exit codes: 0 success, 1 a check or benchmark target failed, 2 bad input.",
+        epilog="Exit codes: 0 success, 1 a failure (a check failed, a tool failed, bench embree "
+        "missed a target), 2 bad input, 3 bench paper or bench ray wrote its report but missed a "
+        "target, 130 interrupted.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 
 
 def add_command(sub, name: str, help: str, doc: str | None, epilog: str | None = None,
@@ -29,6 +30,17 @@ def vec3(text: str) -> tuple[float, float, float]:
     return v
 
 
+_DECIMAL = re.compile(r"[+-]?[0-9]+")
+
+
+def decimal_int(text: str) -> int:
+    """`text` as a plain ASCII decimal integer, else ValueError: str.isdigit() takes '²' (which
+    int() then refuses) and int() takes '１' (as 1), ' 1' and '1_000'."""
+    if not _DECIMAL.fullmatch(text):
+        raise ValueError(f"not a decimal integer: {text!r}")
+    return int(text)
+
+
 def _parse(text: str, kind, what: str):
     try:
         return kind(text)
@@ -39,7 +51,7 @@ def _parse(text: str, kind, what: str):
 def int_in(lo: int, hi: int):
     """An argparse type: an integer in lo..hi."""
     def parse(text: str) -> int:
-        n = _parse(text, int, "an integer")
+        n = _parse(text, decimal_int, "an integer")
         if not lo <= n <= hi:
             raise argparse.ArgumentTypeError(f"must be between {lo} and {hi}, got {n}")
         return n
@@ -50,7 +62,7 @@ image_size = int_in(1, 16384)
 
 
 def thread_count(text: str) -> int:
-    n = _parse(text, int, "an integer")
+    n = _parse(text, decimal_int, "an integer")
     if n < 0:
         raise argparse.ArgumentTypeError("must be >= 0 (0 = all cores)")
     return n
@@ -58,9 +70,19 @@ def thread_count(text: str) -> int:
 
 def positive_float(text: str) -> float:
     x = _parse(text, float, "a number")
-    if not (x > 0 and math.isfinite(x)):
-        raise argparse.ArgumentTypeError("must be a positive number")
+    if not (x > 0 and math.isfinite(x)):  # also refuses nan, inf and 1e400 (inf)
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
     return x
+
+
+def float_in(lo: float, hi: float):
+    """An argparse type: a number in lo..hi (never nan or inf)."""
+    def parse(text: str) -> float:
+        x = _parse(text, float, "a number")
+        if not lo <= x <= hi:  # false for nan
+            raise argparse.ArgumentTypeError(f"must be between {lo:g} and {hi:g}, got {text!r}")
+        return x
+    return parse
 
 
 def add_flow_options(p: argparse.ArgumentParser, build: str, jobs_help: str, points: str) -> None:

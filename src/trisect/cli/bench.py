@@ -1,37 +1,44 @@
 """`trisect bench NAME`: benchmarks and long verifications (trisect.bench). They measure and
 print ratios against a reference measured in the same run; they are not part of the test
-suite. Exit 1 when a check or target fails."""
+suite. Exit 1 when a check fails (embree: also a missed target); paper and ray exit 3
+when they wrote their report but missed a target (each one's --help lists its exit codes)."""
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
 from trisect._config import CONFIG
 from trisect.bench import embree, fp, paper, ray_sweep
-from trisect.cli.args import add_command, image_size, int_in, thread_count
+from trisect.cli.args import add_command, image_size, int_in, positive_float, thread_count
 from trisect.cli.sim import (
     BUDGET_HELP,
     add_estimate_option,
     add_simulation_options,
     budget_of,
-    check_output_dirs,
+    check_run_outputs,
     config_of,
 )
 from trisect.config import parse_set
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_TARGET_MISSED, UserError
-from trisect.outputs import atomic_group, write_json
+from trisect.manifest import get_scene
+from trisect.outputs import Output, atomic_group, check_outputs, write_json
 from trisect.render import resolve
 
 MAX_THREADS = 1024  # the C++ checks start one std::thread each: far more cannot start at all
+MAX_REPEAT = 100  # runs per timing median: more only multiplies the run time
 
 
 def _pairs(text: str) -> int:
     try:
-        n = int(float(text))  # 1e8 is a natural way to write the pair count
-    except (ValueError, OverflowError):
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        x = float(text)  # 1e8 is a natural way to write the pair count
+    except ValueError:
+        x = math.nan
+    if not x.is_integer():  # nan, inf, 1.5: not silently truncated
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}")
+    n = int(x)
     if not 0 <= n <= fp.MAX_PAIRS:
         raise argparse.ArgumentTypeError(f"must be in 0..{fp.MAX_PAIRS:.0e}")
     return n
@@ -44,18 +51,8 @@ def _threads(text: str) -> int:
     return n
 
 
-def _seed(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if not 0 <= n <= fp.MAX_SEED:
-        raise argparse.ArgumentTypeError(f"must be in 0..{fp.MAX_SEED}")
-    return n
-
-
 def run_fp(args) -> int:
-    check_output_dirs(args.json)
+    check_outputs([Output("--json", args.json)])
     report = fp.run(args.pairs, args.seed, args.threads, print)
     print("PASS" if report["passed"] else "FAIL")
     if args.json:
@@ -64,7 +61,9 @@ def run_fp(args) -> int:
 
 
 def run_embree(args) -> int:
-    check_output_dirs(args.json)
+    check_outputs([Output("--json", args.json)])
+    for name in args.scenes:  # every name before the first scene's benchmark
+        get_scene(name)
     try:
         report = embree.run(args.scenes, args.width, args.height, args.repeat, args.threads, args.build_limit,
                             args.render_limit, print)
@@ -79,6 +78,10 @@ def run_embree(args) -> int:
 def run_paper(args) -> int:
     cfg = config_of(args)
     names = [s.strip() for s in args.scenes.split(",") if s.strip()]
+    if not names:
+        raise UserError(f"--scenes {args.scenes!r}: the list of scenes is empty (the six: {', '.join(paper.SCENES)})")
+    out = Path(args.out)
+    check_run_outputs(args, [Output("--out", out, names=("report.md", "report.json"), parents=True)])
     try:
         rep = paper.run(names, cfg, args.width, args.height, clock_mhz=args.clock_mhz, budget=budget_of(args),
                         embree=not args.no_embree, repeat=args.repeat, log=print, estimate=args.estimate)
@@ -95,7 +98,6 @@ def run_paper(args) -> int:
     md = paper.markdown(results, name, targets, args.width, args.height, rep["fpga"])
     if rep["missing"]:
         md += f"\nSkipped (data not found): {', '.join(rep['missing'])}\n"
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic_group() as group:
         group.path(out / "report.md").write_text(md)
@@ -112,8 +114,8 @@ def run_paper(args) -> int:
 
 
 def run_ray(args) -> int:
-    config_of(args)  # the configuration and --set are checked before Ray starts
-    check_output_dirs(args.json)
+    config_of(args)  # the configuration, --set and the output are checked before Ray starts
+    check_run_outputs(args, [Output("--json", args.json)], args.scene)
     try:
         mesh, camera, label = resolve(args.scene, None)
         rep = ray_sweep.run(mesh, camera, label, args.config, parse_set(args.set), args.width, args.height,
@@ -148,7 +150,7 @@ def register(sub) -> None:
     f = add_command(bench, "fp", "host FP path vs integer reference (>= 1e8 pairs), REC error", fp.__doc__)
     f.add_argument("--pairs", type=_pairs, default=fp.DEFAULT_PAIRS,
                    help="random pairs per operation (default %(default).0e)")
-    f.add_argument("--seed", type=_seed, default=fp.DEFAULT_SEED, help="random seed (printed; replay with it)")
+    f.add_argument("--seed", type=int_in(0, fp.MAX_SEED), default=fp.DEFAULT_SEED, help="random seed (printed; replay with it)")
     f.add_argument("--threads", type=_threads, default=0, help="threads (0 = all cores)")
     f.add_argument("--json", metavar="FILE", help="write the report as JSON")
     f.set_defaults(func=run_fp)
@@ -162,9 +164,9 @@ def register(sub) -> None:
     e.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
     e.add_argument("--threads", type=_threads, default=0, help="threads for both (0 = all cores)")
     e.add_argument("--json", metavar="FILE", help="write all results as JSON")
-    e.add_argument("--build-limit", type=float, default=embree.BUILD_LIMIT_S,
+    e.add_argument("--build-limit", type=positive_float, default=embree.BUILD_LIMIT_S,
                    help="conference BVH build target, seconds (default %(default)s)")
-    e.add_argument("--render-limit", type=float, default=embree.RENDER_LIMIT,
+    e.add_argument("--render-limit", type=positive_float, default=embree.RENDER_LIMIT,
                    help="conference render / embreex target ratio (default %(default)s)")
     e.set_defaults(func=run_embree)
 
@@ -177,7 +179,7 @@ def register(sub) -> None:
     q.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
     q.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
     q.add_argument("--no-embree", action="store_true", help="skip the embreex timing of the same rays")
-    q.add_argument("--repeat", type=int, default=3, help="runs of conference for the timing median (default 3)")
+    q.add_argument("--repeat", type=int_in(1, MAX_REPEAT), default=3, help="runs of conference for the timing median (default 3)")
     add_simulation_options(q)
     add_estimate_option(q)
     q.set_defaults(func=run_paper)
@@ -193,7 +195,7 @@ def register(sub) -> None:
     r.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
     r.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])
     r.add_argument("--workers", type=int_in(1, 1024), default=2, help="Ray workers (CPUs; default %(default)s)")
-    r.add_argument("--repeat", type=int_in(1, 100), default=3,
+    r.add_argument("--repeat", type=int_in(1, MAX_REPEAT), default=3,
                    help="runs of each (serial, Ray); medians are reported (default %(default)s)")
     r.add_argument("--json", metavar="FILE", help="write the report as JSON")
     add_simulation_options(r)

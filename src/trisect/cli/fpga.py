@@ -67,6 +67,7 @@ def main_fpga(args) -> int:
     names = _validate(args)
     out = Path(args.out) if args.out else results.results_dir()
     if args.mode == "report":
+        results.check_results_dir(out, (store.FPGA_FILE,))
         md, docs = write_markdown(out), doc_figures.refresh(out)
         say(f"wrote {md}" + "".join(f", updated {d}" for d in docs))
         return EXIT_OK

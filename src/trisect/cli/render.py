@@ -14,7 +14,7 @@ from trisect._config import CONFIG
 from trisect.camera import Camera
 from trisect.cli.args import add_command, image_size, thread_count, vec3
 from trisect.errors import EXIT_FAILURE, UserError
-from trisect.render import check_output_frame, frame_stats, resolve
+from trisect.render import check_output_frame, frame_stats, resolve, scene_source
 from trisect.scene import Scene
 
 EPILOG = """examples:
@@ -58,13 +58,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _check_output(p: Path, what: str) -> None:
-    if not p.parent.exists():
-        raise UserError(f"{p}: output directory {p.parent} does not exist")
-    if p.is_dir():
-        raise UserError(f"{p}: is a directory; {what} needs a file name")
-
-
 def run(args) -> int:
     if args.list:
         for name, e in manifest.load_manifest().items():
@@ -73,17 +66,16 @@ def run(args) -> int:
         return 0
     # Everything that can be refused is refused before the mesh is loaded or a pixel traced.
     check_output_frame(args.width, args.height)
+    label, mesh_file = scene_source(args.scene)
+    out = Path(args.output or f"{label}.png")
+    npy_dir = Path(args.npy) if args.npy else None
+    outputs.check_outputs([outputs.Output("-o", out, outputs.PNG), outputs.Output("--stats", args.stats),
+                           outputs.Output("--npy", npy_dir, names=tuple(f"{n}.npy" for n in shade.NPY_BUFFERS))],
+                          inputs=[mesh_file])
     mesh, camera, label = resolve(args.scene, args.camera)
     if any(x is not None for x in (args.eye, args.target, args.up, args.vfov)):
         camera = Camera(args.eye or camera.eye, args.target or camera.target,
                         args.up or camera.up, args.vfov if args.vfov is not None else camera.vfov)
-    out = Path(args.output or f"{label}.png")
-    _check_output(out, "-o")
-    if args.stats:
-        _check_output(Path(args.stats), "--stats")
-    npy_dir = Path(args.npy) if args.npy else None
-    if npy_dir is not None and npy_dir.exists() and not npy_dir.is_dir():
-        raise UserError(f"{npy_dir}: --npy needs a directory, and this is a file")
     made_npy_dir = False
     try:
         if npy_dir is not None and not npy_dir.exists():

@@ -21,11 +21,14 @@ from pathlib import Path
 
 from trisect import outputs, shade
 from trisect._config import CONFIG, IU_CONFIGS
-from trisect.cli.args import add_command, image_size, int_in
+from trisect.cli.args import add_command, decimal_int, float_in, image_size, int_in, positive_float
+from trisect.config import config_file
 from trisect.errors import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, UserError
 from trisect.hw import blocks, cosim, lint, resources, streams
 from trisect.hw import frame as fr
-from trisect.render import resolve
+from trisect.manifest import get_scene
+from trisect.outputs import PNG, Output
+from trisect.render import resolve, scene_source
 from trisect.scene import Scene
 from trisect.sim.hardware import hardware
 from trisect.sim.run import simulate
@@ -33,6 +36,9 @@ from trisect.sim.run import simulate
 MAX_STAGES = 6  # deepest pipeline the --stages option accepts per FP unit
 MAX_SEED = 2**64 - 1  # the harnesses' seeds are uint64
 MAX_RAYS = 1 << 28  # capture_stream uses at most one frame of primary rays anyway
+# --dram-bytes-per-cycle: the harness counts millibytes per cycle (so 0.001 is the finest step)
+DRAM_BYTES_PER_CYCLE = (0.001, 1e6)
+FST = (".fst",)  # the waveform format of the --trace-fst build
 
 
 def register(subparsers) -> None:
@@ -90,11 +96,13 @@ def parse_stages(items: list[str] | None) -> list[tuple[int, int, int, int]] | N
         return None
     out = []
     for it in items:
-        parts = it.split("/")
-        if len(parts) != 4 or not all(p.isdigit() for p in parts):
+        try:
+            st = tuple(decimal_int(p) for p in it.split("/"))
+        except ValueError:
+            st = ()
+        if len(st) != 4:
             raise UserError(f"--stages expects ADD/MUL/REC/CMP (e.g. 1/1/1/0), got '{it}'")
-        st = tuple(int(p) for p in parts)
-        if st[0] < 1 or max(st) > MAX_STAGES:
+        if st[0] < 1 or min(st) < 0 or max(st) > MAX_STAGES:
             raise UserError(f"--stages {it}: AddStages must be in 1..{MAX_STAGES} (Fold 2 needs "
                             f"one), the others in 0..{MAX_STAGES}")
         out.append(st)
@@ -103,10 +111,16 @@ def parse_stages(items: list[str] | None) -> list[tuple[int, int, int, int]] | N
 
 def _cmd_cosim(args) -> int:
     stages = parse_stages(args.stages)
+    _check_json(args)
     runs = cosim.cosim(full=args.full, seed=args.seed, configs=args.config,
                        with_streams=not args.no_streams, fp_units=not args.no_fp,
                        tu=not args.no_tu, stages=stages)
     return _verdict(runs, cosim.summary_table(runs), args.json)
+
+
+def _check_json(args) -> None:
+    """--json, checked before the harnesses run."""
+    outputs.check_outputs([Output("--json", args.json)])
 
 
 def _verdict(runs: list, table: str, json_path: str | None) -> int:
@@ -122,6 +136,7 @@ def _verdict(runs: list, table: str, json_path: str | None) -> int:
 
 
 def _cmd_resources(args) -> int:
+    _check_json(args)
     rows = resources.resources_all()
     print(resources.resources_table(rows))
     print("\npaper: 24 multipliers / 23 adders+subtractors / 6 dividers for the unfolded "
@@ -145,11 +160,13 @@ def _cmd_lint(args) -> int:
 
 
 def _cmd_blocks(args) -> int:
+    _check_json(args)
     runs = blocks.run_blocks(args.seed)
     return _verdict(runs, blocks.summary_table(runs), args.json)
 
 
 def _cmd_capture(args) -> int:
+    outputs.check_outputs([Output("-o", args.output)], inputs=[get_scene(args.scene).path])
     n = streams.capture_stream(args.scene, args.rays, Path(args.output), args.seed)
     print(f"{n} ray/triangle pairs -> {args.output}")
     return EXIT_OK
@@ -207,10 +224,12 @@ def _register_frame(sub) -> None:
                    help="also run trisect sim on the same frame at the same DRAM timing and compare the cycles and "
                         "every counter both report (exit 1 if any differs); not with AXI jitter, --reset-at or "
                         "DRAM overrides, which the simulator does not model")
-    f.add_argument("--clock-mhz", type=float, metavar="F", help="unit clock for the DRAM timing in cycles "
+    f.add_argument("--clock-mhz", type=positive_float, metavar="F", help="unit clock for the DRAM timing in cycles "
                    "(default: the synthesized clock trisect sim uses for this configuration)")
     f.add_argument("--dram-latency", type=int_in(1, 10**7), metavar="CYCLES", help="DRAM latency in cycles (overrides)")
-    f.add_argument("--dram-bytes-per-cycle", type=float, metavar="B", help="DRAM bandwidth cap in bytes per cycle (overrides)")
+    f.add_argument("--dram-bytes-per-cycle", type=float_in(*DRAM_BYTES_PER_CYCLE), metavar="B",
+                   help=f"DRAM bandwidth cap in bytes per cycle, {DRAM_BYTES_PER_CYCLE[0]:g}..{DRAM_BYTES_PER_CYCLE[1]:g} "
+                        "(overrides)")
     f.add_argument("--backpressure", type=int_in(0, 90), default=0, metavar="PCT",
                    help="random ready stalls / valid gaps on every AXI channel, percent of cycles")
     f.add_argument("--extra-latency", type=int_in(0, 10**6), default=0, metavar="CYCLES",
@@ -227,33 +246,41 @@ def _register_frame(sub) -> None:
     f.set_defaults(func=_cmd_frame)
 
 
-def _cmd_frame(args) -> int:
+def parse_wave(text: str | None) -> tuple[int, int] | None:
+    """--wave FROM:TO -> (FROM, TO) cycles."""
+    if text is None:
+        return None
+    try:
+        a, b = (decimal_int(x) for x in text.split(":"))
+    except ValueError:  # not two decimal integers
+        a = b = -1
+    if not 0 <= a <= b:
+        raise UserError(f"--wave expects FROM:TO cycles with 0 <= FROM <= TO, got {text!r}")
+    return a, b
 
-    wave = None
-    if args.wave:
-        a, _, b = args.wave.partition(":")
-        if not (a.isdigit() and b.isdigit()) or int(b) < int(a):
-            raise UserError(f"--wave expects FROM:TO cycles with FROM <= TO, got {args.wave!r}")
-        wave = (int(a), int(b))
+
+def _cmd_frame(args) -> int:
+    wave = parse_wave(args.wave)
     cfg = fr.hardware_config(args.config)
-    if args.against_sim and (args.backpressure or args.extra_latency or args.reset_at or args.dram_latency
-                             or args.dram_bytes_per_cycle):
+    if args.against_sim and (args.backpressure or args.extra_latency or args.reset_at is not None
+                             or args.dram_latency is not None or args.dram_bytes_per_cycle is not None):
         raise UserError("--against-sim compares with the simulator's memory timing: drop --backpressure, "
                         "--extra-latency, --reset-at, --dram-latency and --dram-bytes-per-cycle")
     params = fr.parameters_for(cfg)
     # The DRAM's ns and GB/s in cycles of the unit clock trisect sim uses (the synthesized
     # fmax), so that the two count the same cycles.
-    clock = args.clock_mhz or hardware(cfg, estimate=True).clock_mhz
+    clock = args.clock_mhz if args.clock_mhz is not None else hardware(cfg, estimate=True).clock_mhz
     lat, cap = fr.dram_timing(cfg, clock)
-    if args.dram_latency:
+    if args.dram_latency is not None:
         lat = args.dram_latency
-    if args.dram_bytes_per_cycle:
-        cap = max(1, round(args.dram_bytes_per_cycle * 1000))
-    for p in (args.output, args.stats, args.wave_file):
-        if p and not Path(p).resolve().parent.is_dir():
-            raise UserError(f"{p}: output directory {Path(p).parent} does not exist")
-    mesh, camera, label = resolve(args.scene, args.camera)
+    if args.dram_bytes_per_cycle is not None:
+        cap = round(args.dram_bytes_per_cycle * 1000)
+    label, mesh_file = scene_source(args.scene)
     out = Path(args.output or f"{label}_rtl.png")
+    wave_file = Path(args.wave_file or f"{label}_rtl.fst") if wave else None
+    outputs.check_outputs([Output("-o", out, PNG), Output("--stats", args.stats), Output("--wave-file", wave_file, FST)],
+                          inputs=[mesh_file, config_file(args.config)])
+    mesh, camera, _ = resolve(args.scene, args.camera)
     scene = Scene.from_mesh(mesh)
     exe = fr.build_frame(params, trace=wave is not None)
     W, H = args.width, args.height
@@ -275,7 +302,7 @@ def _cmd_frame(args) -> int:
         run = fr.run_frame(scene, camera, W, H, params=params, exe=exe, dram=(lat, cap),
                            backpressure=args.backpressure, extra_latency=args.extra_latency,
                            jitter_seed=args.jitter_seed, reset_at=args.reset_at or 0, max_cycles=args.max_cycles,
-                           wave=wave, wave_file=Path(args.wave_file or f"{label}_rtl.fst") if wave else None,
+                           wave=wave, wave_file=wave_file,
                            progress=progress, log=lambda *a: None, label=f"frame_{label}")
     finally:
         bar.close()
@@ -335,6 +362,6 @@ def _cmd_frame(args) -> int:
         print("against trisect sim: not compared (the frame did not finish)")
         bad = True
     files = (([str(out)] if run.records is not None else []) + ([args.stats] if args.stats else [])
-             + ([args.wave_file or f"{label}_rtl.fst"] if wave else []))
+             + ([str(wave_file)] if wave else []))
     print(f"-> {', '.join(files) or 'no output'}; harness log {run.log}")
     return EXIT_FAILURE if bad else EXIT_OK

@@ -18,15 +18,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from trisect import shade
 from trisect._config import CONFIG
 from trisect.cli.args import add_command, image_size, positive_float
-from trisect.config import HARDWARE_VALUES, describe_configs, load_config, parse_set, simulator_only
+from trisect.config import HARDWARE_VALUES, config_file, describe_configs, load_config, parse_set
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
-from trisect.outputs import atomic_group, json_text
-from trisect.render import resolve
+from trisect.outputs import PNG, Output, atomic_group, check_outputs, json_text
+from trisect.render import resolve, scene_source
 from trisect.sim.budget import (
     DEFAULT_MAX_CYCLES,
     DEFAULT_MAX_MEMORY_GB,
@@ -34,7 +33,7 @@ from trisect.sim.budget import (
     workload,
 )
 from trisect.sim.evaluate import prepare, run_prepared
-from trisect.sim.hardware import hardware
+from trisect.sim.hardware import hardware, simulator_only
 from trisect.sim.report import format_report
 from trisect.sim.run import frame_of
 
@@ -110,10 +109,11 @@ def progress_bar(label: str, disable: bool):
     return bar, cb
 
 
-def check_output_dirs(*paths: str | None) -> None:
-    for p in paths:
-        if p and not Path(p).parent.is_dir():
-            raise UserError(f"{p}: output directory {Path(p).parent} does not exist")
+def check_run_outputs(args, outs: list[Output], scene: str | None = None) -> None:
+    """The outputs of a simulating command, checked before any work (trisect.outputs): none may
+    be its --config file or the mesh of `scene`."""
+    mesh_file = scene_source(scene)[1] if scene is not None else None
+    check_outputs(outs, inputs=[config_file(args.config), mesh_file])
 
 
 def run(args) -> int:
@@ -123,7 +123,7 @@ def run(args) -> int:
             print(f"{name:16s} {description}" + (f" [simulator only: {'; '.join(only)}]" if only else ""))
         return EXIT_OK
     cfg = config_of(args)
-    check_output_dirs(args.output, args.stats)
+    check_run_outputs(args, [Output("-o", args.output, PNG), Output("--stats", args.stats)], args.scene)
     W, H = args.width, args.height
     try:
         hardware(cfg, args.clock_mhz, estimate=args.estimate)  # refuse a missing result before loading anything

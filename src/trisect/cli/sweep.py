@@ -14,16 +14,17 @@ from trisect.cli.sim import (
     BUDGET_HELP,
     add_simulation_options,
     budget_of,
+    check_run_outputs,
     config_of,
     progress_bar,
 )
 from trisect.config import parse_set
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
-from trisect.outputs import atomic_group
+from trisect.outputs import Output, atomic_group
 from trisect.parallel import backend
 from trisect.render import resolve
 from trisect.sim.plots import sweep_plots
-from trisect.sim.sweep import SWEEPS, markdown, plan, run_sweeps
+from trisect.sim.sweep import SWEEPS, check_sweeps, markdown, plan, run_sweeps
 
 DEFAULT_SCENE = "conference"
 
@@ -36,13 +37,19 @@ def _bar(label: str):
 def run(args) -> int:
     base = config_of(args)
     whats = [w.strip() for w in args.what.split(",") if w.strip()]
+    try:
+        check_sweeps(whats)
+    except ValueError as exc:
+        raise UserError(f"--what {args.what!r}: {exc}") from None
+    scene = args.scene
+    if scene is None:
+        e = manifest.get_scene(DEFAULT_SCENE)
+        scene = DEFAULT_SCENE if e.path is not None and e.path.exists() else "default"
+    out = Path(args.out)
+    check_run_outputs(args, [Output("--out", out, names=("sweep.json", "sweep.md"), parents=True)], scene)
     W, H = args.width, args.height
     be = backend(args.ray, args.address)
     try:
-        scene = args.scene
-        if scene is None:
-            e = manifest.get_scene(DEFAULT_SCENE)
-            scene = DEFAULT_SCENE if e.path is not None and e.path.exists() else "default"
         mesh, camera, label = resolve(scene, None)
         points = plan(whats, args.config, parse_set(args.set), mesh, camera, print)
         print(f"trisect sweep on {label} {W}x{H}, config {args.config or 'default'}, {len(points)} points "
@@ -57,7 +64,6 @@ def run(args) -> int:
             print(f"trisect sweep: point failed: {line}", file=sys.stderr)
         print("trisect sweep: every point failed; nothing written", file=sys.stderr)
         return EXIT_FAILURE
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic_group() as group:
         group.path(out / "sweep.json").write_text(json.dumps(

@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 
 from trisect._config import IU_CONFIGS
-from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options
+from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options, decimal_int
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.parallel import backend
 from trisect.hw import doc_figures, results, sources
@@ -97,7 +97,7 @@ def parse_libs(text: str, repo: Path) -> list[str]:
 
 def parse_stage_list(text: str) -> list[int]:
     try:
-        vals = [int(t) for t in text.split(",") if t.strip()]
+        vals = [decimal_int(t.strip()) for t in text.split(",") if t.strip()]
     except ValueError:
         raise UserError(f"expected comma-separated integers, got {text!r}") from None
     if not vals or any(v < 0 or v > MAX_STAGES for v in vals):
@@ -108,10 +108,13 @@ def parse_stage_list(text: str) -> list[int]:
 def parse_depths(text: str) -> list[tuple[int, int, int]]:
     out = []
     for tok in text.split(","):
-        parts = tok.strip().split("/")
-        if len(parts) != 3 or not all(p.isdigit() for p in parts):
+        try:
+            depth = tuple(decimal_int(p) for p in tok.strip().split("/"))
+        except ValueError:
+            depth = ()
+        if len(depth) != 3:
             raise UserError(f"--depths expects ADD/MUL/REC triples like 2/2/3, got {tok.strip()!r}")
-        a, m, r = map(int, parts)
+        a, m, r = depth
         if not (1 <= a <= 4 and 1 <= m <= 4 and 0 <= r <= 4):
             raise UserError(f"--depths {tok.strip()!r}: AddStages and MulStages must be in 1..4, "
                             "RecStages in 0..4")
@@ -135,9 +138,12 @@ def parse_params(pairs: list[str] | None) -> dict:
     params = {}
     for p in pairs or []:
         k, sep, v = p.partition("=")
-        if not sep or not re.fullmatch(r"[A-Za-z_]\w*", k) or not re.fullmatch(r"-?\w+", v):
+        if not sep or not re.fullmatch(r"[A-Za-z_]\w*", k, re.ASCII) or not re.fullmatch(r"-?\w+", v, re.ASCII):
             raise UserError(f"-P expects Name=Value, got {p!r}")
-        params[k] = int(v) if re.fullmatch(r"-?\d+", v) else v
+        try:
+            params[k] = decimal_int(v)
+        except ValueError:  # a name, e.g. Mult=array
+            params[k] = v
     return params
 
 
@@ -342,6 +348,7 @@ def main_synth(args) -> int:
     _validate(args, repo)
     out = Path(args.out) if args.out else results.results_dir()
     if args.mode == "report":
+        results.check_results_dir(out)
         md, docs = write_markdown(out), doc_figures.refresh(out)
         say(f"wrote {md}" + "".join(f", updated {d}" for d in docs))
         return EXIT_OK

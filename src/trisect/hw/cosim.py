@@ -147,6 +147,7 @@ def stream_files(counts: dict, seed: int, log=print) -> list[Path]:
     for scene in STREAM_SCENES:
         path = verilator.build_root() / "streams" / f"{scene}_{counts['stream_rays']}_s{seed}.bin"
         if not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
             try:
                 n = streams.capture_stream(scene, counts["stream_rays"], path, seed)
             except UserError as exc:  # the mesh data is not installed: say so, never pretend

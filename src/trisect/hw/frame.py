@@ -22,11 +22,12 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Collection
 
 import numpy as np
 
 from trisect import _core, _regs
-from trisect.config import core_dict, load_config, simulator_only
+from trisect.config import ConfigError, core_dict, load_config, simulator_only
 from trisect.camera import directions
 from trisect.scene import Frame
 from trisect._config import CONFIG, DESCRIPTORS
@@ -94,6 +95,32 @@ def top_parameters() -> dict[str, str]:
                            m.group(1)))
 
 
+def unparameterized(cfg: dict, known: Collection[str] | None = None) -> list[str]:
+    """The settings of `cfg` that change a value for which the unit `trisect_rtu` has no
+    parameter (`known`: its parameter names, default parsed from its source): the RTL builds
+    only config/trisect.toml's value ("sim.cull_min_rays = 3 (the RTL has 2: no parameter of
+    trisect_rtu)")."""
+    base, want = unit_parameters(CONFIG), unit_parameters(cfg)
+    changed = [k for k, v in want.items() if base.get(k) != v]
+    if not changed:
+        return []
+    known = top_parameters() if known is None else known
+    paths = {_camel(p): p for p in DESCRIPTORS}
+
+    def show(c: dict, k: str) -> str:
+        v = _get(c, paths[k])
+        return str(v).lower() if isinstance(v, bool) else str(v)
+
+    return [f"{paths[k]} = {show(cfg, k)} (the RTL has {show(CONFIG, k)}: no parameter of {TOP})"
+            for k in changed if k not in known]
+
+
+def not_in_rtl(cfg: dict, known: Collection[str] | None = None) -> list[str]:
+    """Every setting of `cfg` the RTL does not implement, so simulator only: those of
+    trisect.config.simulator_only and those the unit has no parameter for (`unparameterized`)."""
+    return simulator_only(cfg) + unparameterized(cfg, known)
+
+
 def hardware_config(name: str | None) -> dict:
     """The configuration `name` (named, a .toml path, or None: the default) that the RTL unit is
     built from; a UserError if it cannot be loaded or uses settings only the simulator has."""
@@ -101,25 +128,22 @@ def hardware_config(name: str | None) -> dict:
         cfg = load_config(name)
     except ValueError as exc:
         raise UserError(str(exc)) from None
-    only = simulator_only(cfg)
+    only = not_in_rtl(cfg)
     if only:
         raise UserError(f"configuration {name}: the RTL does not implement {'; '.join(only)} "
                         "(simulator only: use trisect sim)")
     return cfg
 
 
-def parameters_for(cfg: dict, known: dict[str, str] | None = None) -> dict[str, int]:
+def parameters_for(cfg: dict, known: Collection[str] | None = None) -> dict[str, int]:
     """-G overrides that make the unit `cfg`: the values that differ from config/trisect.toml.
-    Each must be a parameter of the top (`known`, default: parsed from its source)."""
+    Each must be a parameter of the top (`known`, default: parsed from its source); a UserError
+    otherwise (`unparameterized`)."""
+    missing = unparameterized(cfg, known)
+    if missing:
+        raise UserError(f"the RTL does not implement {'; '.join(missing)} (simulator only: use trisect sim)")
     base, want = unit_parameters(CONFIG), unit_parameters(cfg)
-    over = {k: v for k, v in want.items() if base.get(k) != v}
-    if over:
-        known = top_parameters() if known is None else known
-        missing = [k for k in over if k not in known]
-        if missing:
-            raise UserError(f"the configuration changes {', '.join(missing)}, which {TOP} has no parameter for "
-                            f"(its parameters: {', '.join(known) or 'none'})")
-    return over
+    return {k: v for k, v in want.items() if base.get(k) != v}
 
 
 def dram_timing(cfg: dict, clock_mhz: float | None = None) -> tuple[int, int]:
@@ -129,7 +153,10 @@ def dram_timing(cfg: dict, clock_mhz: float | None = None) -> tuple[int, int]:
     c = copy.deepcopy(cfg)
     if clock_mhz is not None:
         c["sim"]["clock_mhz"] = float(clock_mhz)
-    t = _core.sim_timing(core_dict(c))
+    try:
+        t = _core.sim_timing(core_dict(c))
+    except ValueError as exc:  # a clock out of range, a latency of no cycle at this clock
+        raise ConfigError(f"the DRAM timing at a {c['sim']['clock_mhz']:g} MHz unit clock: {exc}") from None
     return int(t["dram_latency_cycles"]), int(t["dram_millibytes_per_cycle"])
 
 

@@ -25,7 +25,9 @@ from __future__ import annotations
 import importlib.resources
 import json
 import subprocess
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
 from trisect.errors import UserError
 from trisect.hw import sources
@@ -35,6 +37,10 @@ from trisect.outputs import write_json
 
 SYNTH_SCHEMA = 2
 FILES = ("synth.json", "sweep.json", "iu_depth.json", "gatesim.json")
+# The command that (re)writes each results file, for the messages about a broken one.
+WRITTEN_BY = {"synth.json": "trisect synth", "sweep.json": "trisect synth sweep",
+              "iu_depth.json": "trisect synth depth", "gatesim.json": "trisect synth gatesim",
+              "fpga.json": "trisect fpga"}
 
 
 class MissingResult(UserError):
@@ -46,16 +52,52 @@ def results_dir() -> Path:
     return Path(str(importlib.resources.files("trisect").joinpath("data", "results")))
 
 
+def _rerun(*paths: Path) -> str:
+    cmds = " or ".join(dict.fromkeys(f"`{WRITTEN_BY.get(p.name, 'trisect synth')}`" for p in paths))
+    return f"delete it and rerun the command that wrote it ({cmds})"
+
+
 def load(name: str, directory: Path | None = None) -> dict:
-    """One results file ({} when it does not exist yet)."""
+    """One results file ({} when it does not exist yet); UserError when it is not a JSON object."""
     path = (directory or results_dir()) / name
     if not path.is_file():
         return {}
     try:
-        return json.loads(path.read_text())
+        data = json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
-        raise UserError(f"{path} is not valid JSON ({exc}); delete it and rerun the command "
-                        "that wrote it") from None
+        raise UserError(f"{path} is not valid JSON ({exc}); {_rerun(path)}") from None
+    except UnicodeDecodeError:
+        raise UserError(f"{path} is not UTF-8 text, so not a results file; {_rerun(path)}") from None
+    except RecursionError:  # json recurses into each nested array or object
+        raise UserError(f"{path} is nested too deeply to be a results file; {_rerun(path)}") from None
+    if not isinstance(data, dict):
+        raise UserError(f"{path} holds a JSON {type(data).__name__}, not the object of a results file; "
+                        f"{_rerun(path)}")
+    return data
+
+
+@contextmanager
+def reading(*paths: Path) -> Iterator[None]:
+    """Around code that uses the entries of the results files `paths`: a malformed entry (a key
+    missing, a value of the wrong type) becomes a UserError naming the file(s) and the command
+    that rewrites them, not a traceback."""
+    try:
+        yield
+    except UserError:
+        raise
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, ArithmeticError) as exc:
+        raise UserError(f"{' or '.join(map(str, paths))}: a malformed entry ({type(exc).__name__}: {exc}); "
+                        f"{_rerun(*paths)}") from None
+
+
+def check_results_dir(directory: Path, names: tuple[str, ...] = FILES) -> None:
+    """UserError unless `directory` holds at least one of the results files `names` (a report
+    of nothing is a mistake: a wrong --out)."""
+    if not directory.is_dir():
+        raise UserError(f"{directory}: no such results directory")
+    if not any((directory / n).is_file() for n in names):
+        raise UserError(f"{directory} holds no results ({', '.join(names)}): nothing to report; "
+                        "give the --out of the run that wrote them")
 
 
 def library_keys(data: dict) -> list[str]:
@@ -108,9 +150,10 @@ def lookup(design: str, params: dict, lib: str = "sky130hd", *,
     if data and data.get("schema") != SYNTH_SCHEMA:
         raise MissingResult(f"synth.json has schema {data.get('schema')!r}, not {SYNTH_SCHEMA}: "
                             f"rerun `{cmd}`")
-    found = [(name, e) for name, e in data.get(lib, {}).items()
-             if e.get("design") == design and e.get("params") == want
-             and e.get("period_target_ns") == period_ns]
+    with reading((directory or results_dir()) / "synth.json"):
+        found = [(name, e) for name, e in data.get(lib, {}).items()
+                 if e.get("design") == design and e.get("params") == want
+                 and e.get("period_target_ns") == period_ns]
     what = f"{design} ({_params_text(want)}) on {lib} at a {period_ns:g} ns target"
     if not found:
         raise MissingResult(f"no synthesis result for {what}; produce it with `{cmd}`")

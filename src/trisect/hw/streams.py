@@ -20,7 +20,8 @@ NEAR_TRIANGLES = 7  # neighbours of the hit triangle tested after it
 
 
 def capture_stream(scene: str, rays: int, out: Path, seed: int = 1) -> int:
-    """Writes the pairs of `rays` random primary rays of `scene` to `out`; returns the count.
+    """Writes the pairs of `rays` random primary rays of `scene` to `out` (in an existing
+    directory); returns the count.
     SceneError (a UserError) when the scene or its mesh is missing."""
     # embreex is slow to import and only this function needs it
     from embreex.mesh_construction import TriangleMesh
@@ -62,6 +63,5 @@ def capture_stream(scene: str, rays: int, out: Path, seed: int = 1) -> int:
     for k, (rec, tri) in enumerate(recs):
         arr[k] = rec
         arr[k, STREAM_WORDS - 1] = tri
-    out.parent.mkdir(parents=True, exist_ok=True)
     outputs.write_bytes(out, arr.astype("<u4").tobytes())
     return len(arr)

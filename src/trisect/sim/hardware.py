@@ -11,7 +11,8 @@ of the synthesized fmax of the intersection unit `trisect_iu` and of the travers
 step `trisect_tu_step` with the configuration's parameters, and the area is modelled around
 them (trisect.sim.area.area_model), printed as estimated.
 
-A configuration the RTL does not implement (trisect.config.simulator_only) is simulator only:
+A configuration the RTL does not implement (`simulator_only`: trisect.config's rules and every
+setting the unit has no parameter for) is simulator only:
 its cycles are simulated at the datapaths' clock, but no area and no normalized figure is
 reported for it. `--clock-mhz` sets the clock; the area is then reported only when a result
 matches. Never a placeholder, never the figure of another configuration.
@@ -21,8 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from trisect._config import CONFIG
-from trisect.config import simulator_only
-from trisect.hw.frame import unit_parameters
+from trisect.hw.frame import not_in_rtl, unit_parameters
 from trisect.hw.results import MissingResult, load, lookup, rtl_available
 from trisect.hw.synth.designs import IU_TOP as IU_DESIGN, RTU_TOP as UNIT_DESIGN, TU_TOP as TU_DESIGN
 from trisect.hw.synth.designs import rtl_params, rtu_config_params
@@ -62,24 +62,35 @@ class Hardware:
         return self.unit is None
 
 
-def unit_params(cfg: dict, lib: str = LIB) -> dict:
-    """The parameters of the whole unit `cfg` describes. In a checkout: the RTL top's defaults
-    with the configuration's overrides. In an installed package (no RTL): the parameters the
-    shipped synthesis of the configured unit recorded, with the configuration's overrides."""
-    if rtl_available():
-        return rtu_config_params(cfg)
+def _shipped_unit(lib: str) -> dict | None:
+    """In an installed package (no RTL): the parameters the shipped synthesis of the configured
+    unit recorded, None when it holds none."""
     shipped = [e for e in load("synth.json").get(lib, {}).values()
                if e.get("design") == UNIT_DESIGN and e.get("name") == "rtu"]
-    if not shipped:
+    return {k: v for k, v in shipped[0]["params"].items() if k != "Mult"} if shipped else None
+
+
+def simulator_only(cfg: dict, lib: str = LIB) -> tuple[str, ...]:
+    """The settings of `cfg` the RTL does not implement (trisect.hw.frame.not_in_rtl): the
+    unit's parameters are its source's in a checkout, the shipped synthesis' in an installed
+    package (none shipped: only the configuration's own rules, the unit is then never found)."""
+    if rtl_available():
+        return tuple(not_in_rtl(cfg))
+    return tuple(not_in_rtl(cfg, _shipped_unit(lib) or unit_parameters(CONFIG)))
+
+
+def unit_params(cfg: dict, lib: str = LIB) -> dict:
+    """The parameters of the whole unit `cfg` describes (one the RTL implements: see
+    simulator_only). In a checkout: the RTL top's defaults with the configuration's overrides.
+    In an installed package (no RTL): the parameters the shipped synthesis of the configured
+    unit recorded, with the configuration's overrides."""
+    if rtl_available():
+        return rtu_config_params(cfg)
+    base = _shipped_unit(lib)
+    if base is None:
         raise MissingResult("this package holds no synthesis of the whole unit (trisect synth unit)")
-    base = {k: v for k, v in shipped[0]["params"].items() if k != "Mult"}
     configured = unit_parameters(CONFIG)
-    over = {k: v for k, v in unit_parameters(cfg).items() if configured.get(k) != v}
-    unknown = sorted(set(over) - set(base))
-    if unknown:
-        raise MissingResult(f"the configuration sets {', '.join(unknown)}, which the shipped unit has no "
-                            "parameter for")
-    return {**base, **over}
+    return {**base, **{k: v for k, v in unit_parameters(cfg).items() if configured.get(k) != v}}
 
 
 def unit_fmax(entry: dict) -> tuple[float, str]:
@@ -97,7 +108,7 @@ def hardware(cfg: dict, clock_mhz: float | None = None, lib: str = LIB, *, estim
     with `estimate` and no such result the lower of the IU's and the TU's. `unit` False: the
     estimate even when the unit's synthesis exists (a sweep's points, compared with each other
     on one basis)."""
-    only = tuple(simulator_only(cfg))
+    only = simulator_only(cfg, lib)
     if only:
         hw = _estimate(cfg, clock_mhz, lib)
         why = "simulator only: " + "; ".join(only) + " - no hardware figure (area, normalized fps/mm^2) for it"

@@ -124,12 +124,19 @@ def run_point(task: PointTask, progress=None) -> dict:
     return {"row": row(task.label, ev, int(len(mesh.faces))), "sim_s": ev.result["sim_seconds"]}
 
 
-def plan(whats: list[str], config_name: str | None, sets: Sets, mesh: Mesh, camera: Camera,
-         log: Callable[[str], None]) -> list[Point]:
-    """The points of the sweeps `whats`; the scenes whose data is missing are skipped (logged)."""
+def check_sweeps(whats: list[str]) -> None:
+    """ValueError unless `whats` names at least one sweep and only known ones."""
+    if not whats:
+        raise ValueError(f"the list of sweeps is empty (known: {', '.join(SWEEPS)})")
     for w in whats:
         if w not in SWEEPS:
             raise ValueError(f"unknown sweep {w!r} (known: {', '.join(SWEEPS)})")
+
+
+def plan(whats: list[str], config_name: str | None, sets: Sets, mesh: Mesh, camera: Camera,
+         log: Callable[[str], None]) -> list[Point]:
+    """The points of the sweeps `whats`; the scenes whose data is missing are skipped (logged)."""
+    check_sweeps(whats)
     base = load_config(config_name, sets)
     points = []
     for w in whats:

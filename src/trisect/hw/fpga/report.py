@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from trisect.errors import UserError
+from trisect.hw import results
 from trisect.hw.fpga import device, store
 from trisect.outputs import write_text
 
@@ -81,6 +83,14 @@ def markdown(data: dict) -> str:
 
 
 def write_markdown(directory: Path) -> Path:
-    path = directory / MD_FILE
-    write_text(path, markdown(store.load(directory)))
+    """fpga.md from fpga.json in `directory`; a UserError naming the file when it is of another
+    schema or has a malformed entry."""
+    path, src = directory / MD_FILE, directory / store.FPGA_FILE
+    raw = results.load(store.FPGA_FILE, directory)
+    if raw and raw.get("schema") != store.FPGA_SCHEMA:
+        raise UserError(f"{src} has schema {raw.get('schema')!r}, not {store.FPGA_SCHEMA}: delete it and "
+                        "rerun `trisect fpga`")
+    with results.reading(src):
+        text = markdown(raw)
+    write_text(path, text)
     return path
