@@ -251,6 +251,8 @@ def test_selection_errors_say_what_is_wrong(tmp_path, capsys, argv, expect):
     ["bench", "paper", "--repeat", "0"], ["bench", "fp", "--pairs", "1.5"], ["bench", "fp", "--pairs", "nan"],
     ["bench", "fp", "--seed", "\uff11"], ["render", "--width", "\uff11\uff10"], ["render", "--threads", "\u00b2"],
     ["sim", "--clock-mhz", "nan"], ["sweep", "--max-cycles", "inf"],
+    ["fpga", "--seeds", "\uff11"], ["synth", "--jobs", "\uff12"], ["bench", "embree", "--repeat", "\u00b3"],
+    ["fpga", "postsim", "--vectors", "1_0"], ["synth", "gatesim", "--seed", " 1"],
 ])
 def test_numeric_options_refuse_nan_inf_and_non_ascii_digits(argv, capsys):
     with pytest.raises(SystemExit) as exc:
@@ -288,6 +290,7 @@ def test_setting_without_rtl_parameter_is_simulator_only(tmp_path, capsys):
     ({"synth.json": json.dumps({"schema": 2, "sky130hd": {"iu": {}}}).encode()}, "KeyError: 'area_um2'"),
     ({"iu_depth.json": json.dumps({"points": [{"add_stages": 1}]}).encode()}, "iu_depth.json: a malformed entry"),
     ({"gatesim.json": json.dumps({"runs": [5]}).encode()}, "gatesim.json: a malformed entry"),
+    ({"synth.json": json.dumps({"schema": 2, "sky130hd": 5}).encode()}, "section 'sky130hd' is a JSON int"),
 ])
 def test_synth_report_of_malformed_results(tmp_path, capsys, files, expect):
     """synth report: a results file that is not a JSON object, or an entry it cannot render, is

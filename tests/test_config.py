@@ -374,6 +374,7 @@ def test_named_configs_ship_as_package_data():
     ("[sim\nthreads = 4\n", "not valid TOML"),
     ("[sim]\nthreads = " + "9" * 5000 + "\n", "bad.toml"),
     ("[sim]\nthreads = " + "[" * 5000 + "]" * 5000 + "\n", "bad.toml: arrays or tables nested too deeply"),
+    ("[sim]\nthreads = " + "9" * 5000 + "\n", "bad.toml: not a configuration file: Exceeds the limit"),
     ("[sim]\nthreads = 8.0\n", "got 8.0"),
 ])
 def test_bad_config_files(tmp_path, text, message):
@@ -381,7 +382,7 @@ def test_bad_config_files(tmp_path, text, message):
     p.write_text(text)
     with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("+", r"\+")) as exc:
         config.load_config(str(p))
-    assert "\n" not in str(exc.value)
+    assert "\n" not in str(exc.value) and "sys.set_int_max_str_digits" not in str(exc.value)
 
 
 def test_unreadable_config_files(tmp_path):

@@ -540,10 +540,14 @@ def test_scene_coordinate_range(scale, error):
         assert h.hit[0] and np.isclose(h.t[0], 0.5 * scale, rtol=1e-6)
 
 
-def test_eye_and_origins_range():
+def test_eye_and_origins_range(capsys):
     s = Scene(np.eye(3), [[0, 1, 2]])
-    with pytest.raises(SceneError, match="camera eye.*working range.*move the camera closer"):
-        s.render(Camera((2e12, 0, 0), (0, 0, 0), (0, 0, 1)), 4, 4)
+    # the eye is checked where a camera is made, so for every renderer (render, sim, rtl frame)
+    with pytest.raises(CameraError, match="camera eye.*working range.*move the camera closer"):
+        Camera((2e12, 0, 0), (0, 0, 0), (0, 0, 1))
+    assert cli.main(["render", "--eye", "2e12,0,0", "--target", "0,0,0", "--width", "4", "--height", "4",
+                     "-o", "never-written.png"]) == 2
+    assert "working range" in capsys.readouterr().err
     for o in ([1e13, 0, 0], [np.inf, 0, 0]):
         with pytest.raises(SceneError, match="origins.*working range"):
             s.intersect([[0.2, 0.2, 1], o], [[0, 0, -1], [1, 0, 0]])

@@ -141,7 +141,7 @@ def _read(src: Traversable | Path, where: str) -> dict:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{where}: not valid TOML: {exc}") from None
     except ValueError as exc:  # e.g. an integer with more digits than Python converts
-        raise ConfigError(f"{where}: {exc}") from None
+        raise ConfigError(f"{where}: not a configuration file: {str(exc).split(';')[0]}") from None
     except RecursionError:  # tomllib recurses into each nested array or inline table
         raise ConfigError(f"{where}: arrays or tables nested too deeply: not a configuration file") from None
 

@@ -13,7 +13,7 @@ import os
 from trisect.errors import UserError
 
 __all__ = ["LimitError", "DEFAULT_MAX_MESH_MB", "MAX_MESH_ENV", "DEFAULT_MAX_FRAME_MB", "MAX_FRAME_ENV",
-           "max_mesh_bytes", "max_frame_bytes", "check_frame"]
+           "max_mesh_bytes", "max_frame_bytes", "check_frame", "COORD_MIN", "COORD_MAX"]
 
 # The largest shipped mesh (conference) is 12.4 MB of OBJ text; 1 GiB holds about 25 million
 # triangles of OBJ.
@@ -22,6 +22,16 @@ MAX_MESH_ENV = "TRISECT_MAX_MESH_MB"
 # 4 GiB: a 8192 x 8192 frame with its shading and PNG fits, 16384 x 16384 does not.
 DEFAULT_MAX_FRAME_MB = 4096
 MAX_FRAME_ENV = "TRISECT_MAX_FRAME_MB"
+
+# The working range of the binary32 hit test, as the largest |coordinate| R of the vertices
+# (and of the camera eye or ray origins). Its largest product, (T x E1) . E2, is at most
+# (2 sqrt(3) R)^3 (an edge or eye-to-vertex vector is at most the diagonal of [-R, R]^3):
+# 4.2e37 at R = 1e12, under FLT_MAX = 3.4e38, which it passes near R = 2e12 (t' = inf: the hit
+# is lost). Below R = 1e-7 that product for a triangle at the scene's float32 resolution
+# (edges ~ R * 2^-24) falls under FLT_MIN = 1.2e-38 and is flushed to zero (a wrong t), and
+# subnormal coordinates read as zero. R = 0 (every triangle degenerate) is accepted.
+COORD_MAX = 1e12
+COORD_MIN = 1e-7
 
 
 class LimitError(UserError, ValueError):

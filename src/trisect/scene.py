@@ -4,7 +4,7 @@ with the bit-accurate arithmetic; `Hits` and `Frame` are its results.
 Mesh files are read by trisect.mesh_io (OBJ, PLY, gzip), cameras are trisect.camera.
 Degenerate (zero-area) triangles are kept: the intersection test never hits them (det = 0);
 they are counted in `Scene.degenerate_triangles`. Coordinates must lie in the hit test's working
-range (COORD_MIN, COORD_MAX below, docs/scenes.md "Coordinate range").
+range (trisect.limits.COORD_MIN, COORD_MAX; docs/scenes.md "Coordinate range").
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import numpy.typing as npt
 from trisect import _core
 from trisect._config import CONFIG
 from trisect.camera import Camera, check_image_size
-from trisect.limits import check_frame
+from trisect.limits import COORD_MAX, COORD_MIN, check_frame
 from trisect.mesh import MAX_TRIANGLES, Mesh, SceneError
 from trisect.mesh_io import load_mesh
 
@@ -32,15 +32,6 @@ FRAME_BYTES_PER_PIXEL = 21
 MAX_THREADS = 4096  # as cpp/python/bind_scene.cpp checks
 # Degenerate-triangle count: faces per pass (keeps the float64 temporaries bounded).
 _DEGENERATE_BATCH = 1 << 20
-# The working range of the binary32 hit test, as the largest |coordinate| R of the vertices
-# (and of the camera eye or ray origins). Its largest product, (T x E1) . E2, is at most
-# (2 sqrt(3) R)^3 (an edge or eye-to-vertex vector is at most the diagonal of [-R, R]^3):
-# 4.2e37 at R = 1e12, under FLT_MAX = 3.4e38, which it passes near R = 2e12 (t' = inf: the hit
-# is lost). Below R = 1e-7 that product for a triangle at the scene's float32 resolution
-# (edges ~ R * 2^-24) falls under FLT_MIN = 1.2e-38 and is flushed to zero (a wrong t), and
-# subnormal coordinates read as zero. R = 0 (every triangle degenerate) is accepted.
-COORD_MAX = 1e12
-COORD_MIN = 1e-7
 _FLT_TINY = float(np.finfo(np.float32).tiny)
 
 
@@ -316,10 +307,6 @@ class Scene:
             raise SceneError(f"camera: expected a trisect.Camera, got {type(camera).__name__}")
         width, height = check_image_size(width, height)
         check_frame(width, height, FRAME_BYTES_PER_PIXEL)
-        r = _largest(np.asarray(camera.eye, dtype=np.float32))
-        if r > COORD_MAX:
-            raise _out_of_range(f"camera eye {tuple(float(c) for c in camera.eye)}", r,
-                                "move the camera closer or rescale the scene")
         threads = _threads(threads)
         if progress is not None and not callable(progress):
             raise SceneError(f"progress must be a callable or None, got {type(progress).__name__}")

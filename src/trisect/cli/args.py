@@ -48,6 +48,11 @@ def _parse(text: str, kind, what: str):
         raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
 
 
+def integer(text: str) -> int:
+    """An argparse type: an ASCII decimal integer (the command checks its range)."""
+    return _parse(text, decimal_int, "an integer")
+
+
 def int_in(lo: int, hi: int):
     """An argparse type: an integer in lo..hi."""
     def parse(text: str) -> int:
@@ -88,7 +93,7 @@ def float_in(lo: float, hi: float):
 def add_flow_options(p: argparse.ArgumentParser, build: str, jobs_help: str, points: str) -> None:
     """--jobs, --out and --build-dir of the hardware flows (results into the package's data),
     and --ray / --address for their independent `points`."""
-    p.add_argument("--jobs", type=int, default=1, help=f"{jobs_help} (default 1)")
+    p.add_argument("--jobs", type=integer, default=1, help=f"{jobs_help} (default 1)")
     p.add_argument("--out", help="results directory (default: the package's, "
                    "src/trisect/data/results in a checkout)")
     p.add_argument("--build-dir", help=f"work directory (default <repo>/build/{build})")
@@ -97,8 +102,8 @@ def add_flow_options(p: argparse.ArgumentParser, build: str, jobs_help: str, poi
 
 def add_netlist_run_options(p: argparse.ArgumentParser, mode: str) -> None:
     """--vectors and --seed of a harness run against a synthesized netlist."""
-    p.add_argument("--vectors", type=int, default=100_000, help=f"{mode}: random vectors (default 100000)")
-    p.add_argument("--seed", type=int, default=1, help=f"{mode}: random seed (default 1)")
+    p.add_argument("--vectors", type=integer, default=100_000, help=f"{mode}: random vectors (default 100000)")
+    p.add_argument("--seed", type=integer, default=1, help=f"{mode}: random seed (default 1)")
 
 
 def add_cluster_options(p: argparse.ArgumentParser, what: str) -> None:

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from trisect._config import CONFIG
 from trisect.bench import embree, fp, paper, ray_sweep
-from trisect.cli.args import add_command, image_size, int_in, positive_float, thread_count
+from trisect.cli.args import add_command, image_size, int_in, integer, positive_float, thread_count
 from trisect.cli.sim import (
     BUDGET_HELP,
     add_estimate_option,
@@ -158,7 +158,7 @@ def register(sub) -> None:
     e = add_command(bench, "embree", "agreement with Embree on the six scenes; build and render time ratios",
                     embree.__doc__)
     e.add_argument("scenes", nargs="*", default=list(embree.BENCH_SCENES), help="manifest scenes (default: all six)")
-    e.add_argument("--repeat", type=int, default=embree.MIN_REPEAT,
+    e.add_argument("--repeat", type=integer, default=embree.MIN_REPEAT,
                    help=f"runs per timing; the median is reported (>= {embree.MIN_REPEAT})")
     e.add_argument("--width", type=image_size, default=CONFIG["render"]["width"])
     e.add_argument("--height", type=image_size, default=CONFIG["render"]["height"])

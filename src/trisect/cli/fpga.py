@@ -17,7 +17,7 @@ import datetime as _dt
 import time
 from pathlib import Path
 
-from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options
+from trisect.cli.args import add_command, add_flow_options, add_netlist_run_options, integer
 from trisect.errors import EXIT_FAILURE, EXIT_OK, UserError
 from trisect.parallel import backend
 from trisect.hw import doc_figures, results, sources
@@ -131,7 +131,7 @@ def register(sub) -> None:
     p = add_command(sub, "fpga", "place and route on a Lattice ECP5-85 (Yosys + nextpnr)", __doc__,
                     EPILOG, modes=MODES)
     p.add_argument("--designs", help="comma-separated designs (default: the configured IU and tu)")
-    p.add_argument("--seeds", type=int, default=3, help="placer seeds 1..N (default 3)")
+    p.add_argument("--seeds", type=integer, default=3, help="placer seeds 1..N (default 3)")
     p.add_argument("--freq-mhz", type=float, default=device.DEFAULT_FREQ_MHZ,
                    help=f"clock constraint for nextpnr (default {device.DEFAULT_FREQ_MHZ:g})")
     p.add_argument("--no-bitstream", action="store_true", help="skip ecppack")

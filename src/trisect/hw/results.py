@@ -101,8 +101,13 @@ def check_results_dir(directory: Path, names: tuple[str, ...] = FILES) -> None:
 
 
 def library_keys(data: dict) -> list[str]:
-    """The library sections of synth.json, the design library first."""
-    libs = [k for k in data if isinstance(data[k], dict) and k not in ("meta",)]
+    """The library sections of synth.json, the design library first; a UserError for a section
+    that is not an object of entries (a report of it would silently leave it out)."""
+    libs = [k for k in data if k not in ("meta", "schema")]
+    bad = [k for k in libs if not isinstance(data[k], dict)]
+    if bad:
+        raise UserError(f"synth.json: section {bad[0]!r} is a JSON {type(data[bad[0]]).__name__}, not an object of "
+                        f"entries; delete it and rerun the command that wrote it (`{WRITTEN_BY['synth.json']}`)")
     return sorted(libs, key=lambda k: (k != "sky130hd", k != "sg13g2", k))
 
 
