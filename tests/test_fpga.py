@@ -240,6 +240,8 @@ def test_a_design_that_does_not_fit_is_packed_not_placed(tmp_path):
     table = doc_figures.fpga_table(store.load(tmp_path))
     assert "**does not fit** (LUT4, MULT18X18D over 100 %)" in table and "`rtu` " not in table.split("Per seed")[1]
     assert "fpga-unit" in doc_figures.regions(tmp_path)["docs/fpga.md"]
+    report.write_markdown(tmp_path)  # and the picture of the blocks against the device
+    assert (tmp_path / report.UNIT_PNG).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.mark.parametrize("text, message", [

@@ -179,7 +179,7 @@ def _unit_sentence(table: dict) -> str:
 
 def targets(table: dict) -> list[dict]:
     """Issue 12's FPGA targets on the best routed depth: clock >= the RPU's, conference >= 2x its fps,
-    the whole unit fitting (not measured: the unit is not placed)."""
+    the whole unit fitting (its packed utilization from fpga.json, else not measured)."""
     if not table["rows"]:
         return [{"target": "ECP5 clock and conference fps", "measured": "n/a", "goal": f">= {TARGET_MHZ:g} MHz, "
                  f">= {TARGET_FPS:g} fps", "met": None, "note": table["missing"]}]
@@ -189,7 +189,8 @@ def targets(table: dict) -> list[dict]:
         {"target": "ECP5 routed clock", "measured": f"{best['clock_mhz']:.1f} MHz", "goal": f">= {TARGET_MHZ:g} MHz",
          "met": best["clock_mhz"] >= TARGET_MHZ,
          "note": f"depth {best['depth']}, limited by the {best['limited_by']}; IU and TU routed each alone, "
-                 "the rest of the unit not placed"},
+                 + ("the whole unit does not fit, so it has no routed clock" if u and u["measured"] and not u["fits"]
+                    else "the rest of the unit not placed")},
         {"target": "ECP5 conference fps", "measured": f"{best['fps']:.2f}", "goal": f">= {TARGET_FPS:g} (2x the RPU)",
          "met": None if best["fps_vs_rpu"] is None else best["fps"] >= TARGET_FPS,
          "note": (f"{best['fps_vs_rpu']:.2f}x the RPU's {RPU['fps']} fps" if best["fps_vs_rpu"] is not None else

@@ -7,9 +7,11 @@ from pathlib import Path
 from trisect.errors import UserError
 from trisect.hw import results
 from trisect.hw.fpga import device, store
-from trisect.outputs import write_text
+from trisect.outputs import atomic_path, write_text
 
 MD_FILE = "fpga.md"
+UNIT_PNG = "fpga_unit.png"  # the whole unit's blocks against the device (when fpga.json has it)
+UNIT = "rtu"
 
 
 def _util(u: dict, k: str) -> str:
@@ -82,6 +84,43 @@ def markdown(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plot_unit_blocks(e: dict, png: Path) -> None:
+    """Each block's share of the device's LUT4 sites and multipliers, stacked, against the
+    device (100 %): how far the whole unit is from fitting, and which blocks make it so."""
+    from trisect.hw.synth.plots import _pyplot
+
+    plt = _pyplot()
+    rows = store.block_usage(e)
+    res = (("LUT4 sites", "lut4_sites", "LUT4"), ("MULT18X18D", "mult18", "MULT18X18D"))
+    fig, ax = plt.subplots(figsize=(9, 2.8))
+    colors = plt.get_cmap("tab20").colors
+    big = [r["block"] for r in rows if max(100 * r[k] / e["utilization"][u]["available"] for _, k, u in res) >= 5]
+    for y, (label, key, util) in enumerate(res):
+        avail, left = e["utilization"][util]["available"], 0.0
+        parts = [(b, sum(r[key] for r in rows if r["block"] == b)) for b in big]
+        parts.append(("other blocks", sum(r[key] for r in rows if r["block"] not in big)))
+        for i, (b, n) in enumerate(parts):
+            w = 100 * n / avail
+            ax.barh(y, w, left=left, color=colors[i % len(colors)], edgecolor="white", lw=0.5,
+                    label=b if y == 0 else None)
+            if w >= 4 * len(b):  # room for the name
+                ax.text(left + w / 2, y, b.removeprefix("u_"), ha="center", va="center", fontsize=7)
+            left += w
+        ax.text(left + 3, y, f"{left:.0f} %", va="center", fontsize=8)
+    ax.axvline(100, color="black", lw=1.2)
+    ax.text(101, 1.45, "the device (100 %)", fontsize=7)
+    ax.set_yticks(range(len(res)), [label for label, _, _ in res])
+    ax.set_xlabel(f"% of the {device.DEVICE} (Yosys' cells per block; packed: LUT4 "
+                  f"{e['utilization']['LUT4']['percent']:.0f} %, MULT18X18D {e['utilization']['MULT18X18D']['percent']:.0f} %)")
+    ax.invert_yaxis()
+    ax.legend(fontsize=7, ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.32), frameon=False)
+    ax.set_title(f"the whole unit ({e['name']}) on the ECP5-85, by block", fontsize=9)
+    fig.tight_layout()
+    with atomic_path(png) as tmp:
+        fig.savefig(tmp, dpi=110, format="png", bbox_inches="tight")
+    plt.close(fig)
+
+
 def write_markdown(directory: Path) -> Path:
     """fpga.md from fpga.json in `directory`; a UserError naming the file when it is of another
     schema or has a malformed entry."""
@@ -92,5 +131,8 @@ def write_markdown(directory: Path) -> Path:
                         "rerun `trisect fpga`")
     with results.reading(src):
         text = markdown(raw)
+        unit = raw.get("entries", {}).get(UNIT)
+        if unit and store.block_usage(unit):
+            plot_unit_blocks(unit, directory / UNIT_PNG)
     write_text(path, text)
     return path
