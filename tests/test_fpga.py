@@ -87,7 +87,27 @@ def test_design_names():
     assert parse_designs("tu_step,fp_mul") == ["tu", "fp_mul"]
     assert fpga_design("tu").top == TU_TOP and fpga_design(default_designs()[0]).top == IU_TOP
     assert fpga_design("rtu").top == RTU_TOP and parse_designs("rtu,tu") == ["rtu", "tu"]
-    assert "rtu" not in parse_designs("all")  # the whole unit is an hour's synthesis: named, not implied
+    assert "rtu" not in parse_designs("all")  # the whole unit is half an hour's synthesis: named, not implied
+
+
+def test_unit_names_with_other_configuration_values():
+    """rtu_<Param><n>...: the unit at other configuration values, named as `trisect synth unit`
+    names its variants, each value checked as the configuration checks it."""
+    from trisect.config import load_config
+    from trisect.sim.hardware import unit_params
+
+    d = fpga_design("rtu_CacheIndexMshrs1_CacheNodeMshrs1_CacheVertexMshrs1")
+    assert d.top == RTU_TOP and all(d.params[f"Cache{c}Mshrs"] == 1 for c in ("Node", "Index", "Vertex"))
+    assert d.params == store.rtl_params(RTU_TOP, unit_params(load_config("mshr1")))  # what bench paper looks up
+    assert fpga_design("rtu_IuCull0").params["IuCull"] == 0
+    assert store.command_for(RTU_TOP, d.params) == f"trisect fpga --designs {d.name}"
+    for bad, message in [("rtu_CacheNodeMshrs1_CacheIndexMshrs1", "is spelled 'rtu_CacheIndexMshrs1_CacheNodeMshrs1'"),
+                         ("rtu_SimThreads8", "is spelled 'rtu'"),
+                         ("rtu_CacheNodeMshrs0", "cache.node.mshrs = 0 is out of range"),
+                         ("rtu_LeafSlots2", "not a unit parameter of the configuration"),
+                         ("rtu_", "not a unit parameter"), ("rtu_CacheNodeMshrs\uff11", "not a unit parameter")]:
+        with pytest.raises(UserError, match=re.escape(message)):
+            fpga_design(bad)
     with pytest.raises(UserError, match="unknown FPGA design"):
         parse_designs("iu_fold3_cull0")
 

@@ -540,18 +540,26 @@ def test_scene_coordinate_range(scale, error):
         assert h.hit[0] and np.isclose(h.t[0], 0.5 * scale, rtol=1e-6)
 
 
-def test_eye_and_origins_range(capsys):
+def test_eye_and_origins_range(capsys, tmp_path):
     s = Scene(np.eye(3), [[0, 1, 2]])
     # the eye is checked where a camera is made, so for every renderer (render, sim, rtl frame)
-    with pytest.raises(CameraError, match="camera eye.*working range.*move the camera closer"):
-        Camera((2e12, 0, 0), (0, 0, 0), (0, 0, 1))
-    assert cli.main(["render", "--eye", "2e12,0,0", "--target", "0,0,0", "--width", "4", "--height", "4",
+    with pytest.raises(CameraError, match="camera eye.*working range.*1e\\+13.*move the camera closer"):
+        Camera((2e13, 0, 0), (0, 0, 0), (0, 0, 1))
+    assert cli.main(["render", "--eye", "2e13,0,0", "--target", "0,0,0", "--width", "4", "--height", "4",
                      "-o", "never-written.png"]) == 2
     assert "working range" in capsys.readouterr().err
-    for o in ([1e13, 0, 0], [np.inf, 0, 0]):
+    for o in ([2e13, 0, 0], [np.inf, 0, 0]):
         with pytest.raises(SceneError, match="origins.*working range"):
             s.intersect([[0.2, 0.2, 1], o], [[0, 0, -1], [1, 0, 0]])
     assert not s.intersect([[np.nan, 0, 0]], [[1, 0, 0]]).hit[0]      # NaN: never hits, as before
+    # the largest scene, seen from the farthest eye, and framed by the automatic camera, still hits
+    big = Scene(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]]) * 1e12, [[0, 1, 2]])
+    far = big.intersect([[2.5e11, 2.5e11, 1e13]], [[0, 0, -1]])
+    assert far.hit[0] and np.isclose(far.t[0], 1e13, rtol=1e-6)
+    mesh = write(tmp_path, "huge.obj", "v 0 0 0\nv 9e11 0 0\nv 0 9e11 0\nf 1 2 3\n")
+    assert cli.main(["render", mesh, "--width", "16", "--height", "12", "-o", str(tmp_path / "huge.png"),
+                     "--stats", str(tmp_path / "huge.json")]) == 0
+    assert json.loads((tmp_path / "huge.json").read_text())["hits"] > 0
 
 
 def test_degenerate_count_as_the_hardware_sees_it(tmp_path):

@@ -411,21 +411,24 @@ def test_cli_sim(tmp_path, capsys):
     ("cache.node.banks", 16, "cache.node.banks > its 8 sets (a bank holds whole sets)"),
     ("sim.stack_entries", 3, "sim.stack_entries not a power of two"),
     ("sim.stack_entries", 6, "sim.stack_entries not a power of two"),
+    ("sim.threads=1 sim.packet_width", 1, "one ray in flight in all (sim.threads x rays per packet = 1; the "
+     "scheduler's ray-state stores have a word per ray and need two)"),
 ])
 def test_geometries_the_rtl_does_not_elaborate_are_simulator_only(setting, value, why):
     """The limits of the RTL's blocks past what the simulator validates (trisect_cache,
     trisect_sched, trisect_stack stop at elaboration on them): simulator only, so that
     `trisect rtl frame` refuses them before a build; the values at the limit stay hardware."""
-    cfg = load_config(sets=parse_set([f"{setting}={value}"]))
+    cfg = load_config(sets=parse_set(f"{setting}={value}".split()))
     assert simulator_only(cfg) == [f"{why} (not in the RTL unit)"]
 
 
 @pytest.mark.parametrize("setting, value", [
     ("cache.node.line_bytes", 128), ("cache.index.line_bytes", 32), ("cache.vertex.banks", 8),
     ("cache.node.banks", 8), ("sim.stack_entries", 8), ("sim.stack_entries", 1),
+    ("sim.threads=1 sim.packet_width", 2), ("sim.threads=2 sim.packet_width", 1), ("sim.threads", 1),
 ])
 def test_geometries_at_the_rtl_limits_stay_hardware(setting, value):
-    assert simulator_only(load_config(sets=parse_set([f"{setting}={value}"]))) == []
+    assert simulator_only(load_config(sets=parse_set(f"{setting}={value}".split()))) == []
 
 
 @pytest.mark.parametrize("argv, setting", [

@@ -48,6 +48,9 @@ std::string unit_engine_unsupported(const SimConfig& cfg) {
   }
   if (cfg.cache.node.line_bytes < 64) return "cache.node.line_bytes < 64 (a BVH node is one line)";
   if (!std::has_single_bit(cfg.sim.stack_entries)) return "sim.stack_entries not a power of two";
+  if (cfg.sim.threads * cfg.packet_rays() < 2)
+    return "one ray in flight in all (sim.threads x rays per packet = 1; the scheduler's ray-state stores "
+           "have a word per ray and need two)";
   return "";
 }
 

@@ -12,7 +12,7 @@ from typing import Sequence
 import numpy as np
 
 from trisect.errors import UserError
-from trisect.limits import COORD_MAX, LimitError, check_frame
+from trisect.limits import EYE_MAX, LimitError, check_frame
 
 __all__ = ["Camera", "CameraError", "MAX_IMAGE_SIDE", "check_image_size", "directions"]
 
@@ -72,10 +72,10 @@ class Camera:
                 raise CameraError(f"camera {name} must be three numbers, got {v!r}") from None
             if len(t) != 3 or not all(math.isfinite(x) for x in t):
                 raise CameraError(f"camera {name} must be three finite numbers, got {v!r}")
-            if name == "eye" and not all(abs(x) <= COORD_MAX for x in t):
+            if name == "eye" and not all(abs(x) <= EYE_MAX for x in t):
                 # the rays' origin: beyond this the hit test's binary32 products overflow
                 raise CameraError(f"camera eye {t} is outside the working range of the binary32 hit test "
-                                  f"(|x| <= {COORD_MAX:g}); move the camera closer or rescale the scene")
+                                  f"(|x| <= {EYE_MAX:g}); move the camera closer or rescale the scene")
             if not all(abs(x) <= _FLOAT32_MAX for x in t):
                 raise CameraError(f"camera {name} must be within the float32 range (|x| <= 3.4e38), got {t}")
             object.__setattr__(self, name, t)

@@ -13,7 +13,7 @@ import os
 from trisect.errors import UserError
 
 __all__ = ["LimitError", "DEFAULT_MAX_MESH_MB", "MAX_MESH_ENV", "DEFAULT_MAX_FRAME_MB", "MAX_FRAME_ENV",
-           "max_mesh_bytes", "max_frame_bytes", "check_frame", "COORD_MIN", "COORD_MAX"]
+           "max_mesh_bytes", "max_frame_bytes", "check_frame", "COORD_MIN", "COORD_MAX", "EYE_MAX"]
 
 # The largest shipped mesh (conference) is 12.4 MB of OBJ text; 1 GiB holds about 25 million
 # triangles of OBJ.
@@ -32,6 +32,10 @@ MAX_FRAME_ENV = "TRISECT_MAX_FRAME_MB"
 # subnormal coordinates read as zero. R = 0 (every triangle degenerate) is accepted.
 COORD_MAX = 1e12
 COORD_MIN = 1e-7
+# The camera eye and ray origins: T = origin - vertex is then at most EYE_MAX + sqrt(3) R, and
+# (1e13 + 1.8e12) * (2 sqrt(3) 1e12)^2 = 1.4e38 < FLT_MAX at the largest R. The automatic
+# camera (4.5 bounding-sphere radii out) of a scene at R = 1e12 sits at about 8e12.
+EYE_MAX = 1e13
 
 
 class LimitError(UserError, ValueError):

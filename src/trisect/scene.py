@@ -19,7 +19,7 @@ import numpy.typing as npt
 from trisect import _core
 from trisect._config import CONFIG
 from trisect.camera import Camera, check_image_size
-from trisect.limits import COORD_MAX, COORD_MIN, check_frame
+from trisect.limits import COORD_MAX, COORD_MIN, EYE_MAX, check_frame
 from trisect.mesh import MAX_TRIANGLES, Mesh, SceneError
 from trisect.mesh_io import load_mesh
 
@@ -264,8 +264,10 @@ class Scene:
         with np.errstate(over="ignore", invalid="ignore"):
             o32 = np.ascontiguousarray(o, dtype=np.float32)
             d32 = np.ascontiguousarray(d, dtype=np.float32)
-        if _largest(o32) > COORD_MAX:
-            raise _out_of_range("origins", _largest(o32), "move the ray origins closer or rescale the scene")
+        if _largest(o32) > EYE_MAX:
+            raise SceneError(f"origins: a coordinate of magnitude {_largest(o32):.3g} is outside the working range "
+                             f"of the binary32 hit test (|x| <= {EYE_MAX:g}); move the ray origins closer or "
+                             "rescale the scene")
         lo = self._ray_param("tmin", tmin, n)
         hi = self._ray_param("tmax", tmax, n)
         threads = _threads(threads)

@@ -56,6 +56,12 @@ def _camel(path: str) -> str:
     return "".join(p.capitalize() for p in path.replace(".", "_").split("_"))
 
 
+def config_path(param: str) -> str | None:
+    """The configuration key whose generated localparam is `param` (CacheNodeMshrs ->
+    cache.node.mshrs), None when no key is."""
+    return next((p for p in DESCRIPTORS if _camel(p) == param), None)
+
+
 def _get(cfg: dict, path: str):
     v = cfg
     for p in path.split("."):

@@ -2,7 +2,8 @@
 trisect._config.IU_CONFIGS), the traversal node step (`tu`) and, as small designs for tests
 and for comparison, the FP units alone (fp_mul, fp_add, fp_rec, fp_cmp), and the whole ray tracing
 unit as configured (`rtu`, trisect_rtu; its storage as behavioural arrays, which synth_ecp5 maps
-onto block RAM or LUT RAM, instead of the ASIC flow's SRAM macros). The designs are the
+onto block RAM or LUT RAM, instead of the ASIC flow's SRAM macros) or with other configuration
+values (`rtu_CacheIndexMshrs1_CacheNodeMshrs1_CacheVertexMshrs1`: `trisect synth unit`'s names). The designs are the
 ASIC flow's (hw.synth.designs): same tops, parameters and names, so also the pipeline depths
 of `trisect synth depth`: iu_fold2_cull1_AddStages3_MulStages3 is that IU at AddStages 3 and
 MulStages 3 (the other depths as configured), tu_step_MulStages4 the node step likewise."""
@@ -12,8 +13,9 @@ import re
 
 from trisect._config import DESCRIPTORS, IU_CONFIGS
 from trisect.errors import UserError
-from trisect.hw.synth.designs import (FP_UNITS, IU_TOP, TU_TOP, Design, configured_iu_name, default_params,
-                                      iu_design, make_design, rtu_design, tu_design)
+from trisect.hw.synth.designs import (FP_UNITS, IU_TOP, RTU_TOP, TU_TOP, Design, configured_iu_name,
+                                      default_params, iu_design, make_design, overrides, rtu_config_params,
+                                      rtu_design, tu_design)
 
 FP_NAMES = {u.removeprefix("trisect_"): u for u in FP_UNITS}
 # the post-synthesis simulation drives a co-simulation harness, which exists for these
@@ -38,7 +40,7 @@ def _stages(name: str, base: str, top: str) -> dict[str, int]:
     """The depth parameters of `name` = base + _<Param><n>..., each within the configuration's range."""
     out: dict[str, int] = {}
     for tok in name[len(base) + 1:].split("_"):
-        m = re.fullmatch(r"([A-Za-z]+)(\d+)", tok)
+        m = re.fullmatch(r"([A-Za-z]+)([0-9]+)", tok)
         if m and m[1] in out:
             raise UserError(f"FPGA design {name!r}: {m[1]} given twice")
         if not m or m[1] not in STAGE_KEYS or m[1] not in default_params(top):
@@ -51,6 +53,33 @@ def _stages(name: str, base: str, top: str) -> dict[str, int]:
     return out
 
 
+def _unit_design(name: str) -> Design:
+    """rtu_<Param><n>...: the whole unit with those top parameters, each a configuration value
+    (its localparam name, e.g. CacheNodeMshrs1 = cache.node.mshrs 1), checked as the
+    configuration checks it; the names `trisect synth unit` gives its variants."""
+    from trisect.config import load_config
+    from trisect.hw.frame import config_path
+
+    sets = []
+    for tok in name[len(UNIT) + 1:].split("_"):
+        m = re.fullmatch(r"([A-Za-z]+)([0-9]+)", tok)
+        path = config_path(m[1]) if m else None
+        if path is None:
+            raise UserError(f"FPGA design {name!r}: {tok!r} is not a unit parameter of the configuration "
+                            f"with its value (e.g. {UNIT}_CacheNodeMshrs1)")
+        section, _, key = path.rpartition(".")
+        sets.append((section, key, bool(int(m[2])) if DESCRIPTORS[path]["type"] == "bool" else int(m[2])))
+    try:
+        cfg = load_config(None, sets)
+    except ValueError as exc:
+        raise UserError(f"FPGA design {name!r}: {exc}") from None
+    d = rtu_design(overrides(RTU_TOP, rtu_config_params(cfg)))
+    if d.name != name:
+        raise UserError(f"FPGA design {name!r} is spelled {d.name!r} (parameters in alphabetical order, "
+                        "configured values left out)")
+    return d
+
+
 def fpga_design(name: str) -> Design:
     if name in IU_CONFIGS:
         return iu_design(name)
@@ -60,6 +89,8 @@ def fpga_design(name: str) -> Design:
         return make_design(FP_NAMES[name], {})
     if name == UNIT:
         return rtu_design()
+    if name.startswith(UNIT + "_"):
+        return _unit_design(name)
     for base, top in [*((c, IU_TOP) for c in IU_CONFIGS), ("tu_step", TU_TOP)]:
         if name.startswith(base + "_"):
             stages = _stages(name, base, top)
@@ -69,7 +100,8 @@ def fpga_design(name: str) -> Design:
                                 "configured values left out)")
             return d
     raise UserError(f"unknown FPGA design {name!r} (choose from {', '.join(design_names())}, or one of the "
-                    "IU configurations or tu_step at other pipeline depths, e.g. iu_fold2_cull1_MulStages3)")
+                    "IU configurations or tu_step at other pipeline depths, e.g. iu_fold2_cull1_MulStages3, "
+                    "or the unit with other configuration values, e.g. rtu_CacheNodeMshrs1)")
 
 
 def parse_designs(text: str) -> list[str]:
