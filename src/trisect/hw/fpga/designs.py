@@ -12,7 +12,9 @@ from __future__ import annotations
 import re
 
 from trisect._config import DESCRIPTORS, IU_CONFIGS
+from trisect.config import load_config
 from trisect.errors import UserError
+from trisect.hw.frame import config_path
 from trisect.hw.synth.designs import (FP_UNITS, IU_TOP, RTU_TOP, TU_TOP, Design, configured_iu_name,
                                       default_params, iu_design, make_design, overrides, rtu_config_params,
                                       rtu_design, tu_design)
@@ -57,9 +59,6 @@ def _unit_design(name: str) -> Design:
     """rtu_<Param><n>...: the whole unit with those top parameters, each a configuration value
     (its localparam name, e.g. CacheNodeMshrs1 = cache.node.mshrs 1), checked as the
     configuration checks it; the names `trisect synth unit` gives its variants."""
-    from trisect.config import load_config
-    from trisect.hw.frame import config_path
-
     sets = []
     for tok in name[len(UNIT) + 1:].split("_"):
         m = re.fullmatch(r"([A-Za-z]+)([0-9]+)", tok)

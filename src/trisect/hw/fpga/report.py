@@ -7,6 +7,7 @@ from pathlib import Path
 from trisect.errors import UserError
 from trisect.hw import results
 from trisect.hw.fpga import device, store
+from trisect.hw.synth.plots import pyplot
 from trisect.outputs import atomic_path, write_text
 
 MD_FILE = "fpga.md"
@@ -87,9 +88,7 @@ def markdown(data: dict) -> str:
 def plot_unit_blocks(e: dict, png: Path) -> None:
     """Each block's share of the device's LUT4 sites and multipliers, stacked, against the
     device (100 %): how far the whole unit is from fitting, and which blocks make it so."""
-    from trisect.hw.synth.plots import _pyplot
-
-    plt = _pyplot()
+    plt = pyplot()
     rows = store.block_usage(e)
     res = (("LUT4 sites", "lut4_sites", "LUT4"), ("MULT18X18D", "mult18", "MULT18X18D"))
     fig, ax = plt.subplots(figsize=(9, 2.8))

@@ -6,7 +6,8 @@ from pathlib import Path
 from trisect.outputs import atomic_path
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend, imported when a plot is drawn (it is slow to import)."""
     import matplotlib  # slow to import: only when a plot is drawn
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -14,7 +15,7 @@ def _pyplot():
 
 
 def plot_depth(depth: dict, png: Path) -> None:
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     pts = depth["points"]
     ax.plot([p["area_um2"] / 1e6 for p in pts], [p["fmax_mhz"] for p in pts], "o")
@@ -43,7 +44,7 @@ def plot_depth(depth: dict, png: Path) -> None:
 
 
 def plot_sweep(sweep: dict, png: Path) -> None:
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
     units = sorted({p["unit"] for p in sweep["points"]})
     for u in units:
