@@ -246,7 +246,7 @@ void bind_sim(nb::module_& m) {
         "The simulator's intersection unit on a timed stream [(offer_cycle, is_cull)]: "
         "[(accept_cycle, result_cycle)].");
   m.def("sim_rtl_unsupported",
-        [](const nb::dict& config) { return sim::unit_engine_unsupported(config_from_dict(config)); },
+        [](const nb::dict& config) { return sim::rtl_unsupported(config_from_dict(config)); },
         nb::arg("config"),
         "Why the RTL unit (and so the simulator's unit engine, which follows it cycle for cycle) does not "
         "implement this configuration, or '' when it does: such a configuration is simulator only.");

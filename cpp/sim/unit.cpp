@@ -48,10 +48,16 @@ std::string unit_engine_unsupported(const SimConfig& cfg) {
   }
   if (cfg.cache.node.line_bytes < 64) return "cache.node.line_bytes < 64 (a BVH node is one line)";
   if (!std::has_single_bit(cfg.sim.stack_entries)) return "sim.stack_entries not a power of two";
-  if (cfg.sim.threads * cfg.packet_rays() < 2)
-    return "one ray in flight in all (sim.threads x rays per packet = 1; the scheduler's ray-state stores "
-           "have a word per ray and need two)";
   return "";
+}
+
+std::string rtl_unsupported(const SimConfig& cfg) {
+  std::string why = unit_engine_unsupported(cfg);
+  // The unit engine models it; trisect_sched stops at elaboration (trisect_sram's Words >= 2).
+  if (why.empty() && cfg.sim.threads * cfg.packet_rays() < 2)
+    why = "one ray in flight in all (sim.threads x rays per packet = 1; the scheduler's ray-state stores "
+          "have a word per ray and need two)";
+  return why;
 }
 
 namespace {

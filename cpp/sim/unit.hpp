@@ -22,6 +22,10 @@ namespace trisect::sim {
 // "" when the unit engine models `cfg`, else why not (a simulator-only option).
 std::string unit_engine_unsupported(const SimConfig& cfg);
 
+// "" when the RTL unit builds `cfg` (the unit engine models it and the RTL elaborates it),
+// else why not.
+std::string rtl_unsupported(const SimConfig& cfg);
+
 // Cycles from CTRL.START being written (the frame harness's count) to the unit's first
 // cycle of the frame (FStart): the control slave's pulse, the pending start, the reset cycle.
 inline constexpr std::uint64_t kFrameStartCycles = 3;
