@@ -56,10 +56,13 @@ def _camel(path: str) -> str:
     return "".join(p.capitalize() for p in path.replace(".", "_").split("_"))
 
 
+_PATHS = {_camel(p): p for p in DESCRIPTORS}  # localparam name -> configuration key
+
+
 def config_path(param: str) -> str | None:
     """The configuration key whose generated localparam is `param` (CacheNodeMshrs ->
     cache.node.mshrs), None when no key is."""
-    return next((p for p in DESCRIPTORS if _camel(p) == param), None)
+    return _PATHS.get(param)
 
 
 def _get(cfg: dict, path: str):
@@ -111,13 +114,12 @@ def unparameterized(cfg: dict, known: Collection[str] | None = None) -> list[str
     if not changed:
         return []
     known = top_parameters() if known is None else known
-    paths = {_camel(p): p for p in DESCRIPTORS}
 
     def show(c: dict, k: str) -> str:
-        v = _get(c, paths[k])
+        v = _get(c, _PATHS[k])
         return str(v).lower() if isinstance(v, bool) else str(v)
 
-    return [f"{paths[k]} = {show(cfg, k)} (the RTL has {show(CONFIG, k)}: no parameter of {TOP})"
+    return [f"{_PATHS[k]} = {show(cfg, k)} (the RTL has {show(CONFIG, k)}: no parameter of {TOP})"
             for k in changed if k not in known]
 
 

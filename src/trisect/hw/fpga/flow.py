@@ -76,16 +76,16 @@ def _yosys_cells(stat_json: Path, top: str) -> dict:
     subs = {m: m.split("$", 1)[1].removeprefix(f"{top}.") for m in mods[top] if m in mods and "$" in m}
     if len(subs) != sum(m in mods for m in mods[top]):
         raise ToolFailed(f"{stat_json}: a sub-block of {top} is not named <module>$<top>.<instance>")
+    def own(cells: dict) -> dict:
+        """A module's own cells: no sub-module instances, no $scopeinfo (names for debug, no logic)."""
+        return dict(sorted((k, v) for k, v in cells.items() if k not in mods and k != "$scopeinfo"))
+
     total: dict[str, int] = {}
     for cells in [mods[top], *(mods[m] for m in subs)]:
-        for k, v in cells.items():
-            if k not in mods and k != "$scopeinfo":  # scopeinfo: names for debug, no logic
-                total[k] = total.get(k, 0) + v
-    out = {"block": dict(sorted(total.items())),
-           "wrapper": dict(sorted((k, v) for k, v in mods[WRAP_TOP].items() if k != top))}
+        for k, v in own(cells).items():
+            total[k] = total.get(k, 0) + v
+    out = {"block": dict(sorted(total.items())), "wrapper": own(mods[WRAP_TOP])}
     if subs:
-        def own(cells: dict) -> dict:
-            return dict(sorted((k, v) for k, v in cells.items() if k not in mods and k != "$scopeinfo"))
         out["sub_blocks"] = {inst: own(mods[m]) for m, inst in sorted(subs.items(), key=lambda kv: kv[1])}
         out["sub_blocks"]["(top level)"] = own(mods[top])
     return out
