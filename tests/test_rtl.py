@@ -116,7 +116,7 @@ def test_lint_clean(name, top, params):
 def test_lint_covers_every_configuration_and_top():
     names = [r[0] for r in lint.lint_runs()]
     assert names == [*IU_CONFIGS, "trisect_tu_step", "trisect_sram", "trisect_cache", "trisect_ctrl_regs",
-                     "trisect_mem_port", "trisect_tu_ctrl", "trisect_raygen", "trisect_result_wr",
+                     "trisect_mem_port", "trisect_tu_ctrl", "trisect_raygen", "trisect_frustum", "trisect_result_wr",
                      "trisect_leaf_fetch", "trisect_stack", "trisect_rtu"]
 
 

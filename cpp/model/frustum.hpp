@@ -11,11 +11,13 @@
 #include <array>
 
 #include "model/intersect.hpp"
+#include "trisect_frustum.hpp"
 
 namespace trisect::model {
 
-// 2^-16: the plane offset's margin relative to the size of the plane's terms.
-inline constexpr bits kFrustumMargin = 0x37800000u;
+// 2^-16: the plane offset's margin relative to the size of the plane's terms (defined with
+// the frustum builder's program, tools/gen_frustum.py, which rtl/trisect_frustum.sv runs).
+inline constexpr bits kFrustumMargin = frustum::kMargin;
 
 // A bound on |coordinate| of the origin and of every box of the scene: the largest magnitude
 // among them (exact: a comparison of the magnitudes' bits). Infinity if any is not finite,

@@ -61,7 +61,7 @@ def register(subparsers) -> None:
     c.set_defaults(func=_cmd_cosim)
     b = sub.add_parser("blocks", help="the unit's blocks (control slave, storage wrapper, cache, memory "
                                       "port, result writer, leaf fetch, ray generator, stack, traversal "
-                                      "control) against their C++ references, the runs docs/unit.md quotes")
+                                      "control, frustum builder) against their C++ references, the runs docs/unit.md quotes")
     b.add_argument("--seed", type=int_in(0, MAX_SEED), default=1)
     b.add_argument("--json", metavar="FILE", help="also write every harness's JSON result, in a list, to FILE")
     b.set_defaults(func=_cmd_blocks)

@@ -1,10 +1,10 @@
 """The co-simulations of the unit's blocks in RTL (docs/unit.md): the control slave
 (docs/registers.md), the storage wrapper, the cache, the leaf fetch and the traversal stack
 (docs/storage.md), the memory port and the result writer (docs/memory.md), the ray generator
-(docs/unit.md) and the traversal control (docs/rtl.md), each harness against its C++
+(docs/unit.md), the traversal control and the frustum builder (docs/rtl.md), each harness against its C++
 reference, with the runs and counts those docs quote. `trisect rtl blocks` runs them all; the
 tests (tests/test_ctrl_regs.py, test_sram_cache.py, test_mem_port.py, test_result_wr.py,
-test_leaf_fetch.py, test_stack.py, test_raygen.py, test_tu_ctrl.py) run the same tables, two
+test_leaf_fetch.py, test_stack.py, test_raygen.py, test_tu_ctrl.py, test_frustum.py) run the same tables, two
 builds per block unless TRISECT_FULL_TESTS=1, with their own checks.
 """
 from __future__ import annotations
@@ -14,6 +14,7 @@ from trisect._config import DESCRIPTORS
 from trisect.config import load_config
 from trisect.hw.caches import CACHE_PARAMS, CACHE_SHORT, configured_caches
 from trisect.hw.ctrl import build_ctrl, run_ctrl
+from trisect.hw.frustum import run_frustum
 from trisect.hw.leaf import run_leaf
 from trisect.hw.raygen import run_raygen
 from trisect.hw.stack import run_stack
@@ -181,7 +182,7 @@ def build_mem(name: str, log=print):
 
 def run_blocks(seed: int = 1, log=print) -> list[cosim.Run]:
     """Every run the block docs quote, in order: control slave, SRAM, cache, memory port, result
-    writer, leaf fetch, ray generator, stack, traversal control."""
+    writer, leaf fetch, ray generator, stack, traversal control, frustum builder."""
     runs = [run_ctrl(build_ctrl(log), seed, CTRL_TRANSACTIONS, log=log)]
     for geo in SRAM_GEOMETRIES:
         exe = build_sram(*geo, log=log)
@@ -207,6 +208,7 @@ def run_blocks(seed: int = 1, log=print) -> list[cosim.Run]:
     runs += run_raygen(seed, log=log)  # ray generator (trisect.hw.raygen.RAYGEN_RUNS)
     runs += run_stack(seed, log=log)  # traversal stack (trisect.hw.stack.GEOMETRIES x RUNS)
     runs += run_tu_ctrl(seed, log=log)  # traversal control (trisect.hw.tu_ctrl.BUILDS x RUNS)
+    runs += run_frustum(seed, log=log)  # frustum builder (trisect.hw.frustum.FRUSTUM_RUNS)
     return runs
 
 

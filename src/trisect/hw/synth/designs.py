@@ -22,6 +22,7 @@ IU_TOP, TU_TOP = "trisect_iu", "trisect_tu_step"
 FP_COSIM_TOP = "trisect_fp_cosim_top"  # the four FP units side by side (verif/fp)
 IU_TARGET, TU_TARGET = "synth_iu", "synth_tu"
 RTU_TOP, RTU_TARGET = "trisect_rtu", "synth_rtu"   # the whole unit, SRAMs as macro black boxes
+FRUSTUM_TARGET = "synth_frustum"                   # the frustum builder (not yet in the unit)
 SIM_TARGETS = {"fp": "sim_fp", IU_TOP: "sim_iu", TU_TOP: "sim_tu"}
 SWEEP_UNITS = {"mul": "trisect_fp_mul", "add": "trisect_fp_add", "rec": "trisect_fp_rec"}
 FP_UNITS = ("trisect_fp_mul", "trisect_fp_add", "trisect_fp_rec", "trisect_fp_cmp")
@@ -252,7 +253,7 @@ def target_for(top: str) -> str:
         return {TU_TOP: TU_TARGET, RTU_TOP: RTU_TARGET}[top]
     # a module is in the file of its name (rtl/README.md); the unit's blocks outside the IU's
     # sources are synthesized with the unit's (their SRAMs as macro black boxes)
-    for target in (IU_TARGET, RTU_TARGET):
+    for target in (IU_TARGET, RTU_TARGET, FRUSTUM_TARGET):
         if any(p.stem == top for p in sources.sources(target)):
             return target
     return IU_TARGET
