@@ -73,7 +73,6 @@ def _plane(k: int) -> list[list[Op]]:
     p = x[3:9]                                     # the cross module's six products
     n = [x[9], x[10], x[0]]                        # normal (before the flip)
     side = x[5]
-    fl = dict(mod="flip")
     return [
         [Op("sub", c1[i], a[i], b[i]) for i in range(3)],
         [Op("mul", a[1], b[2], p[0]), Op("mul", a[2], b[1], p[1]), Op("mul", a[2], b[0], p[2]),
@@ -86,7 +85,7 @@ def _plane(k: int) -> list[list[Op]]:
         [Op("mul", n[i], MID[i], x[4 + i]) for i in range(3)],
         [Op("add", x[4], x[5], x[4]), Op("add", x[4], x[6], side, check="finite_nonzero")],
         # dot = n' . o with n' = n turned towards mid (flip by the sign of side); dist = -dot
-        [Op("mul", n[i], ORIGIN[i], x[2 + i], amod=fl["mod"], flip=side) for i in range(3)],
+        [Op("mul", n[i], ORIGIN[i], x[2 + i], amod="flip", flip=side) for i in range(3)],
         [Op("add", x[2], x[3], x[2]), Op("add", x[2], x[4], x[2])],
         # n_sum = (|n0| + |n1|) + |n2|
         [Op("add", n[0], n[1], x[3], amod="abs", bmod="abs"), Op("add", x[3], n[2], x[3], bmod="abs")],
@@ -120,8 +119,8 @@ def plane_outputs() -> tuple[list[list[int]], list[int], list[int]]:
 
 def check_program(ops: list[Op]) -> None:
     """Every source is written before it is read (inputs and EPS aside), no write to an input
-    or EPS, and each register's value is read only while it holds it (a reuse comes after the
-    previous value's last reader); the outputs hold their final values at the end."""
+    or EPS, every output register is written, and each register's value is read only while it
+    holds it (a reuse comes after the previous value's last reader)."""
     live = {r: "input" for r in [*sum(CORNER, []), *ORIGIN, MAG]}
     for pc, op in enumerate(ops):
         srcs = [op.a, op.b] + ([op.flip] if "flip" in (op.amod, op.bmod) else [])
@@ -144,7 +143,6 @@ def check_program(ops: list[Op]) -> None:
             if s != EPS:
                 last_read[(s, writer[s])] = pc
         writer[op.dst] = pc
-    final = {r for k in range(4) for r in [*n[k], d[k], side[k]]}
     writes: dict[int, list[int]] = {}
     for pc, op in enumerate(ops):
         writes.setdefault(op.dst, []).append(pc)
@@ -152,9 +150,6 @@ def check_program(ops: list[Op]) -> None:
         for w0, w1 in zip(pcs, pcs[1:]):
             if last_read.get((r, w0), w0) > w1:
                 raise ValueError(f"register {r}: the value written at op {w0} is read after op {w1} overwrites it")
-    for r in final:
-        if writes[r][-1] != max(writes[r]):
-            raise ValueError(f"output register {r} is overwritten")
 
 
 def _fields(op: Op) -> tuple[int, ...]:

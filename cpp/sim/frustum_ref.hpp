@@ -37,9 +37,9 @@ bool run(const std::array<model::Vec3, 4>& c, const model::Vec3& o, fp::bits mag
     const fp::bits y = A::store(in.unit == Unit::kMul   ? A::mul(a, b)
                                 : in.unit == Unit::kSub ? A::sub(a, b)
                                                         : A::add(a, b));
-    const bool special = (y & fp::kPosInf) == fp::kPosInf;
-    if ((in.check == Check::kFiniteNonzero && (special || fp::is_zero(y))) ||
-        (in.check == Check::kNotNanInf && special))
+    // packet_frustum's own tests of these values
+    if ((in.check == Check::kFiniteNonzero && !fp::RefArith::is_finite_nonzero(y)) ||
+        (in.check == Check::kNotNanInf && (fp::is_nan(y) || fp::is_inf(y))))
       ok = false;
     r[in.dst] = y;
   }

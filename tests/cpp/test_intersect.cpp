@@ -385,9 +385,8 @@ fp::bits word(fp::SplitMix64& r, double scale) {
   switch (r.next() % 16) {
     case 0: return static_cast<fp::bits>(r.next());
     case 1: {
-      static constexpr fp::bits kSpecial[] = {0x0u,        0x80000000u, 0x7f800000u, 0xff800000u, 0x7fc00000u,
-                                              0x00000001u, 0x807fffffu, 0x00800000u, 0x7f7fffffu, 0xff7fffffu};
-      return kSpecial[r.next() % 10];
+      static const std::vector<fp::bits> kSpecial = fp::special_values();
+      return kSpecial[r.next() % kSpecial.size()];
     }
     default: return f32((uni(r) * 2 - 1) * scale);
   }

@@ -148,13 +148,7 @@ def build_result(name: str, log=print):
 
 def run_result(seed: int = 1, log=print) -> list[cosim.Run]:
     """The result writer's runs (RESULT_RUNS)."""
-    runs, exes = [], {}
-    for k, (name, off, n, opts) in enumerate(RESULT_RUNS):
-        exe = exes.get(name) or exes.setdefault(name, build_result(name, log))
-        what = " ".join(opts) or "defaults"
-        runs.append(cosim.run_harness(exe, ["--seed", seed + off, "--random", n, *opts], f"{exe.name}_{k}",
-                                      f"result writer {name}, {what}", log))
-    return runs
+    return cosim.run_table(RESULT_RUNS, build_result, seed, "result writer", "defaults", log)
 
 
 def build_sram(words: int, width: int, ports: int, mask: int, log=print):

@@ -111,6 +111,19 @@ def run_harness(exe: Path, args: list[str], label: str, title: str, log=print,
     return Run(label, title, rc, result, expected_latency)
 
 
+def run_table(table, build, seed: int, title: str, default: str, log=print) -> list[Run]:
+    """A block's harness runs: `table` is [(build name, seed offset, vectors, options)], each
+    build made once by `build(name, log)`; a run's title is "<title> <build>, <options>"
+    (`default` when it has none)."""
+    runs, exes = [], {}
+    for k, (name, off, n, opts) in enumerate(table):
+        exe = exes.get(name) or exes.setdefault(name, build(name, log))
+        what = " ".join(opts) or default
+        runs.append(run_harness(exe, ["--seed", seed + off, "--random", n, *opts], f"{exe.name}_{k}",
+                                f"{title} {name}, {what}", log))
+    return runs
+
+
 def run_netlist(exe: Path, args: list[str], label: str, title: str) -> tuple[Run, bool]:
     """A harness run against a synthesized netlist (gate-level or FPGA post-synthesis), and
     whether it compared vectors and found no mismatch."""

@@ -34,10 +34,4 @@ def build_frustum(name: str, log=print):
 
 def run_frustum(seed: int = 1, log=print) -> list[cosim.Run]:
     """The frustum builder's runs (FRUSTUM_RUNS)."""
-    runs, exes = [], {}
-    for k, (name, off, n, opts) in enumerate(FRUSTUM_RUNS):
-        exe = exes.get(name) or exes.setdefault(name, build_frustum(name, log))
-        what = " ".join(opts) or "mixed"
-        runs.append(cosim.run_harness(exe, ["--seed", seed + off, "--random", n, *opts], f"{exe.name}_{k}",
-                                      f"frustum builder {name}, {what}", log))
-    return runs
+    return cosim.run_table(FRUSTUM_RUNS, build_frustum, seed, "frustum builder", "mixed", log)

@@ -72,10 +72,4 @@ def build_raygen(name: str, log=print):
 
 def run_raygen(seed: int = 1, log=print) -> list[cosim.Run]:
     """The ray generator's runs (RAYGEN_RUNS)."""
-    runs, exes = [], {}
-    for k, (name, off, n, opts) in enumerate(RAYGEN_RUNS):
-        exe = exes.get(name) or exes.setdefault(name, build_raygen(name, log))
-        what = " ".join(opts) or "mixed"
-        runs.append(cosim.run_harness(exe, ["--seed", seed + off, "--random", n, *opts], f"{exe.name}_{k}",
-                                      f"ray generator {name}, {what}", log))
-    return runs
+    return cosim.run_table(RAYGEN_RUNS, build_raygen, seed, "ray generator", "mixed", log)
