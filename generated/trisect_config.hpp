@@ -48,6 +48,8 @@ inline constexpr std::uint32_t kBvhNodeBytes = 64u;  // two child boxes (2 x 24 
 inline constexpr std::uint32_t kBvhIndexBytes = 12u;  // one triangle: three uint32 vertex indices
 inline constexpr std::uint32_t kBvhVertexBytes = 12u;  // one vertex: three binary32
 inline constexpr std::uint32_t kTraversalStackDepth = 64u;  // logical depth of each thread's traversal stack (>= bvh.max_depth)
+inline constexpr std::uint32_t kRaygenLanes = 3u;  // ray generator lanes: 3 = a ray per cycle (6 mul, 6 add, 3 rec), 1 = a component per cycle
+inline constexpr std::uint32_t kLeafSlots = 4u;  // leaves in flight in the leaf fetch
 inline constexpr std::uint32_t kRenderWidth = 512u;  // default image width
 inline constexpr std::uint32_t kRenderHeight = 384u;  // default image height
 inline constexpr std::uint32_t kRenderTile = 8u;  // primary rays are generated in tile x tile blocks
@@ -65,9 +67,9 @@ inline constexpr double kSimSram2pUm2PerBit = 17.37;  // area model: two-port SR
 inline constexpr std::uint32_t kStorageFlopMaxBits = 16384u;  // arrays of at most this many bits are flip-flops, larger ones OpenRAM macros (synthesis)
 inline constexpr double kDramLatencyNs = 60.0;  // request to first byte
 inline constexpr double kDramBandwidthGbps = 6.4;  // bus cap, 1e9 bytes/s
-inline constexpr CacheParams kCacheNode = {.size_bytes = 4096u, .line_bytes = 64u, .ways = 8u, .banks = 1u, .replacement = Replacement::kLru, .hit_latency = 1u, .mshrs = 8u};
-inline constexpr CacheParams kCacheIndex = {.size_bytes = 1024u, .line_bytes = 32u, .ways = 4u, .banks = 1u, .replacement = Replacement::kLru, .hit_latency = 1u, .mshrs = 8u};
-inline constexpr CacheParams kCacheVertex = {.size_bytes = 1024u, .line_bytes = 32u, .ways = 4u, .banks = 2u, .replacement = Replacement::kLru, .hit_latency = 1u, .mshrs = 8u};
+inline constexpr CacheParams kCacheNode = {.size_bytes = 4096u, .line_bytes = 64u, .ways = 8u, .banks = 1u, .replacement = Replacement::kLru, .hit_latency = 1u, .mshrs = 1u};
+inline constexpr CacheParams kCacheIndex = {.size_bytes = 1024u, .line_bytes = 32u, .ways = 4u, .banks = 1u, .replacement = Replacement::kLru, .hit_latency = 1u, .mshrs = 1u};
+inline constexpr CacheParams kCacheVertex = {.size_bytes = 1024u, .line_bytes = 32u, .ways = 4u, .banks = 2u, .replacement = Replacement::kLru, .hit_latency = 1u, .mshrs = 1u};
 
 // ---- derived quantities (tools/gen_config.py DERIVED) ----
 // Cycles from the IU accepting a request to its result entering the output FIFO (rtl/trisect_iu.sv); the IU latency to out_valid is this + 1. Culling requests travel the same pipeline with the same latency.

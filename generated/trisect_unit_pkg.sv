@@ -7,6 +7,8 @@ package trisect_unit_pkg;
   localparam int unsigned BvhIndexBytes = 12;
   localparam int unsigned BvhVertexBytes = 12;
   localparam int unsigned TraversalStackDepth = 64;
+  localparam int unsigned RaygenLanes = 3;
+  localparam int unsigned LeafSlots = 4;
   localparam int unsigned RenderTile = 8;
   localparam int unsigned SimThreads = 8;
   localparam int unsigned SimPacketWidth = 2;
@@ -20,7 +22,7 @@ package trisect_unit_pkg;
   // CacheNodeReplacement: index into lru, fifo, random
   localparam int unsigned CacheNodeReplacement = 0;
   localparam int unsigned CacheNodeHitLatency = 1;
-  localparam int unsigned CacheNodeMshrs = 8;
+  localparam int unsigned CacheNodeMshrs = 1;
   localparam int unsigned CacheIndexSizeBytes = 1024;
   localparam int unsigned CacheIndexLineBytes = 32;
   localparam int unsigned CacheIndexWays = 4;
@@ -28,7 +30,7 @@ package trisect_unit_pkg;
   // CacheIndexReplacement: index into lru, fifo, random
   localparam int unsigned CacheIndexReplacement = 0;
   localparam int unsigned CacheIndexHitLatency = 1;
-  localparam int unsigned CacheIndexMshrs = 8;
+  localparam int unsigned CacheIndexMshrs = 1;
   localparam int unsigned CacheVertexSizeBytes = 1024;
   localparam int unsigned CacheVertexLineBytes = 32;
   localparam int unsigned CacheVertexWays = 4;
@@ -36,6 +38,6 @@ package trisect_unit_pkg;
   // CacheVertexReplacement: index into lru, fifo, random
   localparam int unsigned CacheVertexReplacement = 0;
   localparam int unsigned CacheVertexHitLatency = 1;
-  localparam int unsigned CacheVertexMshrs = 8;
+  localparam int unsigned CacheVertexMshrs = 1;
 
 endpackage

@@ -132,6 +132,22 @@ module trisect_leaf_fetch #(
     return (32'(p) == 2 * Slots - 1) ? '0 : p + 1'b1;
   endfunction
 
+  // x * 12 as two shifted adds (a constant product: no multiplier, on an FPGA no DSP block)
+  function automatic logic [AddrBits-1:0] times12(input logic [31:0] x);
+    return (AddrBits'(x) << 3) + (AddrBits'(x) << 2);
+  endfunction
+  // [k] = the number of ones among x[0 .. k-1], by a parallel prefix (Kogge-Stone) sum
+  function automatic logic [NCand-1:0][JBits-1:0] prefix_count(input logic [NCand-1:0] x);
+    logic [NCand-1:0][JBits-1:0] s, n;
+    for (int unsigned k = 0; k < NCand; k++) s[k] = (k == 0) ? '0 : JBits'(x[k-1]);
+    for (int unsigned d = 1; d < NCand; d = 2 * d) begin
+      n = s;
+      for (int unsigned k = 0; k < NCand; k++) if (k >= d) n[k] = s[k] + s[k-d];
+      s = n;
+    end
+    return s;
+  endfunction
+
   assign iq_ne = iq_head_q != iq_tail_q;
   assign vq_ne = vq_head_q != vq_tail_q;
   assign cq_ne = cq_head_q != cq_tail_q;
@@ -198,15 +214,19 @@ module trisect_leaf_fetch #(
 
   // The list of the vertex queue head: candidates 2 (3 t + k) + h, h = 1 only if the vertex
   // crosses into a second line; a candidate is a new list entry unless an earlier valid one
-  // has its line; jmap = the entry of its line.
+  // has its line; jmap = the entry of its line: the number of new candidates before the first
+  // valid candidate with its line (itself if none), a prefix count (log depth, not a chain).
   logic [NCand-1:0][VLAddr-1:0] b_line;
   logic [NCand-1:0]    b_valid, b_new;
   logic [NCand-1:0][JBits-1:0] b_jmap;
   logic                b_err;
+  logic [NCand-1:0][NCand-1:0] b_match;              // [c][c2]: c2 < c, valid, same line
+  logic [NCand-1:0][NCand-1:0] b_first;              // the first such c2
+  logic [NCand-1:0][JBits-1:0] b_before;             // new candidates before c
   always_comb begin
     b_err = 1'b0;
     for (int unsigned v = 0; v < NVtx; v++) begin
-      automatic logic [AddrBits-1:0] va = vertex_base_i + AddrBits'(idx_q[vq_h][v]) * AddrBits'(12);
+      automatic logic [AddrBits-1:0] va = vertex_base_i + times12(idx_q[vq_h][v]);
       automatic logic [VOff:0] endoff = (VOff+1)'(va[VOff-1:0]) + (VOff+1)'(11);
       automatic logic live = v < 3 * 32'(cnt_q[vq_h]);
       b_line[2*v]      = va[AddrBits-1:VOff];
@@ -216,26 +236,20 @@ module trisect_leaf_fetch #(
       if (live && idx_q[vq_h][v] >= vertex_count_i) b_err = 1'b1;
     end
     for (int unsigned c = 0; c < NCand; c++) begin
-      automatic logic dup = 1'b0;
-      for (int unsigned c2 = 0; c2 < c; c2++) begin
-        if (b_valid[c2] && b_line[c2] == b_line[c]) dup = 1'b1;
-      end
-      b_new[c] = b_valid[c] && !dup;
-    end
-    for (int unsigned c = 0; c < NCand; c++) begin
-      automatic logic [JBits-1:0] jn = '0;
-      automatic logic found = 1'b0;
-      b_jmap[c] = '0;
+      automatic logic seen = 1'b0;
       for (int unsigned c2 = 0; c2 < NCand; c2++) begin
-        if (c2 < c) begin
-          if (!found && b_valid[c2] && b_line[c2] == b_line[c]) begin
-            found     = 1'b1;
-            b_jmap[c] = jn;
-          end
-          jn = jn + JBits'(b_new[c2]);
-        end
+        b_match[c][c2] = c2 < c && b_valid[c2] && b_line[c2] == b_line[c];
+        b_first[c][c2] = b_match[c][c2] && !seen;
+        seen           = seen || b_match[c][c2];
       end
-      if (!found) b_jmap[c] = jn;
+      b_new[c] = b_valid[c] && b_match[c] == '0;
+    end
+    b_before = prefix_count(b_new);
+    for (int unsigned c = 0; c < NCand; c++) begin
+      b_jmap[c] = (b_match[c] == '0) ? b_before[c] : '0;
+      for (int unsigned c2 = 0; c2 < NCand; c2++) begin
+        if (b_first[c][c2]) b_jmap[c] |= b_before[c2];
+      end
     end
   end
 
@@ -323,7 +337,7 @@ module trisect_leaf_fetch #(
       end
       // word d of vertex v at its address + 4 d: in the vertex's first or second line
       for (int unsigned v = 0; v < NVtx; v++) begin
-        automatic logic [VOff-1:0] vlo = vertex_base_i[VOff-1:0] + VOff'(idx_q[s][v] * 12);
+        automatic logic [VOff-1:0] vlo = vertex_base_i[VOff-1:0] + VOff'(times12(idx_q[s][v]));
         for (int unsigned d = 0; d < 3; d++) begin
           automatic logic [VOff:0] pos = (VOff+1)'(vlo) + (VOff+1)'(4 * d);
           vw_j[s][v][d]   = jmap_q[s][2 * v + 32'(pos[VOff])];
@@ -411,7 +425,7 @@ module trisect_leaf_fetch #(
     if (leaf_acc) begin
       thr_q[free_slot] <= leaf_thread_i;
       cnt_q[free_slot] <= leaf_count_i;
-      a0_q[free_slot]  <= index_base_i + AddrBits'(leaf_first_i) * AddrBits'(12);
+      a0_q[free_slot]  <= index_base_i + times12(32'(leaf_first_i));
     end
     if (load) begin
       err_q[vq_h] <= b_err;

@@ -59,10 +59,9 @@ module trisect_rtu
   parameter int unsigned MemDataWidth          = 256,
   parameter int unsigned MemIdWidth            = 4,
   parameter int unsigned MemAddrWidth          = 32,
-  // Build choices without a configuration key (docs/unit.md): ray-generator lanes (3: a
-  // ray per cycle) and the leaf fetch's leaves in flight.
-  parameter int unsigned RaygenLanes           = 3,
-  parameter int unsigned LeafSlots             = 4,
+  // Ray-generator lanes (3: a ray per cycle) and the leaf fetch's leaves in flight.
+  parameter int unsigned RaygenLanes           = trisect_unit_pkg::RaygenLanes,
+  parameter int unsigned LeafSlots             = trisect_unit_pkg::LeafSlots,
   localparam int unsigned MemStrb              = MemDataWidth / 8
 ) (
   input  logic                    clk_i,

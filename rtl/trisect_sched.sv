@@ -262,6 +262,10 @@ module trisect_sched #(
   // ---------------------------------------------------------------- thread table
   tstate_e [Threads-1:0]                st_q, st_d;
   logic [Threads-1:0][31:0]             ref_q;      // node or leaf being visited
+  // Its node's byte address, registered with it: the adder is not in the node request's path
+  // (the request's address decides the cache's ready in the same cycle). NODE_BASE cannot
+  // change while a frame runs (a write then gets SLVERR), so it is the address of ref_q.
+  logic [Threads-1:0][AddrBits-1:0]     naddr_q;
   logic [Threads-1:0][P-1:0]            mask_q;     // rays taking part in the visit
   logic [Threads-1:0][CountBits-1:0]    cnt_q;      // rays of the packet
   logic [Threads-1:0][PixelBits-1:0]    pix0_q;     // pixel index of ray 0
@@ -345,7 +349,7 @@ module trisect_sched #(
   logic [TidBits-1:0] nq_head;
   logic [AddrBits-1:0] nq_addr;
   logic               nc_acc;
-  assign nq_addr        = node_base_i + AddrBits'({ref_q[nq_head], 6'b0});
+  assign nq_addr        = naddr_q[nq_head];
   assign nc_req_valid_o = nq_valid;
   assign nc_req_addr_o  = nq_valid ? nq_addr : '0;
   assign nc_req_id_o    = nq_head;
@@ -889,6 +893,7 @@ module trisect_sched #(
 
   always_ff @(posedge clk_i) begin
     ref_q     <= ref_d;
+    for (int unsigned t = 0; t < Threads; t++) naddr_q[t] <= node_base_i + AddrBits'({ref_d[t], 6'b0});
     mask_q    <= mask_d;
     cnt_q     <= cnt_d;
     pix0_q    <= pix0_d;

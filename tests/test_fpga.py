@@ -96,12 +96,12 @@ def test_unit_names_with_other_configuration_values():
     from trisect.config import load_config
     from trisect.sim.hardware import unit_params
 
-    d = fpga_design("rtu_CacheIndexMshrs1_CacheNodeMshrs1_CacheVertexMshrs1")
-    assert d.top == RTU_TOP and all(d.params[f"Cache{c}Mshrs"] == 1 for c in ("Node", "Index", "Vertex"))
-    assert d.params == store.rtl_params(RTU_TOP, unit_params(load_config("mshr1")))  # what bench paper looks up
+    d = fpga_design("rtu_CacheIndexMshrs8_CacheNodeMshrs8_CacheVertexMshrs8")
+    assert d.top == RTU_TOP and all(d.params[f"Cache{c}Mshrs"] == 8 for c in ("Node", "Index", "Vertex"))
+    assert d.params == store.rtl_params(RTU_TOP, unit_params(load_config("mshr8")))  # what bench paper looks up
     assert fpga_design("rtu_IuCull0").params["IuCull"] == 0
     assert store.command_for(RTU_TOP, d.params) == f"trisect fpga --designs {d.name}"
-    for bad, message in [("rtu_CacheNodeMshrs1_CacheIndexMshrs1", "is spelled 'rtu_CacheIndexMshrs1_CacheNodeMshrs1'"),
+    for bad, message in [("rtu_CacheNodeMshrs8_CacheIndexMshrs8", "is spelled 'rtu_CacheIndexMshrs8_CacheNodeMshrs8'"),
                          ("rtu_SimThreads8", "is spelled 'rtu'"),
                          ("rtu_CacheNodeMshrs0", "cache.node.mshrs = 0 is out of range"),
                          ("rtu_LeafSlots2", "not a unit parameter of the configuration"),

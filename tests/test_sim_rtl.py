@@ -149,10 +149,10 @@ needs_frame = pytest.mark.skipif(not (ROOT / "rtl" / "trisect_rtu.sv").exists() 
                                  reason="the RTL top rtl/trisect_rtu.sv and its core-file target sim_rtu do not exist")
 
 
-# fold1 and mshr1 (one MSHR, two fill entries per cache) are other builds of the unit (minutes
+# fold1 and mshr8 (eight MSHRs, 16 fill entries per cache) are other builds of the unit (minutes
 # cold each): with TRISECT_FULL_TESTS=1 only.
 CASES = [("default", "default", 32, 24), ("office", "default", 32, 24), ("bunny", "default", 32, 16),
-         *([("default", "fold1", 32, 24), ("default", "mshr1", 32, 24)] if harness_util.FULL else [])]
+         *([("default", "fold1", 32, 24), ("default", "mshr8", 32, 24)] if harness_util.FULL else [])]
 
 
 def _frame_compare(scene_name: str, config: str | None, w: int, h: int):

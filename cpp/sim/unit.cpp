@@ -258,7 +258,7 @@ class Unit {
   static Layout make_layout(const bvh::Bvh& b, const SimConfig& cfg, std::uint32_t w, std::uint32_t h);
   static raygen::Params raygen_params(const SimConfig& cfg) {
     raygen::Params p;
-    p.lanes = 3;
+    p.lanes = cfg::kRaygenLanes;
     p.packet_width = cfg.sim.packet_width;
     p.tile = cfg.render.tile;
     p.add_stages = cfg.iu.add_stages;
@@ -288,7 +288,7 @@ class Unit {
     verif::leaf::LeafParams p;
     p.threads = cfg.sim.threads;
     p.max_leaf = cfg::kBvhMaxLeafSize;
-    p.slots = 4;
+    p.slots = cfg::kLeafSlots;
     p.index_line = cfg.cache.index.line_bytes;
     p.vertex_line = cfg.cache.vertex.line_bytes;
     p.index_base = l.index_base;

@@ -3,7 +3,7 @@ trisect._config.IU_CONFIGS), the traversal node step (`tu`) and, as small design
 and for comparison, the FP units alone (fp_mul, fp_add, fp_rec, fp_cmp), and the whole ray tracing
 unit as configured (`rtu`, trisect_rtu; its storage as behavioural arrays, which synth_ecp5 maps
 onto block RAM or LUT RAM, instead of the ASIC flow's SRAM macros) or with other configuration
-values (`rtu_CacheIndexMshrs1_CacheNodeMshrs1_CacheVertexMshrs1`: `trisect synth unit`'s names). The designs are the
+values (`rtu_CacheIndexMshrs8_CacheNodeMshrs8_CacheVertexMshrs8`: `trisect synth unit`'s names). The designs are the
 ASIC flow's (hw.synth.designs): same tops, parameters and names, so also the pipeline depths
 of `trisect synth depth`: iu_fold2_cull1_AddStages3_MulStages3 is that IU at AddStages 3 and
 MulStages 3 (the other depths as configured), tu_step_MulStages4 the node step likewise."""
@@ -57,7 +57,7 @@ def _stages(name: str, base: str, top: str) -> dict[str, int]:
 
 def _unit_design(name: str) -> Design:
     """rtu_<Param><n>...: the whole unit with those top parameters, each a configuration value
-    (its localparam name, e.g. CacheNodeMshrs1 = cache.node.mshrs 1), checked as the
+    (its localparam name, e.g. CacheNodeMshrs8 = cache.node.mshrs 8), checked as the
     configuration checks it; the names `trisect synth unit` gives its variants."""
     sets = []
     for tok in name[len(UNIT) + 1:].split("_"):
@@ -65,7 +65,7 @@ def _unit_design(name: str) -> Design:
         path = config_path(m[1]) if m else None
         if path is None:
             raise UserError(f"FPGA design {name!r}: {tok!r} is not a unit parameter of the configuration "
-                            f"with its value (e.g. {UNIT}_CacheNodeMshrs1)")
+                            f"with its value (e.g. {UNIT}_CacheNodeMshrs8)")
         section, _, key = path.rpartition(".")
         sets.append((section, key, bool(int(m[2])) if DESCRIPTORS[path]["type"] == "bool" else int(m[2])))
     try:
@@ -100,7 +100,7 @@ def fpga_design(name: str) -> Design:
             return d
     raise UserError(f"unknown FPGA design {name!r} (choose from {', '.join(design_names())}, or one of the "
                     "IU configurations or tu_step at other pipeline depths, e.g. iu_fold2_cull1_MulStages3, "
-                    "or the unit with other configuration values, e.g. rtu_CacheNodeMshrs1)")
+                    "or the unit with other configuration values, e.g. rtu_CacheNodeMshrs8)")
 
 
 def parse_designs(text: str) -> list[str]:
