@@ -48,8 +48,8 @@ inline constexpr std::uint32_t kBvhNodeBytes = 64u;  // two child boxes (2 x 24 
 inline constexpr std::uint32_t kBvhIndexBytes = 12u;  // one triangle: three uint32 vertex indices
 inline constexpr std::uint32_t kBvhVertexBytes = 12u;  // one vertex: three binary32
 inline constexpr std::uint32_t kTraversalStackDepth = 64u;  // logical depth of each thread's traversal stack (>= bvh.max_depth)
-inline constexpr std::uint32_t kRaygenLanes = 3u;  // ray generator lanes: 3 = a ray per cycle (6 mul, 6 add, 3 rec), 1 = a component per cycle
-inline constexpr std::uint32_t kLeafSlots = 4u;  // leaves in flight in the leaf fetch
+inline constexpr std::uint32_t kRaygenLanes = 1u;  // ray generator lanes: 3 = a ray per cycle (6 mul, 6 add, 3 rec), 1 = a component per cycle
+inline constexpr std::uint32_t kLeafSlots = 1u;  // leaves in flight in the leaf fetch
 inline constexpr std::uint32_t kRenderWidth = 512u;  // default image width
 inline constexpr std::uint32_t kRenderHeight = 384u;  // default image height
 inline constexpr std::uint32_t kRenderTile = 8u;  // primary rays are generated in tile x tile blocks

@@ -104,7 +104,8 @@ def test_unit_names_with_other_configuration_values():
     for bad, message in [("rtu_CacheNodeMshrs8_CacheIndexMshrs8", "is spelled 'rtu_CacheIndexMshrs8_CacheNodeMshrs8'"),
                          ("rtu_SimThreads8", "is spelled 'rtu'"),
                          ("rtu_CacheNodeMshrs0", "cache.node.mshrs = 0 is out of range"),
-                         ("rtu_LeafSlots2", "not a unit parameter of the configuration"),
+                         ("rtu_MemIdWidth8", "not a unit parameter of the configuration"),
+                         ("rtu_LeafSlots2", "leaf.slots is fixed when the project is built"),
                          ("rtu_", "not a unit parameter"), ("rtu_CacheNodeMshrs\uff11", "not a unit parameter")]:
         with pytest.raises(UserError, match=re.escape(message)):
             fpga_design(bad)

@@ -27,13 +27,14 @@ def run_json(exe, args, tmp_path, tag):
     return harness_util.run_json(exe, args, tmp_path, tag, harness="leaf_cosim")
 
 
-def assert_clean(res):
+def assert_clean(res, slots):
     assert res["mismatches"] == 0 and res["protocol_errors"] == 0 and res["pass"], res["first_mismatch"]
     assert all(v["model"] == v["rtl"] for v in res["counters"].values()), res["counters"]
     assert res["triangles_checked"] >= res["options"]["random"] > 0
     c = res["counters"]
-    # the stimulus reaches hits, misses, merges and bank conflicts of the vertex cache
-    for k in ("hits", "misses", "merged", "bank_conflicts"):
+    # the stimulus reaches hits, misses, merges and bank conflicts of the vertex cache (a merge
+    # needs two leaves in flight: a leaf's own list has each line once)
+    for k in ("hits", "misses", "bank_conflicts", *(["merged"] if slots > 1 else [])):
         assert c[f"vertex.{k}"]["rtl"] > 0, (k, c)
 
 
@@ -47,7 +48,7 @@ def test_leaf_fetch_matches_its_cycle_model(i, tmp_path):
         opts = [*opts[:opts.index("--reset-every")], "--reset-every", "3000", *opts[opts.index("--reset-every") + 2:]]
     print(f"seed {SEED + i}")
     res = run_json(exe, ["--seed", str(SEED + i), "--random", str(n), *opts], tmp_path, f"{name}{i}")
-    assert_clean(res)
+    assert_clean(res, leaf.builds()[name]["slots"])
     if "--reset-every" in opts:
         assert res["resets"] > 0, res
     if "--bad-ppm" in opts:
@@ -55,8 +56,10 @@ def test_leaf_fetch_matches_its_cycle_model(i, tmp_path):
 
 
 def test_model_bug_is_caught(tmp_path):
-    """The reference without the vertex list's dedup must fail (requests and timing differ)."""
-    exe = build("cfg")
+    """The reference without the vertex list's dedup must fail (requests and timing differ). On
+    the 8-slot build: with one slot the first difference is a leaf request the harness, driven
+    by the reference, then withdraws, and the RTL's handshake assertion stops the run."""
+    exe = build("m15")
     res = run_json(exe, ["--seed", str(SEED), "--random", "3000", "--bug"], tmp_path, "bug")
     assert not res["pass"] and res["ops"]["request"]["mismatches"] > 0, res
 

@@ -59,10 +59,10 @@ CONFIG = {
         'latency': 9,
     },
     'raygen': {
-        'lanes': 3,
+        'lanes': 1,
     },
     'leaf': {
-        'slots': 4,
+        'slots': 1,
     },
     'render': {
         'width': 512,
@@ -121,8 +121,8 @@ DESCRIPTORS = {
     'bvh.vertex_bytes': {'type': 'int', 'default': 12, 'min': None, 'max': None, 'choices': (12,), 'pow2': False, 'unit': 'bytes', 'used_by': ('unit', 'model', 'sim'), 'runtime': False, 'doc': 'one vertex: three binary32', 'derived': None, 'hardware': None},
     'traversal.stack_depth': {'type': 'int', 'default': 64, 'min': 1, 'max': 1024, 'choices': (), 'pow2': False, 'unit': 'entries', 'used_by': ('unit', 'model', 'sim'), 'runtime': True, 'doc': "logical depth of each thread's traversal stack (>= bvh.max_depth)", 'derived': None, 'hardware': None},
     'traversal.latency': {'type': 'int', 'default': 9, 'min': None, 'max': None, 'choices': (), 'pow2': False, 'unit': 'cycles', 'used_by': ('rtl', 'sim', 'python'), 'runtime': False, 'doc': 'cycles of one pipelined node step (slab test on both children)', 'derived': ('tu_latency', ('iu.add_stages', 'iu.mul_stages')), 'hardware': None},
-    'raygen.lanes': {'type': 'int', 'default': 3, 'min': None, 'max': None, 'choices': (1, 3), 'pow2': False, 'unit': '', 'used_by': ('unit', 'sim'), 'runtime': False, 'doc': 'ray generator lanes: 3 = a ray per cycle (6 mul, 6 add, 3 rec), 1 = a component per cycle', 'derived': None, 'hardware': None},
-    'leaf.slots': {'type': 'int', 'default': 4, 'min': 1, 'max': 16, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('unit', 'sim'), 'runtime': False, 'doc': 'leaves in flight in the leaf fetch', 'derived': None, 'hardware': None},
+    'raygen.lanes': {'type': 'int', 'default': 1, 'min': None, 'max': None, 'choices': (1, 3), 'pow2': False, 'unit': '', 'used_by': ('unit', 'sim'), 'runtime': False, 'doc': 'ray generator lanes: 3 = a ray per cycle (6 mul, 6 add, 3 rec), 1 = a component per cycle', 'derived': None, 'hardware': None},
+    'leaf.slots': {'type': 'int', 'default': 1, 'min': 1, 'max': 16, 'choices': (), 'pow2': False, 'unit': '', 'used_by': ('unit', 'sim'), 'runtime': False, 'doc': 'leaves in flight in the leaf fetch', 'derived': None, 'hardware': None},
     'render.width': {'type': 'int', 'default': 512, 'min': 1, 'max': 16384, 'choices': (), 'pow2': False, 'unit': 'pixels', 'used_by': ('python',), 'runtime': False, 'doc': 'default image width', 'derived': None, 'hardware': None},
     'render.height': {'type': 'int', 'default': 384, 'min': 1, 'max': 16384, 'choices': (), 'pow2': False, 'unit': 'pixels', 'used_by': ('python',), 'runtime': False, 'doc': 'default image height', 'derived': None, 'hardware': None},
     'render.tile': {'type': 'int', 'default': 8, 'min': 1, 'max': 256, 'choices': (), 'pow2': False, 'unit': 'pixels', 'used_by': ('unit', 'model', 'sim'), 'runtime': True, 'doc': 'primary rays are generated in tile x tile blocks', 'derived': None, 'hardware': None},

@@ -4,6 +4,7 @@ cpp/sim/leaf_ref.hpp (docs/storage.md "Leaf fetch and triangle buffer"): builds 
 table that `trisect rtl blocks` and tests/test_leaf_fetch.py use."""
 from __future__ import annotations
 
+from trisect._config import CONFIG
 from trisect.hw import cosim, verilator
 from trisect.hw.caches import CACHE_SHORT, configured_caches
 
@@ -20,8 +21,9 @@ def _configured(name: str) -> tuple[int, ...]:
 def builds() -> dict[str, dict]:
     """name -> Threads, MaxLeaf, Slots, DataWidth, index and vertex cache geometry."""
     return {
-        # the configured caches, MaxLeaf 6, 4 slots
-        "cfg": dict(threads=8, max_leaf=6, slots=4, width=256, icache=_configured("index"),
+        # the configured unit: its threads, leaf size, slots and caches
+        "cfg": dict(threads=CONFIG["sim"]["threads"], max_leaf=CONFIG["bvh"]["max_leaf_size"],
+                    slots=CONFIG["leaf"]["slots"], width=256, icache=_configured("index"),
                     vcache=_configured("vertex")),
         # 64-byte lines, random replacement, hit latency 2, 2 MSHRs; 2 slots, 64-bit memory
         "l64": dict(threads=4, max_leaf=6, slots=2, width=64, icache=(64, 2048, 2, 1, 2, 2, 2),
