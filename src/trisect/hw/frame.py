@@ -187,8 +187,8 @@ def build_frame(params: dict[str, int] | None = None, *, trace: bool = False, sv
     """The harness for the unit with -G `params`, cached in build/rtl/frame_<key> (or
     build/rtl/`name`); `trace` adds FST waveforms (--trace-fst). `sv` replaces the target's
     SystemVerilog (a stub, or with `netlist` a gate-level netlist, compiled unoptimized;
-    `ldflags`: the libraries of its blocks). Otherwise optimized (-O3): a frame runs millions
-    of cycles."""
+    `ldflags`: the libraries of its blocks). Otherwise optimized (Verilator -O3, gcc -O2): a
+    frame runs millions of cycles."""
     params = dict(sorted((params or {}).items()))
     if TARGET not in sources.targets() and sv is None:
         raise UserError(f"rtl/trisect.core has no target {TARGET} (the RTL top {TOP} and its file list)")
@@ -200,7 +200,8 @@ def build_frame(params: dict[str, int] | None = None, *, trace: bool = False, sv
     try:
         return verilator.build(name or f"frame_{key}", TARGET, params=params, defines=defines, sv=sv, top=TOP,
                                opt="-O0" if netlist else "-O3", netlist=netlist,
-                               flags=["-Wno-lint", "-Wno-style", *(["--trace-fst", "--trace-structs"] if trace else [])],
+                               flags=["-Wno-lint", "-Wno-style", *(() if netlist else verilator.FAST_MAKEFLAGS),
+                                      *(["--trace-fst", "--trace-structs"] if trace else [])],
                                ldflags=" ".join(f for f in ["-lz" if trace else "", ldflags] if f), log=log)
     except ToolFailed as exc:
         raise ToolFailed(f"verilator build of the frame harness failed: {exc}") from None

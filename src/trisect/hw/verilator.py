@@ -26,6 +26,9 @@ CXXFLAGS = "-std=c++20 -O2 -ffp-contract=off -fno-fast-math"
 CHECK_FLAGS = ("--x-assign", "unique", "--x-initial", "unique", "--assert", "-Wno-fatal")
 # A netlist's C++ compiled without optimization (gcc -O0 compiles it about 4x faster).
 NETLIST_MAKEFLAGS = ("-MAKEFLAGS", "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0")
+# A model that runs millions of cycles: its per-cycle code at gcc -O2 instead of Verilator's
+# -Os (the unit's frame: 1.6x the simulated cycles per second, office 256x192).
+FAST_MAKEFLAGS = ("-MAKEFLAGS", "OPT_FAST=-O2")
 
 
 def build_root() -> Path:
