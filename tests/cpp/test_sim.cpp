@@ -434,15 +434,21 @@ TEST(SimTiming, SingleRayPathFollowsItsMemoryRoundTrips) {
   const sim::SimResult s = sim::simulate_rays(b, {ray}, 1, 1, c);
   ASSERT_TRUE(s.hits[0].hit);
   // The timing is the RTL's (cpp/sim/unit.cpp follows rtl/trisect_rtu.sv cycle for cycle;
-  // tests/test_sim_rtl.py compares whole frames with the Verilator unit). The path has four
-  // dependent memory round trips: the root node's line, the leaf's index line, its vertex
-  // lines (two, requested back to back) and the result record's write response that ends the
-  // frame; so every extra cycle of DRAM latency adds exactly four cycles.
-  sim::SimConfig slow = c;
-  slow.dram.latency_ns = 200.0;   // 20 cycles
-  const sim::SimResult s2 = sim::simulate_rays(b, {ray}, 1, 1, slow);
-  ASSERT_TRUE(s2.hits[0].hit);
-  EXPECT_EQ(s2.cycles - s.cycles, 4u * 10u) << s.stats_json << s2.stats_json;
+  // tests/test_sim_rtl.py compares whole frames with the Verilator unit). The path's dependent
+  // memory round trips: the root node's line, the leaf's index line, its two vertex lines and
+  // the result record's write response that ends the frame. With one MSHR in the vertex cache
+  // the second vertex line waits for the first (five round trips); with two they are requested
+  // back to back (four). So every extra cycle of DRAM latency adds exactly five or four cycles.
+  for (const auto& [mshrs, trips] : {std::pair{1u, 5u}, std::pair{2u, 4u}}) {
+    sim::SimConfig fast = c, slow = c;
+    fast.cache.vertex.mshrs = slow.cache.vertex.mshrs = mshrs;
+    slow.dram.latency_ns = 200.0;   // 20 cycles
+    const sim::SimResult f = sim::simulate_rays(b, {ray}, 1, 1, fast);
+    const sim::SimResult s2 = sim::simulate_rays(b, {ray}, 1, 1, slow);
+    ASSERT_TRUE(f.hits[0].hit);
+    ASSERT_TRUE(s2.hits[0].hit);
+    EXPECT_EQ(s2.cycles - f.cycles, trips * 10u) << mshrs << " MSHRs\n" << f.stats_json << s2.stats_json;
+  }
   // and the one TU step and the one IU test lie on the path: deeper pipelines add their
   // latency once each.
   sim::SimConfig deep = c;
