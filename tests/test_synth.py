@@ -501,7 +501,8 @@ def test_unit_design_takes_the_configured_sizes_and_the_macro_define():
     assert p["CacheNodeSizeBytes"] == cache["node"]["size_bytes"]
     assert p["CacheVertexBanks"] == cache["vertex"]["banks"]
     assert (p["IuFold"], p["IuCull"], p["IuTagBits"]) == (iu["fold"], int(iu["cull"]), iu["tag_bits"])
-    assert p["MemDataWidth"] == 256 and p["RaygenLanes"] == 3  # literals of the top
+    assert p["MemDataWidth"] == 256  # a literal of the top
+    assert (p["RaygenLanes"], p["LeafSlots"]) == (CONFIG["raygen"]["lanes"], CONFIG["leaf"]["slots"])
     small = designs.rtu_design(parse_params(["SimThreads=2", "CacheNodeWays=4"]))
     assert small.name == "rtu_CacheNodeWays4_SimThreads2" and small.params["SimThreads"] == 2
     with pytest.raises(UserError, match="no parameter Fold"):
