@@ -156,14 +156,19 @@ module trisect_rtu
   error_code_e error_code;
   logic [NumCntInputs-1:0][CntIncWidth-1:0] cnt_inc;
 
+  logic rst_n_q;  // rst_ni one cycle late (frame control, below)
+  // The slave's and the memory port's handshake outputs, before the reset gate (below).
+  logic lite_awready, lite_wready, lite_bvalid, lite_arready, lite_rvalid;
+  logic mem_arvalid, mem_rready, mem_awvalid, mem_wvalid, mem_bready;
+
   trisect_ctrl_regs u_ctrl (
-    .clk_i, .rst_ni,
+    .clk_i, .rst_ni(rst_n_q),
     .axi_awaddr_i (s_axil_awaddr_i),  .axi_awprot_i (s_axil_awprot_i), .axi_awvalid_i(s_axil_awvalid_i),
-    .axi_awready_o(s_axil_awready_o), .axi_wdata_i  (s_axil_wdata_i),  .axi_wstrb_i  (s_axil_wstrb_i),
-    .axi_wvalid_i (s_axil_wvalid_i),  .axi_wready_o (s_axil_wready_o), .axi_bresp_o  (s_axil_bresp_o),
-    .axi_bvalid_o (s_axil_bvalid_o),  .axi_bready_i (s_axil_bready_i), .axi_araddr_i (s_axil_araddr_i),
-    .axi_arprot_i (s_axil_arprot_i),  .axi_arvalid_i(s_axil_arvalid_i), .axi_arready_o(s_axil_arready_o),
-    .axi_rdata_o  (s_axil_rdata_o),   .axi_rresp_o  (s_axil_rresp_o),  .axi_rvalid_o (s_axil_rvalid_o),
+    .axi_awready_o(lite_awready), .axi_wdata_i  (s_axil_wdata_i),  .axi_wstrb_i  (s_axil_wstrb_i),
+    .axi_wvalid_i (s_axil_wvalid_i),  .axi_wready_o (lite_wready), .axi_bresp_o  (s_axil_bresp_o),
+    .axi_bvalid_o (lite_bvalid),  .axi_bready_i (s_axil_bready_i), .axi_araddr_i (s_axil_araddr_i),
+    .axi_arprot_i (s_axil_arprot_i),  .axi_arvalid_i(s_axil_arvalid_i), .axi_arready_o(lite_arready),
+    .axi_rdata_o  (s_axil_rdata_o),   .axi_rresp_o  (s_axil_rresp_o),  .axi_rvalid_o (lite_rvalid),
     .axi_rready_i (s_axil_rready_i),
     .cfg_o        (cfg),
     .start_o      (start_pulse),
@@ -179,13 +184,53 @@ module trisect_rtu
   typedef enum logic [2:0] {FIdle, FRstStart, FStart, FRun, FDrain, FDrainWr, FRstIdle} frame_e;
   frame_e frame_q, frame_d;
   logic   pend_q, pend_d;          // START accepted, frame not begun
-  logic   unit_rst_n;              // the blocks behind the slave and the memory port
   logic   mem_error, stack_error, scene_error, sched_idle, mem_idle, stack_idle, leaf_idle;
   logic   res_done, res_idle, res_busy_unused, res_error_unused;
   logic   unit_bad;                // the unit's start checks fail
   error_code_e run_code;
 
-  assign unit_rst_n = rst_ni && frame_q != FRstStart && frame_q != FRstIdle;
+  // The reset, retimed so that every block's reset starts at a flip-flop. rst_n_q is rst_ni one
+  // cycle late: the control slave, the memory port and the frame control reset on it. Each
+  // other block has its own register, loaded one cycle early from frame_d, equal to rst_n_q and
+  // not in FRstStart / FRstIdle. (A gate making one reset net for ten blocks drove all their
+  // flops unbuffered: the flow maps each block alone, and the gate was sized for one load;
+  // docs/synthesis.md "The whole unit".) keep: one register per block, not merged.
+  localparam int unsigned NumRstBlocks = 10;
+  typedef enum int unsigned {
+    RstRaygen, RstNodeCache, RstIndexCache, RstVertexCache, RstLeaf, RstTuCtrl, RstStack, RstIu,
+    RstResult, RstSched
+  } rst_block_e;
+  (* keep *) logic [NumRstBlocks-1:0] blk_rst_n_q;
+
+  always_ff @(posedge clk_i) begin
+    rst_n_q     <= rst_ni;
+    blk_rst_n_q <= {NumRstBlocks{rst_ni && !(rst_n_q && (frame_d == FRstStart || frame_d == FRstIdle))}};
+  end
+
+`ifndef SYNTHESIS
+  // The reset registers start asserted: the unit is in reset from the first cycle of rst_ni, as
+  // it is with a reset one cycle long (their value before the first edge is undefined).
+  initial begin
+    rst_n_q     = 1'b0;
+    blk_rst_n_q = '0;
+  end
+`endif
+
+  // No handshake while the unit is in reset or enters it at the next edge (rst_ni low now or a
+  // cycle ago): AXI has the valids low during reset, and a transfer in the cycle before the
+  // unit's reset would be lost.
+  logic axi_live;
+  assign axi_live         = rst_ni && rst_n_q;
+  assign s_axil_awready_o = axi_live && lite_awready;
+  assign s_axil_wready_o  = axi_live && lite_wready;
+  assign s_axil_bvalid_o  = axi_live && lite_bvalid;
+  assign s_axil_arready_o = axi_live && lite_arready;
+  assign s_axil_rvalid_o  = axi_live && lite_rvalid;
+  assign m_axi_arvalid_o  = axi_live && mem_arvalid;
+  assign m_axi_rready_o   = axi_live && mem_rready;
+  assign m_axi_awvalid_o  = axi_live && mem_awvalid;
+  assign m_axi_wvalid_o   = axi_live && mem_wvalid;
+  assign m_axi_bready_o   = axi_live && mem_bready;
 
   // STACK_BASE aligned to the refill burst; every base inside the address space.
   assign unit_bad = (cfg.stack_base[AW-1:0] & AW'(RefillBytes - 1)) != '0 ||
@@ -240,7 +285,7 @@ module trisect_rtu
   end
 
   always_ff @(posedge clk_i) begin
-    if (!rst_ni) begin
+    if (!rst_n_q) begin
       frame_q <= FIdle;
       pend_q  <= 1'b0;
     end else begin
@@ -266,7 +311,7 @@ module trisect_rtu
     .Lanes(RaygenLanes), .PacketWidth(SimPacketWidth), .Tile(RenderTile), .CoordBits(CoordBits),
     .AddStages(IuAddStages), .MulStages(IuMulStages), .RecStages(IuRecStages)
   ) u_raygen (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstRaygen]),
     .start_i    (frame_start),
     .width_i    (cfg.frame_width),
     .height_i   (cfg.frame_height),
@@ -311,7 +356,7 @@ module trisect_rtu
     .NumReaders(NR), .NumWriters(NW), .DataWidth(MemDataWidth), .IdWidth(MemIdWidth),
     .AddrWidth(MemAddrWidth), .RdLineBytes(RdLineBytes), .QueueDepth(MemQueue)
   ) u_mem (
-    .clk_i, .rst_ni,
+    .clk_i, .rst_ni(rst_n_q),
     .rd_req_valid_i (rd_req_valid), .rd_req_ready_o(rd_req_ready), .rd_req_addr_i(rd_req_addr),
     .rd_valid_o     (rd_valid),     .rd_data_o     (rd_data),      .rd_done_o    (rd_done),
     .wr_req_valid_i (wr_req_valid), .wr_req_ready_o(wr_req_ready), .wr_req_addr_i(wr_req_addr),
@@ -320,17 +365,17 @@ module trisect_rtu
     .error_clr_i    (frame_start),
     .error_o        (mem_error),
     .idle_o         (mem_idle),
-    .axi_arvalid_o  (m_axi_arvalid_o), .axi_arready_i(m_axi_arready_i), .axi_arid_o   (m_axi_arid_o),
+    .axi_arvalid_o  (mem_arvalid), .axi_arready_i(m_axi_arready_i), .axi_arid_o   (m_axi_arid_o),
     .axi_araddr_o   (m_axi_araddr_o),  .axi_arlen_o  (m_axi_arlen_o),   .axi_arsize_o (m_axi_arsize_o),
     .axi_arburst_o  (m_axi_arburst_o), .axi_arcache_o(m_axi_arcache_o), .axi_arprot_o (m_axi_arprot_o),
-    .axi_rvalid_i   (m_axi_rvalid_i),  .axi_rready_o (m_axi_rready_o),  .axi_rid_i    (m_axi_rid_i),
+    .axi_rvalid_i   (m_axi_rvalid_i),  .axi_rready_o (mem_rready),  .axi_rid_i    (m_axi_rid_i),
     .axi_rdata_i    (m_axi_rdata_i),   .axi_rresp_i  (m_axi_rresp_i),   .axi_rlast_i  (m_axi_rlast_i),
-    .axi_awvalid_o  (m_axi_awvalid_o), .axi_awready_i(m_axi_awready_i), .axi_awid_o   (m_axi_awid_o),
+    .axi_awvalid_o  (mem_awvalid), .axi_awready_i(m_axi_awready_i), .axi_awid_o   (m_axi_awid_o),
     .axi_awaddr_o   (m_axi_awaddr_o),  .axi_awlen_o  (m_axi_awlen_o),   .axi_awsize_o (m_axi_awsize_o),
     .axi_awburst_o  (m_axi_awburst_o), .axi_awcache_o(m_axi_awcache_o), .axi_awprot_o (m_axi_awprot_o),
-    .axi_wvalid_o   (m_axi_wvalid_o),  .axi_wready_i (m_axi_wready_i),  .axi_wdata_o  (m_axi_wdata_o),
+    .axi_wvalid_o   (mem_wvalid),  .axi_wready_i (m_axi_wready_i),  .axi_wdata_o  (m_axi_wdata_o),
     .axi_wstrb_o    (m_axi_wstrb_o),   .axi_wlast_o  (m_axi_wlast_o),   .axi_bvalid_i (m_axi_bvalid_i),
-    .axi_bready_o   (m_axi_bready_o),  .axi_bid_i    (m_axi_bid_i),     .axi_bresp_i  (m_axi_bresp_i)
+    .axi_bready_o   (mem_bready),  .axi_bid_i    (m_axi_bid_i),     .axi_bresp_i  (m_axi_bresp_i)
   );
 
   // ================================================================ node cache
@@ -350,7 +395,7 @@ module trisect_rtu
     .Banks(CacheNodeBanks), .HitLatency(CacheNodeHitLatency), .Mshrs(CacheNodeMshrs),
     .Replacement(CacheNodeReplacement), .IdBits(TidBits), .AddrBits(AW), .MemWidth(MemDataWidth)
   ) u_node_cache (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstNodeCache]),
     .req_valid_i(nc_req_valid), .req_ready_o(nc_req_ready), .req_addr_i(nc_req_addr), .req_id_i(nc_req_id),
     .req_status_o(nc_status), .req_entry_o(nc_entry),
     .rsp_valid_o(nc_rsp_valid), .rsp_id_o(nc_rsp_id), .rsp_data_o(nc_rsp_data),
@@ -382,7 +427,7 @@ module trisect_rtu
     .Banks(CacheIndexBanks), .HitLatency(CacheIndexHitLatency), .Mshrs(CacheIndexMshrs),
     .Replacement(CacheIndexReplacement), .IdBits(LeafIdBits), .AddrBits(AW), .MemWidth(MemDataWidth)
   ) u_index_cache (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstIndexCache]),
     .req_valid_i(ic_req_valid), .req_ready_o(ic_req_ready), .req_addr_i(ic_req_addr), .req_id_i(ic_req_id),
     .req_status_o(ic_status), .req_entry_o(ic_entry),
     .rsp_valid_o(ic_rsp_valid), .rsp_id_o(ic_rsp_id), .rsp_data_o(ic_rsp_data),
@@ -397,7 +442,7 @@ module trisect_rtu
     .Banks(CacheVertexBanks), .HitLatency(CacheVertexHitLatency), .Mshrs(CacheVertexMshrs),
     .Replacement(CacheVertexReplacement), .IdBits(LeafIdBits), .AddrBits(AW), .MemWidth(MemDataWidth)
   ) u_vertex_cache (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstVertexCache]),
     .req_valid_i(vc_req_valid), .req_ready_o(vc_req_ready), .req_addr_i(vc_req_addr), .req_id_i(vc_req_id),
     .req_status_o(vc_status), .req_entry_o(vc_entry),
     .rsp_valid_o(vc_rsp_valid), .rsp_id_o(vc_rsp_id), .rsp_data_o(vc_rsp_data),
@@ -420,7 +465,7 @@ module trisect_rtu
     .VLineBytes(CacheVertexLineBytes), .IMshrs(CacheIndexMshrs), .VMshrs(CacheVertexMshrs),
     .IdBits(LeafIdBits), .AddrBits(AW)
   ) u_leaf (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstLeaf]),
     .index_base_i  (cfg.tri_index_base[AW-1:0]),
     .vertex_base_i (cfg.vertex_base[AW-1:0]),
     .vertex_count_i(cfg.scene_vertices),
@@ -456,7 +501,7 @@ module trisect_rtu
   trisect_tu_ctrl #(
     .Threads(Threads), .P(P), .AddStages(IuAddStages), .MulStages(IuMulStages)
   ) u_tu_ctrl (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstTuCtrl]),
     .req_valid_i(tu_req_valid), .req_ready_o(tu_req_ready), .req_tid_i(tu_req_tid),
     .req_node_i(tu_req_node), .req_mask_i(tu_req_mask), .req_culled_i(tu_req_culled),
     .rs_req_o(rs_req), .rs_tid_o(rs_tid), .rs_ray_o(rs_ray),
@@ -480,7 +525,7 @@ module trisect_rtu
     .Threads(Threads), .P(P), .OnChip(SimStackEntries), .Depth(TraversalStackDepth),
     .DataWidth(MemDataWidth), .AddrWidth(AW), .TagBits(1), .RefillsOut(RefillsOut)
   ) u_stack (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstStack]),
     // (masked: a misaligned STACK_BASE never starts a frame, and the stack asserts alignment)
     .stack_base_i(cfg.stack_base[AW-1:0] & ~AW'(RefillBytes - 1)),
     .req_valid_i(st_req_valid), .req_ready_o(st_req_ready), .req_op_i(st_req_op), .req_tid_i(st_req_tid),
@@ -507,7 +552,7 @@ module trisect_rtu
     .Fold(IuFold), .Cull(IuCull), .TagBits(IuTagBits), .AddStages(IuAddStages), .MulStages(IuMulStages),
     .RecStages(IuRecStages), .CmpStages(IuCmpStages)
   ) u_iu (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstIu]),
     .in_valid_i(iu_valid), .in_ready_o(iu_ready), .in_tag_i(iu_tag), .in_cull_i(1'b0),
     .ray_o_i(iu_ray_o), .ray_d_i(iu_ray_d), .ray_tmin_i(iu_tmin), .ray_tmax_i(iu_tmax),
     .tri_v0_i(iu_v0), .tri_v1_i(iu_v1), .tri_v2_i(iu_v2), .tri_id_i(iu_id),
@@ -530,7 +575,7 @@ module trisect_rtu
   trisect_result_wr #(
     .DataWidth(MemDataWidth), .AddrWidth(MemAddrWidth), .PixelBits(PixelBits)
   ) u_result (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstResult]),
     .start_i(frame_start), .clear_i(res_clear),
     .result_base_i(cfg.result_base[MemAddrWidth-1:0]),
     .frame_records_i((PixelBits+1)'(32'(cfg.frame_width) * 32'(cfg.frame_height))),
@@ -551,7 +596,7 @@ module trisect_rtu
     .NodeLineBytes(CacheNodeLineBytes), .NodeMshrs(CacheNodeMshrs), .MulStages(IuMulStages),
     .IuTagBits(IuTagBits), .CoordBits(CoordBits), .PixelBits(PixelBits), .AddrBits(AW)
   ) u_sched (
-    .clk_i, .rst_ni(unit_rst_n),
+    .clk_i, .rst_ni(blk_rst_n_q[RstSched]),
     .width_i(cfg.frame_width), .origin_i(origin), .node_base_i(cfg.node_base[AW-1:0]),
     .scene_nodes_i(cfg.scene_nodes), .scene_triangles_i(cfg.scene_triangles),
     .abort_i(abort), .idle_o(sched_idle), .scene_error_o(scene_error),
@@ -635,7 +680,7 @@ module trisect_rtu
   end
 
   always_ff @(posedge clk_i) begin
-    if (rst_ni) begin
+    if (rst_n_q) begin
       assert (!(done && error)) else $error("trisect_rtu: done and error in one cycle");
       assert (!$isunknown({irq_o, s_axil_awready_o, s_axil_wready_o, s_axil_bvalid_o, s_axil_arready_o,
                            s_axil_rvalid_o, m_axi_arvalid_o, m_axi_awvalid_o, m_axi_wvalid_o,
