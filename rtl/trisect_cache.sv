@@ -194,6 +194,22 @@ module trisect_cache #(
     end
   end
 
+  // LRU / FIFO candidate of every set from the registered state alone (the request only selects
+  // the set): the first way of the largest age among those not being filled, the way the model
+  // picks it, by pairwise comparisons: one level of comparators, not a chain over the ways.
+  logic [Sets-1:0][Ways-1:0] oldest;  // one-hot per set; zero when every way is being filled
+  always_comb begin
+    for (int unsigned s = 0; s < Sets; s++) begin
+      for (int unsigned w = 0; w < Ways; w++) begin
+        oldest[s][w] = !pend_q[s][w];
+        for (int unsigned v = 0; v < Ways; v++) begin
+          if (v < w) oldest[s][w] = oldest[s][w] && (pend_q[s][v] || age_q[s][w] > age_q[s][v]);
+          if (v > w) oldest[s][w] = oldest[s][w] && (pend_q[s][v] || age_q[s][w] >= age_q[s][v]);
+        end
+      end
+    end
+  end
+
   // Victim: the first invalid way, else by policy among the ways not being filled.
   logic               has_invalid, victim_ok, lcg_step;
   logic [WayBits-1:0] victim;
@@ -228,9 +244,9 @@ module trisect_cache #(
       end
     end else begin
       for (int unsigned w = 0; w < Ways; w++) begin
-        if (!pend_q[set][w] && (!victim_ok || age_q[set][w] > age_q[set][victim])) begin
+        if (oldest[set][w]) begin  // one-hot: the OR of the indices is the index
           victim_ok = 1'b1;
-          victim    = WayBits'(w);
+          victim    = victim | WayBits'(w);
         end
       end
     end
