@@ -159,8 +159,8 @@ class Bench {
 
   // One clock cycle: the memory's and the Lite master's inputs, eval, the handshakes, the edge.
   void step() {
-    // While rst_ni is low nothing is handshaken (the RTL's outputs are not defined until the
-    // first edge of reset): the memory and the Lite master sit idle.
+    // While rst_ni is low nothing is handshaken: the memory and the Lite master sit idle, and
+    // the unit's handshake outputs must be low (checked below).
     const bool in_reset = !top_->rst_ni;
     AxiRsp idle;
     idle.arready = idle.awready = idle.wready = false;
@@ -204,6 +204,10 @@ class Bench {
     if (!in_reset) {
       mem_.observe(now, q);
       lite_observe();
+    } else if (q.arvalid || q.awvalid || q.wvalid || q.rready || q.bready || top_->s_axil_awready_o ||
+               top_->s_axil_wready_o || top_->s_axil_bvalid_o || top_->s_axil_arready_o ||
+               top_->s_axil_rvalid_o) {
+      lite_error("a handshake output is high while rst_ni is low (cycle " + std::to_string(now) + ")");
     }
     ctx_->time(2 * now + 1);  // an assertion's [time] is 2 x cycle + 1 (the rising edge)
     top_->clk_i = 1;
