@@ -24,12 +24,16 @@ module trisect_tid_queue #(
   logic [Threads-1:0][TidBits:0] rank;  // entering threads below t
   logic                          pop;
 
+  // rank[t]: the entering threads below t, as a prefix count over the mask (log depth; a running
+  // sum would chain Threads adders).
   always_comb begin
-    pushes = '0;
-    for (int unsigned t = 0; t < Threads; t++) begin
-      rank[t] = pushes;
-      pushes  = pushes + (TidBits+1)'(push_i[t]);
+    logic [Threads-1:0][TidBits:0] incl;  // entering threads up to and including t
+    for (int unsigned t = 0; t < Threads; t++) incl[t] = (TidBits+1)'(push_i[t]);
+    for (int unsigned step = 1; step < Threads; step *= 2) begin
+      for (int t = int'(Threads) - 1; t >= int'(step); t--) incl[t] = incl[t] + incl[t - int'(step)];
     end
+    for (int unsigned t = 0; t < Threads; t++) rank[t] = incl[t] - (TidBits+1)'(push_i[t]);
+    pushes = incl[Threads-1];
   end
 
   assign valid_o = count_q != '0;
@@ -51,13 +55,24 @@ module trisect_tid_queue #(
   // The entries written this cycle, assembled with blocking assignments (several writes at
   // computed indices: one non-blocking write per entry in a loop is what simulators may merge).
   logic [Slots-1:0][TidBits-1:0] buf_d;
+  // Each slot takes the one entering thread whose place it is (at most one: the places of one
+  // cycle are distinct), selected in parallel rather than by a chain of Threads writes.
   always_comb begin
     logic [TidBits-1:0] slot;  // the index wraps at 2^TidBits: computed at that width
-    buf_d = buf_q;
+    logic [Slots-1:0]   taken;
+    logic [Slots-1:0][TidBits-1:0] tid;
+    taken = '0;
+    tid   = '0;
     for (int unsigned t = 0; t < Threads; t++) begin
       slot = tail_q + TidBits'(rank[t]);
-      if (push_i[t]) buf_d[slot] = TidBits'(t);
+      for (int unsigned k = 0; k < Slots; k++) begin
+        if (push_i[t] && slot == TidBits'(k)) begin
+          taken[k] = 1'b1;
+          tid[k]   = tid[k] | TidBits'(t);
+        end
+      end
     end
+    for (int unsigned k = 0; k < Slots; k++) buf_d[k] = taken[k] ? tid[k] : buf_q[k];
   end
   always_ff @(posedge clk_i) begin
     buf_q <= buf_d;
