@@ -205,8 +205,11 @@ def test_split_netlist_gives_each_module_its_file(tmp_path):
         "  \\blk$top.u_a  u_a  (\n    .a(a),\n    .y(m)\n  );\n"
         "  \\blk$top.u_b  u_b  (\n    .a(m),\n    .y(y)\n  );\nendmodule\n"
         "module top_wrap(a, y);\n  input a;\n  output y;\n  top u_dut (\n    .a(a),\n    .y(y)\n  );\nendmodule\n")
-    stamp, lib, blocks = split_netlist(nl, tmp_path / "blocks", "top")
+    stamp, lib, blocks, block_stamps = split_netlist(nl, tmp_path / "blocks", "top")
     assert blocks == ["gl_blk_top_u_b", "gl_blk_top_u_a"]  # largest subtree first (2 cells, 1)
+    assert sorted(block_stamps) == sorted(blocks)
+    before = {b: f.read_text() for b, f in block_stamps.items()}
+    assert before["gl_blk_top_u_a"] != before["gl_blk_top_u_b"]
     assert sorted(f.name for f in lib.glob("*.v")) == ["gl_blk_top_u_a.v", "gl_blk_top_u_b.v", "gl_leaf_top_u_a_u_l.v",
                                                        "top.v"]
     a = (lib / "gl_blk_top_u_a.v").read_text()
@@ -220,6 +223,17 @@ def test_split_netlist_gives_each_module_its_file(tmp_path):
     assert "  gl_blk_top_u_a  u_a  (" in t and "\\blk" not in t
     with pytest.raises(UserError, match="no module nothere"):
         split_netlist(nl, tmp_path / "blocks2", "nothere")
+    # A block's key is its own subtree: changing u_b's gates keeps u_a's library, and a
+    # change in the child both share changes both.
+    text = nl.read_text()
+    nl2 = tmp_path / "netlist2.v"
+    nl2.write_text(text.replace("  wire m;\n  sky130_fd_sc_hd__inv_1 _1_ (", "  wire m;\n  sky130_fd_sc_hd__inv_2 _1_ (", 1))
+    _, _, _, changed = split_netlist(nl2, tmp_path / "blocks3", "top")
+    assert changed["gl_blk_top_u_a"].read_text().split("sha256")[1] == before["gl_blk_top_u_a"].split("sha256")[1]
+    assert changed["gl_blk_top_u_b"].read_text().split("sha256")[1] != before["gl_blk_top_u_b"].split("sha256")[1]
+    nl2.write_text(text.replace("    .A(a),\n    .Y(y)", "    .A(a),\n    .Y(y),\n    .Z()", 1))
+    _, _, _, both = split_netlist(nl2, tmp_path / "blocks4", "top")
+    assert all(both[b].read_text().split("sha256")[1] != before[b].split("sha256")[1] for b in blocks)
     # Verilator reads them as one design, and a block alone reads only its own subtree.
     cells = tmp_path / "cells.v"
     cells.write_text("module sky130_fd_sc_hd__inv_1 (A, Y);\n  input A;\n  output Y;\n  assign Y = ~A;\nendmodule\n")

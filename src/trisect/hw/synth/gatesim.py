@@ -122,15 +122,17 @@ _HEADER = re.compile(r"^module (\\\S+|\w+) ?\(", re.M)
 _INSTANCE = re.compile(r"^(  )(\\\S+|\w+)( +\S+ +\()", re.M)
 
 
-def split_netlist(netlist: Path, out: Path, top: str) -> tuple[Path, Path, list[str]]:
+def split_netlist(netlist: Path, out: Path, top: str) -> tuple[Path, Path, list[str], dict[str, Path]]:
     """The unit's netlist as one file per module, for a build block by block: Verilator
     inlines a whole netlist into one model (about 24 kB of memory per cell, ~22 GB for the
     unit, and one C++ compile of it all), so each block instantiated by `top` is verilated
     on its own into a library (`verilator.build_lib`) and the top links them. Every module
     goes to `out`/lib/<name>.v, found by `-y`, so that a block's verilation reads only its
     own subtree; the escaped names Yosys gives uniquified modules are made plain. Returns a
-    file that names the netlist's digest (on each build's file list: the cache key), the
-    library folder and the blocks' module names, largest first."""
+    file that names the netlist's digest (on the top's build: its cache key), the library
+    folder, the blocks' module names, largest first, and per block a file naming the digest
+    of its subtree's modules (on that block's build: a block whose gates did not change keeps
+    its library)."""
     text = netlist.read_text()
     mods = {m.group(1): m.group(0) for m in _MODULE.finditer(text)}
     if top not in mods:
@@ -146,6 +148,7 @@ def split_netlist(netlist: Path, out: Path, top: str) -> tuple[Path, Path, list[
     lib.mkdir(parents=True, exist_ok=True)
     for f in lib.glob("*.v"):
         f.unlink()
+    written = {}
     seen, todo = set(), [top]
     while todo:  # only the top's subtree (the netlist also holds the synthesis wrapper)
         name = todo.pop()
@@ -155,12 +158,31 @@ def split_netlist(netlist: Path, out: Path, top: str) -> tuple[Path, Path, list[
         body = mods[name]
         todo += [m.group(2) for m in _INSTANCE.finditer(body) if m.group(2) in mods]
         body = _INSTANCE.sub(lambda m: m.group(1) + plain.get(m.group(2), m.group(2)) + m.group(3), body)
-        (lib / f"{plain[name]}.v").write_text(_HEADER.sub(lambda m: f"module {plain[name]} (", body, count=1))
+        written[name] = _HEADER.sub(lambda m: f"module {plain[name]} (", body, count=1)
+        (lib / f"{plain[name]}.v").write_text(written[name])
     stamp = out / "netlist_digest.v"
     digest = hashlib.sha256(text.encode()).hexdigest()
     write_if_changed(stamp, f"// {netlist} sha256 {digest}: its modules are in {lib}/\n")
+    (out / "stamps").mkdir(exist_ok=True)
+    block_stamps = {}
+    for b in blocks:
+        h = hashlib.sha256()
+        for name in sorted(_subtree(mods, b)):
+            h.update(written[name].encode() + b"\0")
+        block_stamps[plain[b]] = out / "stamps" / f"{plain[b]}.v"
+        write_if_changed(block_stamps[plain[b]], f"// {plain[b]}'s modules in {lib}/: sha256 {h.hexdigest()}\n")
     size = {b: _subtree_cells(mods, b) for b in blocks}
-    return stamp, lib, [plain[b] for b in sorted(blocks, key=lambda b: (-size[b], b))]
+    return stamp, lib, [plain[b] for b in sorted(blocks, key=lambda b: (-size[b], b))], block_stamps
+
+
+def _subtree(mods: dict, name: str) -> set[str]:
+    out, todo = set(), [name]
+    while todo:
+        n = todo.pop()
+        if n not in out:
+            out.add(n)
+            todo += [m.group(2) for m in _INSTANCE.finditer(mods[n]) if m.group(2) in mods]
+    return out
 
 
 def _subtree_cells(mods: dict, name: str) -> int:
@@ -169,16 +191,16 @@ def _subtree_cells(mods: dict, name: str) -> int:
                                            if m.group(2) in mods)
 
 
-def build_unit_netlist_frame(stamp: Path, lib: Path, blocks: list[str], top: str, models: Path,
-                             name: str) -> Path:
+def build_unit_netlist_frame(stamp: Path, lib: Path, blocks: list[str], block_stamps: dict[str, Path], top: str,
+                             models: Path, name: str) -> Path:
     """The frame harness on the unit's netlist: each block a library (two verilated at a
     time, the largest first), the top's own cells and the blocks' wrappers verilated with the
     harness and linked with the libraries."""
-    block_sv = [stamp, models, sources.repo_root() / MACRO_MODELS]
+    block_sv = [models, sources.repo_root() / MACRO_MODELS]
     flags = ["-y", str(lib), "+libext+.v"]
 
     def one(b: str):
-        return verilator.build_lib(b, [lib / f"{b}.v", *block_sv], flags=flags, log=say)
+        return verilator.build_lib(b, [lib / f"{b}.v", block_stamps[b], *block_sv], flags=flags, log=say)
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         built = list(pool.map(one, blocks))
@@ -195,9 +217,9 @@ def run_unit_frame(flow: Flow, width: int, height: int, scene: str = "default") 
     say(f"  [{d.name}] gate-level frame: the {frame.TARGET} harness on the SKY130 netlist ({used} cell "
         f"types) and the macros' models ({MACRO_MODELS})")
     harness_digest = sources.rtl_digest(frame.TARGET)
-    stamp, lib, blocks = split_netlist(netlist, netlist.parent / "blocks", d.top)
+    stamp, lib, blocks, block_stamps = split_netlist(netlist, netlist.parent / "blocks", d.top)
     say(f"  [{d.name}] {len(blocks)} blocks verilated one by one: {', '.join(blocks)}")
-    gl_exe = build_unit_netlist_frame(stamp, lib, blocks, d.top, models, f"gl_{d.name}_frame")
+    gl_exe = build_unit_netlist_frame(stamp, lib, blocks, block_stamps, d.top, models, f"gl_{d.name}_frame")
     rtl_exe = frame.build_frame(None, log=say)
     mesh, camera, label = resolve(scene, None)
     sc = Scene.from_mesh(mesh)
