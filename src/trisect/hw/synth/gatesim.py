@@ -149,15 +149,8 @@ def split_netlist(netlist: Path, out: Path, top: str) -> tuple[Path, Path, list[
     for f in lib.glob("*.v"):
         f.unlink()
     written = {}
-    seen, todo = set(), [top]
-    while todo:  # only the top's subtree (the netlist also holds the synthesis wrapper)
-        name = todo.pop()
-        if name in seen:
-            continue
-        seen.add(name)
-        body = mods[name]
-        todo += [m.group(2) for m in _INSTANCE.finditer(body) if m.group(2) in mods]
-        body = _INSTANCE.sub(lambda m: m.group(1) + plain.get(m.group(2), m.group(2)) + m.group(3), body)
+    for name in _subtree(mods, top):  # only the top's subtree (the netlist also holds the synthesis wrapper)
+        body = _INSTANCE.sub(lambda m: m.group(1) + plain.get(m.group(2), m.group(2)) + m.group(3), mods[name])
         written[name] = _HEADER.sub(lambda m: f"module {plain[name]} (", body, count=1)
         (lib / f"{plain[name]}.v").write_text(written[name])
     stamp = out / "netlist_digest.v"
