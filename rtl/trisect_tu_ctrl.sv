@@ -298,8 +298,33 @@ module trisect_tu_ctrl #(
   assign out_valid = ocount_q != '0;
   assign res_fire  = out_valid && res_ready_i;
 
+  // The head entry (the one at orptr_q) mirrored in registers, so that the result outputs come
+  // from flip-flops: read through the pointer, the Threads:1 multiplexers and the buffer tree of
+  // the pointer's fanout (every result bit) sat in front of the scheduler's decision, the unit's
+  // critical path. The mirror takes every write to the head's entry, and on a pop the next
+  // entry with this cycle's write to it; the outputs are the same in every cycle.
+  res_hdr_t                 head_hdr_q, head_hdr_d;
+  fp_t [P-1:0]              head_tn_q, head_tn_d;
+  logic [PtrBits-1:0]       orptr_nx;
+  assign orptr_nx = next_ptr(orptr_q);
+  always_comb begin
+    if (res_fire) begin
+      head_hdr_d = (finish && owptr_q == orptr_nx) ? hdr_d : o_hdr_q[orptr_nx];
+      head_tn_d  = o_tnear_q[orptr_nx];
+      if (collect && owptr_q == orptr_nx) head_tn_d[c_ray_q] = c_tnear_q[s_d];
+    end else begin
+      head_hdr_d = (finish && owptr_q == orptr_q) ? hdr_d : head_hdr_q;
+      head_tn_d  = head_tn_q;
+      if (collect && owptr_q == orptr_q) head_tn_d[c_ray_q] = c_tnear_q[s_d];
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    head_hdr_q <= head_hdr_d;
+    head_tn_q  <= head_tn_d;
+  end
+
   res_hdr_t hdr_o;
-  assign hdr_o = out_valid ? o_hdr_q[orptr_q] : '0;
+  assign hdr_o = out_valid ? head_hdr_q : '0;
   assign res_valid_o      = out_valid;
   assign res_tid_o        = hdr_o.tid;
   assign res_near_valid_o = hdr_o.near_valid;
@@ -309,7 +334,7 @@ module trisect_tu_ctrl #(
   assign res_push_ref_o   = hdr_o.push_ref;
   assign res_push_mask_o  = hdr_o.push_mask;
   for (genvar r = 0; r < P; r++) begin : gen_tnear_out
-    assign res_push_tnear_o[r] = hdr_o.push_mask[r] ? o_tnear_q[orptr_q][r] : '0;
+    assign res_push_tnear_o[r] = hdr_o.push_mask[r] ? head_tn_q[r] : '0;
   end
 
   // ---- pointers and counts -------------------------------------------------------------
@@ -392,6 +417,14 @@ module trisect_tu_ctrl #(
       if (res_wait_q) begin
         assert (res_valid_o) else $error("trisect_tu_ctrl: result withdrawn before ready");
         assert (res_pay_q == res_pay) else $error("trisect_tu_ctrl: result payload changed while waiting");
+      end
+      // The head registers mirror the head entry.
+      if (out_valid) begin
+        assert (head_hdr_q == o_hdr_q[orptr_q]) else $error("trisect_tu_ctrl: head header differs from its entry");
+        for (int r = 0; r < int'(P); r++) begin
+          if (head_hdr_q.push_mask[r])
+            assert (head_tn_q[r] == o_tnear_q[orptr_q][r]) else $error("trisect_tu_ctrl: head tnear differs from its entry");
+        end
       end
       // Invariants: counts within the stores, results only for visits issued.
       assert (32'(credits_q) <= Threads) else $error("trisect_tu_ctrl: credits above Threads");

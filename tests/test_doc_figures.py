@@ -24,6 +24,17 @@ def test_readme_quotes_the_results():
         assert line in readme, f"README.md should say: {line}"
 
 
+def test_readme_names_every_lagging_result():
+    """The whole unit's netlist runs may lag the RTL (results.MAY_LAG); README.md then says which,
+    of what RTL, and how to refresh it, and carries no such line once they are current."""
+    readme = (REPO / "README.md").read_text()
+    notices = results.lag_notices()
+    for line in notices:
+        assert line in readme, f"README.md should say: {line}"
+    quoted = [ln for ln in readme.splitlines() if ln.startswith("Lagging: ")]
+    assert sorted(quoted) == sorted(notices), "README.md names a lagging result that is current (or another)"
+
+
 def test_a_moved_figure_is_caught(tmp_path):
     """The check can fail: a result file with another Fmax makes the tables stale."""
     import json

@@ -25,7 +25,7 @@ from trisect import cli
 from trisect._config import CONFIG, IU_CONFIGS
 from trisect.cli.synth import parse_configs, unit_params
 from trisect.errors import UserError
-from trisect.hw import results, sources
+from trisect.hw import doc_figures, results, sources
 from trisect.hw.synth import analysis, area, designs, liberty as lm, process, report, tools
 from trisect.hw.synth.flow import Flow
 from trisect.hw.synth.gatesim import gatesim_design, run_gatesim, split_netlist
@@ -409,6 +409,33 @@ def test_lookup_matches_every_parameter_and_the_rtl_digest(tmp_path):
     assert results.stale(stale) and "trisect synth --configs" in results.stale(stale)[0]
 
 
+def test_only_the_units_netlist_runs_may_lag(tmp_path):
+    """A gate-level or FPGA result of the whole unit from other RTL lags (a notice, not a failure);
+    any other result from other RTL is stale, and so is a lagging one for the strict list."""
+    import shutil
+
+    for name in ("synth.json", "gatesim.json", "fpga.json"):
+        shutil.copy(results.results_dir() / name, tmp_path / name)
+    assert results.stale(tmp_path) == [] and results.lag_notices(tmp_path) == []
+    gls = json.loads((tmp_path / "gatesim.json").read_text())
+    unit = next(r for r in gls["runs"] if r["top"] == designs.RTU_TOP)
+    iu = next(r for r in gls["runs"] if r["top"] == designs.IU_TOP)
+    unit["rtl_digest"] = "0" * 64
+    (tmp_path / "gatesim.json").write_text(json.dumps(gls))
+    fpga = json.loads((tmp_path / "fpga.json").read_text())
+    next(e for e in fpga["entries"].values() if e["design"] == designs.RTU_TOP)["rtl_digest"] = "1" * 64
+    (tmp_path / "fpga.json").write_text(json.dumps(fpga))
+    assert results.stale(tmp_path, allow_lag=True) == []
+    notices = results.lag_notices(tmp_path)
+    assert len(notices) == 2 and len(results.stale(tmp_path)) == 2
+    assert "gate-level frame" in notices[0] and unit["git"] in notices[0] and "gatesim --design unit" in notices[0]
+    assert "ECP5" in notices[1] and "111111111111" in notices[1] and "trisect fpga --designs rtu" in notices[1]
+    assert doc_figures.regions(tmp_path)["docs/fpga.md"]["fpga-unit"].startswith(notices[1] + "\n\n")
+    iu["harness_digest"] = "2" * 64  # the IU's run may not lag
+    (tmp_path / "gatesim.json").write_text(json.dumps(gls))
+    assert results.stale(tmp_path, allow_lag=True) == [f"gatesim.json {iu['design']}: run `{iu['command']}`"]
+
+
 def test_lookup_refuses_unknown_parameters_and_old_schemas(tmp_path):
     with pytest.raises(results.UserError, match="no parameter Depth"):
         results.lookup(designs.IU_TOP, {"Depth": 3}, directory=tmp_path)
@@ -419,8 +446,9 @@ def test_lookup_refuses_unknown_parameters_and_old_schemas(tmp_path):
 
 def test_shipped_results_are_of_the_current_rtl():
     """Every stored figure (synth.json, the sweeps, the gate-level and FPGA runs) was produced from the
-    RTL as it is now; a stale one names the command that refreshes it."""
-    stale = results.stale()
+    RTL as it is now, but for the whole unit's netlist runs, which may lag (results.MAY_LAG; README.md
+    then says so, tests/test_doc_figures.py); a stale one names the command that refreshes it."""
+    stale = results.stale(allow_lag=True)
     assert not stale, "stale synthesis results:\n" + "\n".join(stale)
     for name in ("synth.json", "sweep.json", "iu_depth.json", "gatesim.json", "fpga.json"):
         assert (results.results_dir() / name).is_file(), name

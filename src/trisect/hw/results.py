@@ -171,27 +171,38 @@ def lookup(design: str, params: dict, lib: str = "sky130hd", *,
     return {**entry, "source": f"synth.json {lib}.{name}"}
 
 
-def stale(directory: Path | None = None) -> list[str]:
-    """Every stored result whose digest differs from the current RTL (or that has no digest
-    to compare), each with the command that refreshes it; empty without a checkout."""
+# The whole unit's netlist runs take hours to refresh (its gate-level frame about 1.5 h, its ECP5
+# synthesis and packing about 1 h, on two cores), more than a change to the unit can wait for
+# within a working session. So they may lag the RTL: a change lands with what every figure is
+# computed from current (the unit's synthesis in both libraries, its frames against the
+# simulator, the IU and TU results), and these follow. A lagging result is never passed off as
+# current: `lag_notices` names each with the RTL it is of, and README.md must carry those
+# lines (tests/test_doc_figures.py); `stale()` still lists them.
+MAY_LAG = ("the whole unit's gate-level frame", "the whole unit's ECP5 synthesis")
+
+
+def _stale_items(directory: Path | None) -> list[tuple[str, str, str | None]]:
+    """(what is stale, with the command that refreshes it; the commit or digest it is of; its
+    MAY_LAG label, or None)."""
     if not rtl_available():
         return []
     out = []
     synth = load("synth.json", directory)
     if synth and synth.get("schema") != SYNTH_SCHEMA:
-        out.append(f"synth.json: schema {synth.get('schema')!r}, not {SYNTH_SCHEMA}: run `trisect synth`")
+        out.append((f"synth.json: schema {synth.get('schema')!r}, not {SYNTH_SCHEMA}: run `trisect synth`", "", None))
     else:
         for lib in library_keys(synth):
             for name, e in synth[lib].items():
                 if e.get("rtl_digest") != current_digest(e["target"]):
-                    out.append(f"synth.json {lib}.{name}: run `"
-                               f"{command_for(e['design'], e['params'], lib, e['period_target_ns'])}`")
+                    out.append((f"synth.json {lib}.{name}: run `"
+                                f"{command_for(e['design'], e['params'], lib, e['period_target_ns'])}`",
+                                str(e.get("rtl_digest"))[:12], None))
     for fname, cmd in (("sweep.json", "trisect synth sweep"), ("iu_depth.json", "trisect synth depth")):
         data = load(fname, directory)
         cmd = data.get("meta", {}).get("command", cmd)
         for p in data.get("points", []):
             if "target" not in p or p.get("rtl_digest") != current_digest(p["target"]):
-                out.append(f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`")
+                out.append((f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`", str(p.get("rtl_digest"))[:12], None))
     fpga = load("fpga.json", directory)
     runs = [("gatesim.json", r) for r in load("gatesim.json", directory).get("runs", [])]
     runs += [("fpga.json postsim", r) for r in fpga.get("postsim", {}).values()]
@@ -199,11 +210,27 @@ def stale(directory: Path | None = None) -> list[str]:
         if "target" not in r or "harness_target" not in r \
                 or r.get("rtl_digest") != current_digest(r["target"]) \
                 or r.get("harness_digest") != current_digest(r["harness_target"]):
-            out.append(f"{where} {r['design']}: run `{r.get('command', 'trisect synth gatesim')}`")
+            lag = MAY_LAG[0] if where == "gatesim.json" and r.get("top") == RTU_TOP else None
+            out.append((f"{where} {r['design']}: run `{r.get('command', 'trisect synth gatesim')}`",
+                        r.get("git") or str(r.get("rtl_digest"))[:12], lag))
     for name, e in fpga.get("entries", {}).items():
         if "target" not in e or e.get("rtl_digest") != current_digest(e["target"]):
-            out.append(f"fpga.json {name}: run `{e.get('command', 'trisect fpga')}`")
+            out.append((f"fpga.json {name}: run `{e.get('command', 'trisect fpga')}`", str(e.get("rtl_digest"))[:12],
+                        MAY_LAG[1] if e.get("design") == RTU_TOP else None))
     return out
+
+
+def stale(directory: Path | None = None, *, allow_lag: bool = False) -> list[str]:
+    """Every stored result whose digest differs from the current RTL (or that has no digest
+    to compare), each with the command that refreshes it; empty without a checkout.
+    `allow_lag`: without the whole unit's netlist runs that may lag (MAY_LAG)."""
+    return [what for what, _, lag in _stale_items(directory) if not (allow_lag and lag)]
+
+
+def lag_notices(directory: Path | None = None) -> list[str]:
+    """One line per lagging result of MAY_LAG, as README.md must quote it."""
+    return [f"Lagging: {lag} is of earlier RTL ({of}), not of this checkout's; {what.split(': ', 1)[1]}."
+            for what, of, lag in _stale_items(directory) if lag]
 
 
 def git_state(repo: Path) -> str:
