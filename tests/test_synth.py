@@ -412,17 +412,29 @@ def test_lookup_matches_every_parameter_and_the_rtl_digest(tmp_path):
 def test_only_the_units_netlist_runs_may_lag(tmp_path):
     """A gate-level or FPGA result of the whole unit from other RTL lags (a notice, not a failure);
     any other result from other RTL is stale, and so is a lagging one for the strict list."""
-    import shutil
+    def current(rec: dict) -> None:  # the shipped record as if it were of this checkout's RTL
+        rec["rtl_digest"] = sources.rtl_digest(rec["target"])
+        if "harness_target" in rec:
+            rec["harness_digest"] = sources.rtl_digest(rec["harness_target"])
 
-    for name in ("synth.json", "gatesim.json", "fpga.json"):
-        shutil.copy(results.results_dir() / name, tmp_path / name)
+    synth = json.loads((results.results_dir() / "synth.json").read_text())
+    for lib in results.library_keys(synth):
+        for e in synth[lib].values():
+            current(e)
+    (tmp_path / "synth.json").write_text(json.dumps(synth))
+    gls = json.loads((results.results_dir() / "gatesim.json").read_text())
+    for r in gls["runs"]:
+        current(r)
+    fpga = json.loads((results.results_dir() / "fpga.json").read_text())
+    for e in [*fpga["entries"].values(), *fpga.get("postsim", {}).values()]:
+        current(e)
+    (tmp_path / "fpga.json").write_text(json.dumps(fpga))
+    (tmp_path / "gatesim.json").write_text(json.dumps(gls))
     assert results.stale(tmp_path) == [] and results.lag_notices(tmp_path) == []
-    gls = json.loads((tmp_path / "gatesim.json").read_text())
     unit = next(r for r in gls["runs"] if r["top"] == designs.RTU_TOP)
     iu = next(r for r in gls["runs"] if r["top"] == designs.IU_TOP)
     unit["rtl_digest"] = "0" * 64
     (tmp_path / "gatesim.json").write_text(json.dumps(gls))
-    fpga = json.loads((tmp_path / "fpga.json").read_text())
     next(e for e in fpga["entries"].values() if e["design"] == designs.RTU_TOP)["rtl_digest"] = "1" * 64
     (tmp_path / "fpga.json").write_text(json.dumps(fpga))
     assert results.stale(tmp_path, allow_lag=True) == []

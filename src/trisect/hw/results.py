@@ -196,13 +196,14 @@ def _stale_items(directory: Path | None) -> list[tuple[str, str, str | None]]:
                 if e.get("rtl_digest") != current_digest(e["target"]):
                     out.append((f"synth.json {lib}.{name}: run `"
                                 f"{command_for(e['design'], e['params'], lib, e['period_target_ns'])}`",
-                                str(e.get("rtl_digest"))[:12], None))
+                                f"digest {str(e.get('rtl_digest'))[:12]}", None))
     for fname, cmd in (("sweep.json", "trisect synth sweep"), ("iu_depth.json", "trisect synth depth")):
         data = load(fname, directory)
         cmd = data.get("meta", {}).get("command", cmd)
         for p in data.get("points", []):
             if "target" not in p or p.get("rtl_digest") != current_digest(p["target"]):
-                out.append((f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`", str(p.get("rtl_digest"))[:12], None))
+                out.append((f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`", f"digest {str(p.get('rtl_digest'))[:12]}",
+                            None))
     fpga = load("fpga.json", directory)
     runs = [("gatesim.json", r) for r in load("gatesim.json", directory).get("runs", [])]
     runs += [("fpga.json postsim", r) for r in fpga.get("postsim", {}).values()]
@@ -212,10 +213,10 @@ def _stale_items(directory: Path | None) -> list[tuple[str, str, str | None]]:
                 or r.get("harness_digest") != current_digest(r["harness_target"]):
             lag = MAY_LAG[0] if where == "gatesim.json" and r.get("top") == RTU_TOP else None
             out.append((f"{where} {r['design']}: run `{r.get('command', 'trisect synth gatesim')}`",
-                        r.get("git") or str(r.get("rtl_digest"))[:12], lag))
+                        f"commit {r['git']}" if r.get("git") else f"digest {str(r.get('rtl_digest'))[:12]}", lag))
     for name, e in fpga.get("entries", {}).items():
         if "target" not in e or e.get("rtl_digest") != current_digest(e["target"]):
-            out.append((f"fpga.json {name}: run `{e.get('command', 'trisect fpga')}`", str(e.get("rtl_digest"))[:12],
+            out.append((f"fpga.json {name}: run `{e.get('command', 'trisect fpga')}`", f"digest {str(e.get('rtl_digest'))[:12]}",
                         MAY_LAG[1] if e.get("design") == RTU_TOP else None))
     return out
 
@@ -229,7 +230,8 @@ def stale(directory: Path | None = None, *, allow_lag: bool = False) -> list[str
 
 def lag_notices(directory: Path | None = None) -> list[str]:
     """One line per lagging result of MAY_LAG, as README.md must quote it."""
-    return [f"Lagging: {lag} is of earlier RTL ({of}), not of this checkout's; {what.split(': ', 1)[1]}."
+    return [f"Lagging: {lag} is of earlier RTL ({of}), not of this checkout's; to refresh it, "
+            f"{what.split(': ', 1)[1]}."
             for what, of, lag in _stale_items(directory) if lag]
 
 
