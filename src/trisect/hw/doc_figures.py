@@ -220,8 +220,8 @@ def regions(directory: Path | None = None) -> dict[str, dict[str, str]]:
     if fpga.get("entries"):
         out["docs/fpga.md"] = {"fpga-results": fpga_table(fpga), "fpga-depth": fpga_depth_table(fpga)}
         if UNIT in fpga["entries"]:
-            lag = [n for n in results.lag_notices(directory) if results.MAY_LAG[1] in n]
-            out["docs/fpga.md"]["fpga-unit"] = "\n\n".join([*lag, fpga_report.block_table(fpga["entries"][UNIT])])
+            out["docs/fpga.md"]["fpga-unit"] = "\n\n".join([*results.lag_notices(directory, "fpga.json"),
+                                                            fpga_report.block_table(fpga["entries"][UNIT])])
     return out
 
 

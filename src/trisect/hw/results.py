@@ -27,7 +27,7 @@ import json
 import subprocess
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, NamedTuple
 
 from trisect.errors import UserError
 from trisect.hw import sources
@@ -177,33 +177,38 @@ def lookup(design: str, params: dict, lib: str = "sky130hd", *,
 # computed from current (the unit's synthesis in both libraries, its frames against the
 # simulator, the IU and TU results), and these follow. A lagging result is never passed off as
 # current: `lag_notices` names each with the RTL it is of, and README.md must carry those
-# lines (tests/test_doc_figures.py); `stale()` still lists them.
-MAY_LAG = ("the whole unit's gate-level frame", "the whole unit's ECP5 synthesis")
+# lines (tests/test_doc_figures.py); `stale()` still lists them. Keyed by results file.
+MAY_LAG = {"gatesim.json": "the whole unit's gate-level frame", "fpga.json": "the whole unit's ECP5 synthesis"}
 
 
-def _stale_items(directory: Path | None) -> list[tuple[str, str, str | None]]:
-    """(what is stale, with the command that refreshes it; the commit or digest it is of; its
-    MAY_LAG label, or None)."""
+class _Stale(NamedTuple):
+    where: str          # the result
+    command: str        # what refreshes it
+    of: str             # the commit or digest it is of
+    lag: str | None     # its MAY_LAG key, when it may lag
+
+
+def _stale_items(directory: Path | None) -> list[_Stale]:
     if not rtl_available():
         return []
     out = []
     synth = load("synth.json", directory)
     if synth and synth.get("schema") != SYNTH_SCHEMA:
-        out.append((f"synth.json: schema {synth.get('schema')!r}, not {SYNTH_SCHEMA}: run `trisect synth`", "", None))
+        out.append(_Stale(f"synth.json: schema {synth.get('schema')!r}, not {SYNTH_SCHEMA}", "trisect synth", "", None))
     else:
         for lib in library_keys(synth):
             for name, e in synth[lib].items():
                 if e.get("rtl_digest") != current_digest(e["target"]):
-                    out.append((f"synth.json {lib}.{name}: run `"
-                                f"{command_for(e['design'], e['params'], lib, e['period_target_ns'])}`",
-                                f"digest {str(e.get('rtl_digest'))[:12]}", None))
+                    out.append(_Stale(f"synth.json {lib}.{name}",
+                                      command_for(e["design"], e["params"], lib, e["period_target_ns"]),
+                                      f"digest {str(e.get('rtl_digest'))[:12]}", None))
     for fname, cmd in (("sweep.json", "trisect synth sweep"), ("iu_depth.json", "trisect synth depth")):
         data = load(fname, directory)
         cmd = data.get("meta", {}).get("command", cmd)
         for p in data.get("points", []):
             if "target" not in p or p.get("rtl_digest") != current_digest(p["target"]):
-                out.append((f"{fname} {p.get('name', p.get('unit'))}: run `{cmd}`", f"digest {str(p.get('rtl_digest'))[:12]}",
-                            None))
+                out.append(_Stale(f"{fname} {p.get('name', p.get('unit'))}", cmd,
+                                  f"digest {str(p.get('rtl_digest'))[:12]}", None))
     fpga = load("fpga.json", directory)
     runs = [("gatesim.json", r) for r in load("gatesim.json", directory).get("runs", [])]
     runs += [("fpga.json postsim", r) for r in fpga.get("postsim", {}).values()]
@@ -211,13 +216,14 @@ def _stale_items(directory: Path | None) -> list[tuple[str, str, str | None]]:
         if "target" not in r or "harness_target" not in r \
                 or r.get("rtl_digest") != current_digest(r["target"]) \
                 or r.get("harness_digest") != current_digest(r["harness_target"]):
-            lag = MAY_LAG[0] if where == "gatesim.json" and r.get("top") == RTU_TOP else None
-            out.append((f"{where} {r['design']}: run `{r.get('command', 'trisect synth gatesim')}`",
-                        f"commit {r['git']}" if r.get("git") else f"digest {str(r.get('rtl_digest'))[:12]}", lag))
+            out.append(_Stale(f"{where} {r['design']}", r.get("command", "trisect synth gatesim"),
+                              f"commit {r['git']}" if r.get("git") else f"digest {str(r.get('rtl_digest'))[:12]}",
+                              where if where == "gatesim.json" and r.get("top") == RTU_TOP else None))
     for name, e in fpga.get("entries", {}).items():
         if "target" not in e or e.get("rtl_digest") != current_digest(e["target"]):
-            out.append((f"fpga.json {name}: run `{e.get('command', 'trisect fpga')}`", f"digest {str(e.get('rtl_digest'))[:12]}",
-                        MAY_LAG[1] if e.get("design") == RTU_TOP else None))
+            out.append(_Stale(f"fpga.json {name}", e.get("command", "trisect fpga"),
+                              f"digest {str(e.get('rtl_digest'))[:12]}",
+                              "fpga.json" if e.get("design") == RTU_TOP else None))
     return out
 
 
@@ -225,14 +231,14 @@ def stale(directory: Path | None = None, *, allow_lag: bool = False) -> list[str
     """Every stored result whose digest differs from the current RTL (or that has no digest
     to compare), each with the command that refreshes it; empty without a checkout.
     `allow_lag`: without the whole unit's netlist runs that may lag (MAY_LAG)."""
-    return [what for what, _, lag in _stale_items(directory) if not (allow_lag and lag)]
+    return [f"{s.where}: run `{s.command}`" for s in _stale_items(directory) if not (allow_lag and s.lag)]
 
 
-def lag_notices(directory: Path | None = None) -> list[str]:
-    """One line per lagging result of MAY_LAG, as README.md must quote it."""
-    return [f"Lagging: {lag} is of earlier RTL ({of}), not of this checkout's; to refresh it, "
-            f"{what.split(': ', 1)[1]}."
-            for what, of, lag in _stale_items(directory) if lag]
+def lag_notices(directory: Path | None = None, file: str | None = None) -> list[str]:
+    """One line per lagging result of MAY_LAG (of results file `file` only, if given), as
+    README.md must quote it."""
+    return [f"Lagging: {MAY_LAG[s.lag]} is of earlier RTL ({s.of}), not of this checkout's; to refresh it, "
+            f"run `{s.command}`." for s in _stale_items(directory) if s.lag and file in (None, s.lag)]
 
 
 def git_state(repo: Path) -> str:
