@@ -189,24 +189,27 @@ module trisect_leaf_fetch #(
   assign ic_last        = ic_acc && ij_q == ih_last;
 
   // ---- vertex stage: the issuer holds one slot's list (loaded from the vertex queue head) ----
+  // The request's line comes from a register (vline_q: the lowest remaining candidate's), so
+  // the vertex cache's tag lookup starts at a flip-flop; after an accept it takes the next
+  // lowest candidate's line, found from rem_q alone.
   logic                cur_valid_q;
   logic [SlotBits-1:0] cur_q;
   logic [NCand-1:0]    rem_q;                    // list entries not yet accepted (by candidate)
   logic [JBits-1:0]    vj_q;                     // next list entry number
   logic [NCand-1:0][VLAddr-1:0] cline_q;
-  logic [$clog2(NCand)-1:0] vc_c;                // candidate of the next request
+  logic [VLAddr-1:0]   vline_q;                  // = cline_q[lowest set bit of rem_q]
+  logic [$clog2(NCand)-1:0] vc_n;                // candidate after the lowest
   logic [NCand-1:0]    rem_next;
   logic                vc_acc, vc_last, load;
   always_comb begin
-    vc_c = '0;
+    rem_next = rem_q & (rem_q - 1'b1);           // the lowest set bit cleared
+    vc_n = '0;
     for (int c = int'(NCand) - 1; c >= 0; c--) begin
-      if (rem_q[c]) vc_c = $clog2(NCand)'(c);
+      if (rem_next[c]) vc_n = $clog2(NCand)'(c);
     end
-    rem_next       = rem_q;
-    rem_next[vc_c] = 1'b0;
   end
   assign vc_req_valid_o = cur_valid_q;
-  assign vc_req_addr_o  = {cline_q[vc_c], VOff'(0)};
+  assign vc_req_addr_o  = {vline_q, VOff'(0)};
   assign vc_req_id_o    = IdBits'({cur_q, vj_q});
   assign vc_acc         = cur_valid_q && vc_req_ready_i;
   assign vc_last        = vc_acc && rem_next == '0;
@@ -431,7 +434,10 @@ module trisect_leaf_fetch #(
       err_q[vq_h] <= b_err;
       cur_q       <= vq_h;
       cline_q      <= b_line;
+      vline_q      <= b_line[0];               // candidate 0 (vertex 0's first line) is always new
       jmap_q[vq_h] <= b_jmap;
+    end else if (vc_acc) begin
+      vline_q <= cline_q[vc_n];
     end
     if (leaf_acc) err_q[free_slot] <= 1'b0;
     if (ic_acc) begin
@@ -531,6 +537,8 @@ module trisect_leaf_fetch #(
       if (ic_acc) assert (ic_req_status_i <= 3'd2) else $error("trisect_leaf_fetch: index accept status");
       if (vc_acc) assert (vc_req_status_i <= 3'd2) else $error("trisect_leaf_fetch: vertex accept status");
       if (cur_valid_q) assert (rem_q != '0) else $error("trisect_leaf_fetch: issuer with an empty list");
+      if (cur_valid_q) assert (vline_q == cline_q[$clog2(NCand)'($countones(rem_q ^ (rem_q - 1'b1)) - 1)])
+        else $error("trisect_leaf_fetch: request line is not the lowest remaining candidate's");
     end
   end
 `endif

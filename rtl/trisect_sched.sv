@@ -237,25 +237,27 @@ module trisect_sched #(
   endfunction
 
   // bvh.hpp references: bit 31 leaf; a leaf's first triangle in bits 30..4, count in 3..0.
-  typedef struct packed {
-    tstate_e st;
-    logic    bad;
-  } visit_t;
+  // A state change is a one-hot move (bit s: to state s), so each queue's push is an OR of
+  // the events that lead into it, and no event that cannot (a node request's acceptance
+  // cannot lead to the pop queue) is in its logic.
+  localparam int unsigned NStates = int'(TFin) + 1;  // TFin is the last state
+  typedef logic [NStates-1:0] move_t;
+  function automatic move_t to(input tstate_e s);
+    return move_t'(1) << s;
+  endfunction
 
   // Where a visit of ref goes: the node queue, the leaf queue, or (abort, failed check) finish.
+  typedef struct packed {
+    move_t mv;
+    logic  bad;
+  } visit_t;
   function automatic visit_t visit(input logic [31:0] r, input logic abort);
     visit_t v;
     logic [32:0] end_tri;
     end_tri = 33'(r[30:4]) + 33'(r[3:0]);
-    v.bad = 1'b0;
-    if (!r[31]) begin
-      v.bad = r >= scene_nodes_i;
-      v.st  = TNodeQ;
-    end else begin
-      v.bad = r[3:0] == 4'd0 || 32'(r[3:0]) > MaxLeaf || end_tri > 33'(scene_triangles_i);
-      v.st  = TLeafQ;
-    end
-    if (v.bad || abort) v.st = TFinQ;
+    if (!r[31]) v.bad = r >= scene_nodes_i;
+    else        v.bad = r[3:0] == 4'd0 || 32'(r[3:0]) > MaxLeaf || end_tri > 33'(scene_triangles_i);
+    v.mv = (v.bad || abort) ? to(TFinQ) : r[31] ? to(TLeafQ) : to(TNodeQ);
     return v;
   endfunction
 
@@ -735,92 +737,102 @@ module trisect_sched #(
 
   // ---------------------------------------------------------------- events -> next state
   visit_t v_root, v_near, v_pop;
-  logic   pop_again;
+  move_t  pop_again;  // after a leaf or an empty visit: the next stack entry, or finish on abort
   assign v_root    = visit(32'd0, abort_i);
   assign v_near    = visit(tu_res_near_ref_i, abort_i);
   assign v_pop     = visit(rsp_ref, abort_i);
-  assign pop_again = abort_i ? 1'b0 : 1'b1;
+  assign pop_again = abort_i ? to(TFinQ) : to(TPopQ);
 
-  logic [Threads-1:0] kill;
+  logic [Threads-1:0]        kill;
+  move_t [Threads-1:0]       mv;  // the thread's move this cycle ('0: it stays)
   always_comb begin
     for (int unsigned t = 0; t < Threads; t++) begin
       logic [TidBits-1:0] tt;
       tt = TidBits'(t);
-      st_d[t] = st_q[t];
+      mv[t]   = '0;
       kill[t] = 1'b0;
       unique case (st_q[t])
         TFree: begin
-          if (ld_into && ld_tid == tt) st_d[t] = ray_last_i ? v_root.st : TLoad;
+          if (ld_into && ld_tid == tt) mv[t] = ray_last_i ? v_root.mv : to(TLoad);
           if (ld_into && ld_tid == tt && ray_last_i) kill[t] = v_root.bad;
         end
         TLoad: begin
           if (ld_into && ld_tid == tt && ray_last_i) begin
-            st_d[t] = v_root.st;
+            mv[t]   = v_root.mv;
             kill[t] = v_root.bad;
           end
         end
-        TNodeQ:    if (nc_acc && nq_head == tt) st_d[t] = TNodeWait;
-        TNodeWait: if (arr[t]) st_d[t] = (tu_fire && tu_bypass && arr_tid == tt) ? TStep : TTuQ;
-        TTuQ:      if (tq_pop && tq_head == tt) st_d[t] = TStep;
+        TNodeQ:    if (nc_acc && nq_head == tt) mv[t] = to(TNodeWait);
+        TNodeWait: if (arr[t]) mv[t] = (tu_fire && tu_bypass && arr_tid == tt) ? to(TStep) : to(TTuQ);
+        TTuQ:      if (tq_pop && tq_head == tt) mv[t] = to(TStep);
         TStep: begin
           if (res_take && tu_res_tid_i == tt) begin
             if (tu_res_near_valid_i) begin
-              st_d[t] = v_near.st;
+              mv[t]   = v_near.mv;
               kill[t] = v_near.bad;
             end else begin
-              st_d[t] = pop_again ? TPopQ : TFinQ;
+              mv[t] = pop_again;
             end
           end
         end
-        TLeafQ:    if (lq_pop && lq_head == tt) st_d[t] = TLeafWait;
+        TLeafQ:    if (lq_pop && lq_head == tt) mv[t] = to(TLeafWait);
         TLeafWait: begin
           if (leaf_done_valid_i && leaf_done_thread_i == tt) begin
-            st_d[t] = (leaf_done_err_i || abort_i) ? TFinQ : TIuQ;
+            mv[t]   = (leaf_done_err_i || abort_i) ? to(TFinQ) : to(TIuQ);
             kill[t] = leaf_done_err_i;
           end
         end
-        TIuQ:      if (iq_pop && iq_head == tt) st_d[t] = TTest;
-        TTest:     if (sc_valid && sc_last && sc_tid == tt) st_d[t] = pop_again ? TPopQ : TFinQ;
-        TPopQ:     if (pq_pop && pq_head == tt) st_d[t] = TPopWait;
+        TIuQ:      if (iq_pop && iq_head == tt) mv[t] = to(TTest);
+        TTest:     if (sc_valid && sc_last && sc_tid == tt) mv[t] = pop_again;
+        TPopQ:     if (pq_pop && pq_head == tt) mv[t] = to(TPopWait);
         TPopWait: begin
           if (st_rsp_valid_i && st_rsp_tid_i == tt) begin
             if (st_rsp_empty_i) begin
-              st_d[t] = TFinQ;
+              mv[t] = to(TFinQ);
             end else if (rsp_vis != '0) begin
-              st_d[t] = v_pop.st;
+              mv[t]   = v_pop.mv;
               kill[t] = v_pop.bad;
             end else begin
-              st_d[t] = pop_again ? TPopQ : TFinQ;  // no ray left: the next entry
+              mv[t] = pop_again;  // no ray left: the next entry
             end
           end
         end
-        TFinQ:     if (fq_pop && fq_head == tt) st_d[t] = TFin;
-        TFin:      if (rec_fire && s_rec.last && s_rec.tid == tt) st_d[t] = TFree;
+        TFinQ:     if (fq_pop && fq_head == tt) mv[t] = to(TFin);
+        TFin:      if (rec_fire && s_rec.last && s_rec.tid == tt) mv[t] = to(TFree);
         default: ;
       endcase
     end
   end
 
-  // A queue's pushes: the threads entering its state this cycle.
-  function automatic logic [Threads-1:0] entering(input tstate_e s, input tstate_e [Threads-1:0] d,
-                                                  input tstate_e [Threads-1:0] q);
-    logic [Threads-1:0] m;
-    for (int unsigned t = 0; t < Threads; t++) m[t] = d[t] == s && q[t] != s;
-    return m;
+  // The next state: the move's target (at most one bit), else the state stays.
+  always_comb begin
+    for (int unsigned t = 0; t < Threads; t++) begin
+      st_d[t] = st_q[t];
+      for (int unsigned s = 0; s < NStates; s++) begin
+        if (mv[t][s]) st_d[t] = tstate_e'(s);
+      end
+    end
+  end
+
+  // A queue's pushes: the threads moving into its state this cycle (every move changes state).
+  function automatic logic [Threads-1:0] entering(input tstate_e s, input move_t [Threads-1:0] m);
+    logic [Threads-1:0] e;
+    for (int unsigned t = 0; t < Threads; t++) e[t] = m[t][s];
+    return e;
   endfunction
 
   trisect_tid_queue #(.Threads(Threads)) u_node_q (
-    .clk_i, .rst_ni, .push_i(entering(TNodeQ, st_d, st_q)), .pop_i(nq_pop), .valid_o(nq_valid), .head_o(nq_head));
+    .clk_i, .rst_ni, .push_i(entering(TNodeQ, mv)), .pop_i(nq_pop), .valid_o(nq_valid), .head_o(nq_head));
   trisect_tid_queue #(.Threads(Threads)) u_tu_q (
-    .clk_i, .rst_ni, .push_i(entering(TTuQ, st_d, st_q)), .pop_i(tq_pop), .valid_o(tq_valid), .head_o(tq_head));
+    .clk_i, .rst_ni, .push_i(entering(TTuQ, mv)), .pop_i(tq_pop), .valid_o(tq_valid), .head_o(tq_head));
   trisect_tid_queue #(.Threads(Threads)) u_leaf_q (
-    .clk_i, .rst_ni, .push_i(entering(TLeafQ, st_d, st_q)), .pop_i(lq_pop), .valid_o(lq_valid), .head_o(lq_head));
+    .clk_i, .rst_ni, .push_i(entering(TLeafQ, mv)), .pop_i(lq_pop), .valid_o(lq_valid), .head_o(lq_head));
   trisect_tid_queue #(.Threads(Threads)) u_iu_q (
-    .clk_i, .rst_ni, .push_i(entering(TIuQ, st_d, st_q)), .pop_i(iq_pop), .valid_o(iq_valid), .head_o(iq_head));
+    .clk_i, .rst_ni, .push_i(entering(TIuQ, mv)), .pop_i(iq_pop), .valid_o(iq_valid), .head_o(iq_head));
   trisect_tid_queue #(.Threads(Threads)) u_pop_q (
-    .clk_i, .rst_ni, .push_i(entering(TPopQ, st_d, st_q)), .pop_i(pq_pop), .valid_o(pq_valid), .head_o(pq_head));
+    .clk_i, .rst_ni, .push_i(entering(TPopQ, mv)), .pop_i(pq_pop), .valid_o(pq_valid), .head_o(pq_head));
   trisect_tid_queue #(.Threads(Threads)) u_fin_q (
-    .clk_i, .rst_ni, .push_i(entering(TFinQ, st_d, st_q)), .pop_i(fq_pop), .valid_o(fq_valid), .head_o(fq_head));
+    .clk_i, .rst_ni, .push_i(entering(TFinQ, mv)), .pop_i(fq_pop), .valid_o(fq_valid), .head_o(fq_head));
 
   // ---------------------------------------------------------------- thread-table registers
   always_ff @(posedge clk_i) begin
@@ -967,6 +979,10 @@ module trisect_sched #(
         else $error("trisect_sched: IU request withdrawn or changed before ready");
       if (rec_wait_q) assert (rec_valid_o && rec_pay_q == s_rec)
         else $error("trisect_sched: record withdrawn or changed before ready");
+      for (int unsigned t = 0; t < Threads; t++) begin
+        assert ($onehot0(mv[t]) && !mv[t][st_q[t]])
+          else $error("trisect_sched: thread %0d moves to two states or to its own", t);
+      end
       assert (!nq_valid || st_q[nq_head] == TNodeQ) else $error("trisect_sched: node queue head not in TNodeQ");
       assert (!tq_valid || st_q[tq_head] == TTuQ) else $error("trisect_sched: TU queue head not in TTuQ");
       assert (!lq_valid || st_q[lq_head] == TLeafQ) else $error("trisect_sched: leaf queue head not in TLeafQ");

@@ -2,7 +2,8 @@
 // thread waits in one queue at most. Several threads may enter in one cycle (push_i is a
 // mask, bit t = thread t enters); they enter in thread order, as the simulator's wake-up
 // queue orders the events of one cycle (cpp/sim/sim.cpp: (cycle, unit, thread)). One pop per
-// cycle (the head). The head reads 0 while the queue is empty.
+// cycle (the head). The head reads 0 while the queue is empty. The head comes from a register
+// (a copy of the head entry), so the requests it selects start at a flip-flop.
 module trisect_tid_queue #(
   parameter int unsigned Threads = 8,
   localparam int unsigned TidBits = (Threads > 1) ? $clog2(Threads) : 1
@@ -20,6 +21,7 @@ module trisect_tid_queue #(
 
   logic [Slots-1:0][TidBits-1:0] buf_q;
   logic [TidBits-1:0]            head_q, tail_q;
+  logic [TidBits-1:0]            head_val_q, head_val_d;  // buf_q[head_q] while not empty, else 0
   logic [TidBits:0]              count_q, pushes;
   logic [Threads-1:0][TidBits:0] rank;  // entering threads below t
   logic                          pop;
@@ -38,15 +40,30 @@ module trisect_tid_queue #(
 
   assign valid_o = count_q != '0;
   assign pop     = pop_i && valid_o;
-  assign head_o  = valid_o ? buf_q[head_q] : '0;
+  assign head_o  = head_val_q;
+
+  // The next head: the old entry after the head (pop) or the head itself while old entries
+  // remain, else the lowest entering thread (the first in thread order), else none.
+  logic [TidBits-1:0] head_nx;  // wraps at 2^TidBits
+  assign head_nx = head_q + 1'b1;
+  always_comb begin
+    head_val_d = '0;
+    if (count_q > (TidBits+1)'(pop)) begin
+      head_val_d = pop ? buf_q[head_nx] : head_val_q;
+    end else begin
+      for (int t = int'(Threads) - 1; t >= 0; t--) if (push_i[t]) head_val_d = TidBits'(t);
+    end
+  end
 
   always_ff @(posedge clk_i) begin
     if (!rst_ni) begin
-      head_q  <= '0;
-      tail_q  <= '0;
-      count_q <= '0;
+      head_q     <= '0;
+      tail_q     <= '0;
+      count_q    <= '0;
+      head_val_q <= '0;
     end else begin
-      if (pop) head_q <= head_q + 1'b1;
+      head_val_q <= head_val_d;
+      if (pop) head_q <= head_nx;
       tail_q  <= tail_q + TidBits'(pushes);
       count_q <= count_q + pushes - (TidBits+1)'(pop);
     end
@@ -99,6 +116,7 @@ module trisect_tid_queue #(
       assert (32'(count_q) == 32'($countones(member_q)))
         else $error("trisect_tid_queue: count and members disagree");
       assert (!valid_o || member_q[head_o]) else $error("trisect_tid_queue: head not a member");
+      assert (head_o == (valid_o ? buf_q[head_q] : '0)) else $error("trisect_tid_queue: head register != head entry");
     end
   end
 `endif

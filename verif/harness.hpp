@@ -41,8 +41,16 @@ struct VerilatedTop {
   std::unique_ptr<Top> top;
 };
 
+// Clock edges of the power-up reset, during which the assertions are off: until reset has
+// reached every register, some still hold their random start values, and the requests computed
+// from them are arbitrary (an SRAM address beyond its words, say). Two: the unit's blocks reset
+// from a register loaded from rst_ni (trisect_rtu's blk_rst_n_q), so their reset takes effect
+// at the second edge.
+inline constexpr int kPowerUpEdges = 2;
+
 // The context takes the command line (its +verilator+... arguments); the registers without
-// reset start from values seeded by `xrand` (randomize_unreset_state); then the top is made.
+// reset start from values seeded by `xrand` (randomize_unreset_state); then the top is made and
+// taken through the power-up reset. The harness's own reset follows, with the assertions on.
 template <class Top>
 VerilatedTop<Top> make_top(int argc, char** argv, std::uint64_t xrand) {
   VerilatedTop<Top> v;
@@ -50,6 +58,19 @@ VerilatedTop<Top> make_top(int argc, char** argv, std::uint64_t xrand) {
   v.ctx->commandArgs(argc, argv);
   randomize_unreset_state(xrand);
   v.top = std::make_unique<Top>(v.ctx.get());
+  if constexpr (requires { v.top->rst_ni; }) {  // a top without a reset has no power-up state
+    v.ctx->assertOn(false);
+    v.top->rst_ni = 0;
+    for (int i = 0; i < kPowerUpEdges; ++i) {
+      v.top->clk_i = 0;
+      v.top->eval();
+      v.top->clk_i = 1;
+      v.top->eval();
+    }
+    v.top->clk_i = 0;
+    v.top->eval();
+    v.ctx->assertOn(true);
+  }
   return v;
 }
 
