@@ -8,9 +8,9 @@
 //                 ascending, each line once per leaf (the simulator's add_lines list);
 // a slot leaves a stage's port when its whole list is accepted (the next slot is served in
 // the next cycle) and waits for its lines there, so several slots wait for lines at once.
-// Returned lines are captured into the slot's registers (the three indices, then the nine
-// binary32 of each triangle); a slot whose vertices are all in is copied to the triangle
-// buffer (trisect_sram, one row per thread and triangle), one triangle per cycle, and
+// Returned lines are captured into the slot's registers (each index as its vertex's address,
+// then the nine binary32 of each triangle); a slot whose vertices are all in is copied to the
+// triangle buffer (trisect_sram, one row per thread and triangle), one triangle per cycle, and
 // done_valid_o pulses with the copy of its last triangle. A vertex index >= vertex_count_i ends
 // the leaf without vertex requests: done_valid_o with done_err_o, and error_o (sticky).
 //
@@ -111,7 +111,11 @@ module trisect_leaf_fetch #(
   logic [CntBits-1:0]       cnt_q [Slots];
   logic [AddrBits-1:0]      a0_q [Slots];          // index byte address of the first triangle
   logic                     err_q [Slots];
-  logic [Slots-1:0][NIdx-1:0][31:0] idx_q;
+  // per index word: its vertex's byte address (vertex_base + 12 index) and whether the index
+  // is outside the vertex array, computed as the word is captured (the control registers are
+  // stable while a frame runs), so the list builder starts from registered addresses
+  logic [Slots-1:0][NIdx-1:0][AddrBits-1:0] va_q;
+  logic [Slots-1:0][NIdx-1:0] bad_q;
   logic [Slots-1:0][ILines-1:0] ipend_q, ifill_q;
   logic [IEntBits-1:0]      ient_q [Slots][ILines];
   logic [Slots-1:0][NCand-1:0][JBits-1:0] jmap_q;  // list entry of each vertex line candidate
@@ -229,14 +233,14 @@ module trisect_leaf_fetch #(
   always_comb begin
     b_err = 1'b0;
     for (int unsigned v = 0; v < NVtx; v++) begin
-      automatic logic [AddrBits-1:0] va = vertex_base_i + times12(idx_q[vq_h][v]);
+      automatic logic [AddrBits-1:0] va = va_q[vq_h][v];
       automatic logic [VOff:0] endoff = (VOff+1)'(va[VOff-1:0]) + (VOff+1)'(11);
       automatic logic live = v < 3 * 32'(cnt_q[vq_h]);
       b_line[2*v]      = va[AddrBits-1:VOff];
       b_line[2*v+1]    = va[AddrBits-1:VOff] + 1'b1;
       b_valid[2*v]     = live;
       b_valid[2*v+1]   = live && endoff[VOff];
-      if (live && idx_q[vq_h][v] >= vertex_count_i) b_err = 1'b1;
+      if (live && bad_q[vq_h][v]) b_err = 1'b1;
     end
     for (int unsigned c = 0; c < NCand; c++) begin
       automatic logic seen = 1'b0;
@@ -340,7 +344,7 @@ module trisect_leaf_fetch #(
       end
       // word d of vertex v at its address + 4 d: in the vertex's first or second line
       for (int unsigned v = 0; v < NVtx; v++) begin
-        automatic logic [VOff-1:0] vlo = vertex_base_i[VOff-1:0] + VOff'(times12(idx_q[s][v]));
+        automatic logic [VOff-1:0] vlo = va_q[s][v][VOff-1:0];
         for (int unsigned d = 0; d < 3; d++) begin
           automatic logic [VOff:0] pos = (VOff+1)'(vlo) + (VOff+1)'(4 * d);
           vw_j[s][v][d]   = jmap_q[s][2 * v + 32'(pos[VOff])];
@@ -452,8 +456,12 @@ module trisect_leaf_fetch #(
       if (to_vq[s]) vq_q[ring_idx(vq_pos[s])] <= SlotBits'(s);
       if (to_cq[s]) cq_q[ring_idx(cq_pos[s])] <= SlotBits'(s);
       for (int unsigned w = 0; w < NIdx; w++) begin
-        if (iar_r[s][iw_j[s][w]]) idx_q[s][w] <= ic_rsp_data_i[32'(iw_off[s][w]) * 32 +: 32];
-        else if (iar_f[s][iw_j[s][w]]) idx_q[s][w] <= ifl[32'(iw_off[s][w]) * 32 +: 32];
+        if (iar_r[s][iw_j[s][w]] || iar_f[s][iw_j[s][w]]) begin
+          automatic logic [31:0] idx = iar_r[s][iw_j[s][w]] ? ic_rsp_data_i[32'(iw_off[s][w]) * 32 +: 32]
+                                                            : ifl[32'(iw_off[s][w]) * 32 +: 32];
+          va_q[s][w]  <= vertex_base_i + times12(idx);
+          bad_q[s][w] <= idx >= vertex_count_i;
+        end
       end
       for (int unsigned v = 0; v < NVtx; v++) begin
         for (int unsigned d = 0; d < 3; d++) begin

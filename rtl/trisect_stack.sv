@@ -158,6 +158,13 @@ module trisect_stack #(
   logic [AddrWidth-1:0] g_top_req;
   logic [ReBits-1:0]  hi_req;
   logic [OcBits-1:0]  n_req;  // entries the refill brings
+  logic [Threads-1:0] full_t, spills_t;  // per thread: a push would overflow / would spill
+  always_comb begin
+    for (int unsigned t = 0; t < Threads; t++) begin
+      full_t[t]   = 32'(sp_q[t]) == Depth;
+      spills_t[t] = !full_t[t] && 32'(oc_q[t]) == OnChip;
+    end
+  end
 
   always_comb begin
     tid_ok = 32'(req_tid_i) < Threads;
@@ -179,10 +186,13 @@ module trisect_stack #(
     if (32'(s_cur) < 32'(n_req)) n_req = OcBits'(s_cur);
     if (32'(hi_req) < 32'(n_req)) n_req = OcBits'(hi_req);
 
+    // The ready from per-thread flags selected by the thread (a 1-bit select after the
+    // compares, rather than the compares after the pointers' select): the requester's thread
+    // comes late in the cycle.
     req_ready_o = !(tid_ok && busy_q[req_tid_i]) &&
-                  !(push_wr && b1_valid_q) &&
-                  !((is_pop || push_spill) && int_read) &&
-                  !(push_spill && sq_full);
+                  !(is_push && !full_t[req_tid_i] && b1_valid_q) &&
+                  !((is_pop || (is_push && spills_t[req_tid_i])) && int_read) &&
+                  !(is_push && spills_t[req_tid_i] && sq_full);
   end
   assign accept = req_valid_i && req_ready_o && tid_ok;
 
