@@ -20,7 +20,7 @@ inline constexpr std::uint32_t kIdMagicMask = 0xffffffff;
 
 // VERSION: register-map version: MAJOR changes break drivers, MINOR ones add registers
 inline constexpr std::uint32_t kVersion = 0x004;
-inline constexpr std::uint32_t kVersionReset = 0x00000002;
+inline constexpr std::uint32_t kVersionReset = 0x00000003;
 inline constexpr unsigned kVersionMinorLsb = 0;  // ro: minor version
 inline constexpr std::uint32_t kVersionMinorMask = 0x0000ffff;
 inline constexpr unsigned kVersionMajorLsb = 16;  // ro: major version
@@ -65,7 +65,7 @@ struct CfgWord {
   std::uint32_t offset, mask;
 };
 inline constexpr std::uint32_t kCfgBase = 0x040;
-inline constexpr unsigned kNumCfgWords = 27;
+inline constexpr unsigned kNumCfgWords = 28;
 inline constexpr CfgWord kCfgWords[kNumCfgWords] = {
     {"FRAME_WIDTH", 0x040, 0x0000ffff},
     {"FRAME_HEIGHT", 0x044, 0x0000ffff},
@@ -94,6 +94,7 @@ inline constexpr CfgWord kCfgWords[kNumCfgWords] = {
     {"STACK_BASE_LO", 0x0a0, 0xffffffff},
     {"STACK_BASE_HI", 0x0a4, 0xffffffff},
     {"SCENE_VERTICES", 0x0a8, 0xffffffff},
+    {"SCENE_BOUND", 0x0ac, 0xffffffff},
 };
 inline constexpr unsigned kCfgWordFrameWidth = 0;
 inline constexpr unsigned kCfgWordFrameHeight = 1;
@@ -122,6 +123,7 @@ inline constexpr unsigned kCfgWordSceneTriangles = 23;
 inline constexpr unsigned kCfgWordStackBaseLo = 24;
 inline constexpr unsigned kCfgWordStackBaseHi = 25;
 inline constexpr unsigned kCfgWordSceneVertices = 26;
+inline constexpr unsigned kCfgWordSceneBound = 27;
 
 // A configuration register as the unit sees it in cfg_o: bits [lsb, lsb + width), from
 // word `word` (and word + 1 for a 64-bit value); `align` bytes (1: any value).
@@ -130,31 +132,32 @@ struct CfgField {
   unsigned lsb, width, word, align;
   bool is_float;
 };
-inline constexpr unsigned kCfgBits = 832;
-inline constexpr unsigned kNumCfgFields = 22;
+inline constexpr unsigned kCfgBits = 864;
+inline constexpr unsigned kNumCfgFields = 23;
 inline constexpr CfgField kCfgFields[kNumCfgFields] = {
-    {"FRAME_WIDTH", 816, 16, 0, 1, false},
-    {"FRAME_HEIGHT", 800, 16, 1, 1, false},
-    {"ORIGIN_X", 768, 32, 2, 1, true},
-    {"ORIGIN_Y", 736, 32, 3, 1, true},
-    {"ORIGIN_Z", 704, 32, 4, 1, true},
-    {"DIR00_X", 672, 32, 5, 1, true},
-    {"DIR00_Y", 640, 32, 6, 1, true},
-    {"DIR00_Z", 608, 32, 7, 1, true},
-    {"DIR_DX_X", 576, 32, 8, 1, true},
-    {"DIR_DX_Y", 544, 32, 9, 1, true},
-    {"DIR_DX_Z", 512, 32, 10, 1, true},
-    {"DIR_DY_X", 480, 32, 11, 1, true},
-    {"DIR_DY_Y", 448, 32, 12, 1, true},
-    {"DIR_DY_Z", 416, 32, 13, 1, true},
-    {"NODE_BASE", 352, 64, 14, 64, false},
-    {"TRI_INDEX_BASE", 288, 64, 16, 4, false},
-    {"VERTEX_BASE", 224, 64, 18, 4, false},
-    {"RESULT_BASE", 160, 64, 20, 16, false},
-    {"SCENE_NODES", 128, 32, 22, 1, false},
-    {"SCENE_TRIANGLES", 96, 32, 23, 1, false},
-    {"STACK_BASE", 32, 64, 24, 1, false},
-    {"SCENE_VERTICES", 0, 32, 26, 1, false},
+    {"FRAME_WIDTH", 848, 16, 0, 1, false},
+    {"FRAME_HEIGHT", 832, 16, 1, 1, false},
+    {"ORIGIN_X", 800, 32, 2, 1, true},
+    {"ORIGIN_Y", 768, 32, 3, 1, true},
+    {"ORIGIN_Z", 736, 32, 4, 1, true},
+    {"DIR00_X", 704, 32, 5, 1, true},
+    {"DIR00_Y", 672, 32, 6, 1, true},
+    {"DIR00_Z", 640, 32, 7, 1, true},
+    {"DIR_DX_X", 608, 32, 8, 1, true},
+    {"DIR_DX_Y", 576, 32, 9, 1, true},
+    {"DIR_DX_Z", 544, 32, 10, 1, true},
+    {"DIR_DY_X", 512, 32, 11, 1, true},
+    {"DIR_DY_Y", 480, 32, 12, 1, true},
+    {"DIR_DY_Z", 448, 32, 13, 1, true},
+    {"NODE_BASE", 384, 64, 14, 64, false},
+    {"TRI_INDEX_BASE", 320, 64, 16, 4, false},
+    {"VERTEX_BASE", 256, 64, 18, 4, false},
+    {"RESULT_BASE", 192, 64, 20, 16, false},
+    {"SCENE_NODES", 160, 32, 22, 1, false},
+    {"SCENE_TRIANGLES", 128, 32, 23, 1, false},
+    {"STACK_BASE", 64, 64, 24, 1, false},
+    {"SCENE_VERTICES", 32, 32, 26, 1, false},
+    {"SCENE_BOUND", 0, 32, 27, 1, true},
 };
 inline constexpr unsigned kFieldFrameWidth = 0;
 inline constexpr unsigned kFieldFrameHeight = 1;
@@ -178,6 +181,7 @@ inline constexpr unsigned kFieldSceneNodes = 18;
 inline constexpr unsigned kFieldSceneTriangles = 19;
 inline constexpr unsigned kFieldStackBase = 20;
 inline constexpr unsigned kFieldSceneVertices = 21;
+inline constexpr unsigned kFieldSceneBound = 22;
 
 enum class CntSource { kCycle, kBusy, kInput };
 // Counter i: LO word at kCntBase + 8 i, HI word 4 bytes above; `input` indexes cnt_inc_i

@@ -19,7 +19,7 @@ package trisect_regs_pkg;
 
   // VERSION: register-map version: MAJOR changes break drivers, MINOR ones add registers
   localparam reg_addr_t AddrVersion = 12'h004;
-  localparam reg_data_t VersionReset = 32'h00000002;
+  localparam reg_data_t VersionReset = 32'h00000003;
   localparam int unsigned VersionMinorLsb = 0, VersionMinorWidth = 16;  // ro: minor version
   localparam int unsigned VersionMajorLsb = 16, VersionMajorWidth = 16;  // ro: major version
 
@@ -50,17 +50,17 @@ package trisect_regs_pkg;
 
   // Configuration block: word i at CfgBase + 4 i; only the bits of CfgWordMask are stored.
   localparam reg_addr_t CfgBase = 12'h040;
-  localparam int unsigned NumCfgWords = 27;
+  localparam int unsigned NumCfgWords = 28;
   typedef enum int unsigned {
     CfgWordFrameWidth, CfgWordFrameHeight, CfgWordOriginX, CfgWordOriginY, CfgWordOriginZ,
     CfgWordDir00X, CfgWordDir00Y, CfgWordDir00Z, CfgWordDirDxX, CfgWordDirDxY, CfgWordDirDxZ,
     CfgWordDirDyX, CfgWordDirDyY, CfgWordDirDyZ, CfgWordNodeBaseLo, CfgWordNodeBaseHi,
     CfgWordTriIndexBaseLo, CfgWordTriIndexBaseHi, CfgWordVertexBaseLo, CfgWordVertexBaseHi,
     CfgWordResultBaseLo, CfgWordResultBaseHi, CfgWordSceneNodes, CfgWordSceneTriangles,
-    CfgWordStackBaseLo, CfgWordStackBaseHi, CfgWordSceneVertices
+    CfgWordStackBaseLo, CfgWordStackBaseHi, CfgWordSceneVertices, CfgWordSceneBound
   } cfg_word_e;
   // word NumCfgWords-1 first (packed array)
-  localparam logic [NumCfgWords-1:0][31:0] CfgWordMask = {32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'h0000ffff, 32'h0000ffff};
+  localparam logic [NumCfgWords-1:0][31:0] CfgWordMask = {32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'hffffffff, 32'h0000ffff, 32'h0000ffff};
   localparam int unsigned NodeBaseAlign = 64;  // bytes (config/trisect.toml bvh.node_bytes)
   localparam int unsigned TriIndexBaseAlign = 4;  // bytes
   localparam int unsigned VertexBaseAlign = 4;  // bytes
@@ -90,6 +90,7 @@ package trisect_regs_pkg;
     logic [31:0] scene_triangles;  // triangles in the triangle-index array
     logic [63:0] stack_base;  // byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start
     logic [31:0] scene_vertices;  // vertices in the vertex array (bounds the vertex indices the unit follows)
+    logic [31:0] scene_bound;  // largest |coordinate| of the scene's bounding box (binary32; +inf or NaN: no culling); frustum culling is sound only if no vertex lies beyond it; 0 (reset): the unit never culls
   } cfg_t;
 
   function automatic cfg_t cfg_from_words(input logic [NumCfgWords-1:0][31:0] w);
@@ -116,6 +117,7 @@ package trisect_regs_pkg;
     c.scene_triangles = w[CfgWordSceneTriangles][31:0];
     c.stack_base = {w[CfgWordStackBaseHi], w[CfgWordStackBaseLo]};
     c.scene_vertices = w[CfgWordSceneVertices][31:0];
+    c.scene_bound = w[CfgWordSceneBound][31:0];
     return c;
   endfunction
 

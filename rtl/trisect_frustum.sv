@@ -1,7 +1,7 @@
 // Frustum builder: the four planes of a packet's frustum from its corner directions, its
 // origin and the scene's magnitude bound, bit for bit model::packet_frustum
-// (cpp/model/frustum.hpp; docs/rtl.md "Frustum builder"). Not yet instantiated by trisect_rtu:
-// the cull phase of the paper's organisation will take its planes.
+// (cpp/model/frustum.hpp; docs/rtl.md "Frustum builder"). trisect_rtu instantiates it when
+// it builds frustum culling (the paper's organisation; docs/unit.md "Frustum culling").
 //
 // One binary32 adder and one multiplier run the program of trisect_frustum_pkg (generated
 // by tools/gen_frustum.py): 145 operations on a 64-entry register file, issued one per cycle

@@ -16,14 +16,18 @@
 // thread at its next decision, the result writer is cleared once the threads are free, the
 // memory port's transactions complete) and resets the blocks, so no AXI transaction is cut.
 //
-// Scope: no frustum culling (docs/unit.md "The scheduler and the top"): the configurations
-// whose packets never cull in the simulator, P = SimPacketWidth^2 <= the traversal latency
-// or IuCull = 0 (asserted at elaboration).
+// Frustum culling (the paper's organisation, docs/unit.md "Frustum culling") is built when
+// IuCull is set and a packet can hold a probe's ProbeMin rays: at least SimCullMinRays and
+// more than the traversal latency (a probe costs a round trip through the node step, which
+// fewer rays would not win back). Then trisect_frustum builds each packet's planes and the
+// scheduler sends culling requests to the IU; otherwise none of it exists, the IU's culling
+// datapath included (it would never be used).
 module trisect_rtu
   import trisect_regs_pkg::*;
 #(
   parameter int unsigned SimThreads            = trisect_unit_pkg::SimThreads,
   parameter int unsigned SimPacketWidth        = trisect_unit_pkg::SimPacketWidth,
+  parameter int unsigned SimCullMinRays        = trisect_unit_pkg::SimCullMinRays,
   parameter int unsigned SimStackEntries       = trisect_unit_pkg::SimStackEntries,
   parameter int unsigned TraversalStackDepth   = trisect_unit_pkg::TraversalStackDepth,
   parameter int unsigned RenderTile            = trisect_unit_pkg::RenderTile,
@@ -134,6 +138,9 @@ module trisect_rtu
   localparam int unsigned LeafCnt   = $clog2(BvhMaxLeafSize + 1);
   localparam int unsigned EntryBits = 32 + 33 * P;
   localparam int unsigned AW        = 32;  // the unit's byte addresses (stack, caches: 32 bits)
+  localparam int unsigned TuLat     = trisect_pkg::tu_latency(IuAddStages, IuMulStages);
+  localparam int unsigned ProbeMin  = (SimCullMinRays > TuLat) ? SimCullMinRays : TuLat + 1;
+  localparam bit          Culling   = IuCull != 0 && ProbeMin <= P;
   localparam int unsigned CoordBits = 16;  // FRAME_WIDTH / FRAME_HEIGHT
   localparam int unsigned PixelBits = 32;
   localparam int unsigned RefillBytes =
@@ -543,20 +550,22 @@ module trisect_rtu
 
   // ================================================================ intersection unit
   logic                 iu_valid, iu_ready, iu_out_valid, iu_out_ready, iu_out_cull, iu_out_hit, iu_out_outside;
+  logic                 iu_cull;
   logic [IuTagBits-1:0] iu_tag, iu_out_tag;
-  fp_t [2:0]            iu_ray_o, iu_ray_d, iu_v0, iu_v1, iu_v2;
+  fp_t [2:0]            iu_ray_o, iu_ray_d, iu_v0, iu_v1, iu_v2, iu_lo, iu_hi;
+  fp_t [3:0][3:0]       iu_plane;
   fp_t                  iu_tmin, iu_tmax, iu_out_t, iu_out_u, iu_out_v;
   logic [31:0]          iu_id, iu_out_id;
 
   trisect_iu #(
-    .Fold(IuFold), .Cull(IuCull), .TagBits(IuTagBits), .AddStages(IuAddStages), .MulStages(IuMulStages),
+    .Fold(IuFold), .Cull(Culling ? 1 : 0), .TagBits(IuTagBits), .AddStages(IuAddStages), .MulStages(IuMulStages),
     .RecStages(IuRecStages), .CmpStages(IuCmpStages)
   ) u_iu (
     .clk_i, .rst_ni(blk_rst_n_q[RstIu]),
-    .in_valid_i(iu_valid), .in_ready_o(iu_ready), .in_tag_i(iu_tag), .in_cull_i(1'b0),
+    .in_valid_i(iu_valid), .in_ready_o(iu_ready), .in_tag_i(iu_tag), .in_cull_i(iu_cull),
     .ray_o_i(iu_ray_o), .ray_d_i(iu_ray_d), .ray_tmin_i(iu_tmin), .ray_tmax_i(iu_tmax),
     .tri_v0_i(iu_v0), .tri_v1_i(iu_v1), .tri_v2_i(iu_v2), .tri_id_i(iu_id),
-    .cull_plane_i('0), .cull_lo_i('0), .cull_hi_i('0),
+    .cull_plane_i(iu_plane), .cull_lo_i(iu_lo), .cull_hi_i(iu_hi),
     .out_valid_o(iu_out_valid), .out_ready_i(iu_out_ready), .out_tag_o(iu_out_tag), .out_cull_o(iu_out_cull),
     .out_hit_o(iu_out_hit), .out_t_o(iu_out_t), .out_u_o(iu_out_u), .out_v_o(iu_out_v), .out_id_o(iu_out_id),
     .out_outside_o(iu_out_outside)
@@ -590,15 +599,44 @@ module trisect_rtu
     .inc_records_o(inc_records_unused), .inc_hits_o(inc_hits), .inc_bytes_o(inc_bytes)
   );
 
+  // ================================================================ frustum builder
+  logic               fb_in_valid, fb_in_ready, fb_out_valid, fb_out_ok;
+  logic [TidBits-1:0] fb_in_tag, fb_out_tag;
+  fp_t [3:0][2:0]     fb_corner;
+  fp_t                fb_mag;
+  fp_t [3:0][3:0]     fb_plane;
+  if (Culling) begin : gen_frustum
+    trisect_frustum #(.AddStages(IuAddStages), .MulStages(IuMulStages), .TagBits(TidBits)) u_frustum (
+      .clk_i, .rst_ni(blk_rst_n_q[RstSched]),
+      .in_valid_i(fb_in_valid), .in_ready_o(fb_in_ready), .in_tag_i(fb_in_tag),
+      .corner_i(fb_corner), .origin_i(origin), .mag_i(fb_mag),
+      .out_valid_o(fb_out_valid), .out_ready_i(1'b1), .out_tag_o(fb_out_tag), .out_ok_o(fb_out_ok),
+      .plane_o(fb_plane)
+    );
+  end else begin : gen_no_frustum
+    assign fb_in_ready  = 1'b0;
+    assign fb_out_valid = 1'b0;
+    assign fb_out_tag   = '0;
+    assign fb_out_ok    = 1'b0;
+    assign fb_plane     = '0;
+    logic unused_fb;
+    assign unused_fb = ^{fb_in_valid, fb_in_tag, fb_corner, fb_mag};
+  end
+
   // ================================================================ scheduler
   trisect_sched #(
     .Threads(Threads), .PacketWidth(SimPacketWidth), .MaxLeaf(BvhMaxLeafSize),
     .NodeLineBytes(CacheNodeLineBytes), .NodeMshrs(CacheNodeMshrs), .MulStages(IuMulStages),
-    .IuTagBits(IuTagBits), .CoordBits(CoordBits), .PixelBits(PixelBits), .AddrBits(AW)
+    .IuTagBits(IuTagBits), .Culling(Culling), .ProbeMin(ProbeMin), .CoordBits(CoordBits),
+    .PixelBits(PixelBits), .AddrBits(AW)
   ) u_sched (
     .clk_i, .rst_ni(blk_rst_n_q[RstSched]),
     .width_i(cfg.frame_width), .origin_i(origin), .node_base_i(cfg.node_base[AW-1:0]),
     .scene_nodes_i(cfg.scene_nodes), .scene_triangles_i(cfg.scene_triangles),
+    .scene_bound_i(fp_t'(cfg.scene_bound)),
+    .fb_in_valid_o(fb_in_valid), .fb_in_ready_i(fb_in_ready), .fb_in_tag_o(fb_in_tag),
+    .fb_corner_o(fb_corner), .fb_mag_o(fb_mag), .fb_out_valid_i(fb_out_valid), .fb_out_tag_i(fb_out_tag),
+    .fb_out_ok_i(fb_out_ok), .fb_plane_i(fb_plane),
     .abort_i(abort), .idle_o(sched_idle), .scene_error_o(scene_error),
     .ray_valid_i(ray_valid), .ray_ready_o(ray_ready), .ray_x_i(ray_x), .ray_y_i(ray_y),
     .ray_first_i(ray_first), .ray_last_i(ray_last), .ray_count_i(ray_count),
@@ -627,6 +665,7 @@ module trisect_rtu
     .tri_rd_req_o(tri_rd_req), .tri_rd_thread_o(tri_rd_thread), .tri_rd_tri_o(tri_rd_tri), .tri_rd_data_i(tri_rd_data),
     .iu_valid_o(iu_valid), .iu_ready_i(iu_ready), .iu_tag_o(iu_tag), .iu_ray_o_o(iu_ray_o), .iu_ray_d_o(iu_ray_d),
     .iu_tmin_o(iu_tmin), .iu_tmax_o(iu_tmax), .iu_v0_o(iu_v0), .iu_v1_o(iu_v1), .iu_v2_o(iu_v2), .iu_id_o(iu_id),
+    .iu_cull_o(iu_cull), .iu_plane_o(iu_plane), .iu_lo_o(iu_lo), .iu_hi_o(iu_hi),
     .iu_out_valid_i(iu_out_valid), .iu_out_ready_o(iu_out_ready), .iu_out_tag_i(iu_out_tag),
     .iu_out_cull_i(iu_out_cull), .iu_out_hit_i(iu_out_hit), .iu_out_t_i(iu_out_t), .iu_out_u_i(iu_out_u),
     .iu_out_v_i(iu_out_v), .iu_out_id_i(iu_out_id), .iu_out_outside_i(iu_out_outside),
@@ -656,8 +695,8 @@ module trisect_rtu
     cnt_inc[CntInDramReadBytes]  = (rd_valid != '0) ? CntIncWidth'(MemStrb) : '0;
     cnt_inc[CntInDramWriteBytes] = CntIncWidth'(32'(inc_bytes) + 32'(spill_bytes));
     cnt_inc[CntInTuSteps]        = CntIncWidth'(rs_req);
-    cnt_inc[CntInIuTests]        = CntIncWidth'(iu_valid && iu_ready);
-    cnt_inc[CntInIuCulls]        = '0;  // no culling requests (docs/unit.md)
+    cnt_inc[CntInIuTests]        = CntIncWidth'(iu_valid && iu_ready && !iu_cull);
+    cnt_inc[CntInIuCulls]        = CntIncWidth'(iu_valid && iu_ready && iu_cull);
     cnt_inc[CntInRays]           = CntIncWidth'(ray_valid && ray_ready);
     cnt_inc[CntInResultHits]     = CntIncWidth'(inc_hits);
   end
@@ -669,11 +708,6 @@ module trisect_rtu
 
 `ifndef SYNTHESIS
   initial begin
-    // The simulator's frustum culling needs more rays than the traversal latency (it fires
-    // when the leader's result comes back with rays still to issue); the RTL has none.
-    assert (IuCull == 0 || P <= trisect_pkg::tu_latency(IuAddStages, IuMulStages))
-      else $fatal(1, "trisect_rtu: %0d rays per packet > traversal latency %0d with culling: the simulator culls, the RTL does not (docs/unit.md)",
-                  P, trisect_pkg::tu_latency(IuAddStages, IuMulStages));
     assert (MemAddrWidth == 32) else $fatal(1, "trisect_rtu: MemAddrWidth must be 32 (the stack and caches address 32 bits)");
     assert (MemStrb <= (1 << CntIncWidth) - 1) else $fatal(1, "trisect_rtu: a beat's bytes exceed a counter increment");
     assert (2 ** MemIdWidth >= NR) else $fatal(1, "trisect_rtu: MemIdWidth too small for %0d readers", NR);

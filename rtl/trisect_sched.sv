@@ -13,6 +13,8 @@
 //              cycle it arrives)
 //   TStep      the visit in trisect_tu_ctrl; its result pushes the far child (stack) and
 //              starts the near visit, or pops
+//   TCullQ     the IU feeder (ahead of the IU queue), after a leader probe that missed
+//   TCullWait  the two culling results: both children out (or empty) pop, else the visit
 //   TLeafQ     the leaf queue into trisect_leaf_fetch
 //   TLeafWait  the leaf's triangles in the triangle buffer
 //   TIuQ       the IU queue
@@ -32,6 +34,15 @@
 // scaled copy mul(t, kSlabScale) (for the pop test of all P rays at once), the hit flag and
 // the triangle in registers. Origin, tmin = 0 and tmax = +inf are the frame's.
 //
+// Frustum culling (Culling = 1, the paper's organisation; docs/unit.md "Frustum culling"): a
+// packet's four corner directions are kept while it loads and trisect_frustum turns them
+// into its planes (a queue of threads in front of it). A visit of at least ProbeMin rays by a
+// packet with usable planes first sends its leader (lowest ray) alone: if the leader visits
+// a child, the whole visit follows; if not, the IU tests both child boxes against the
+// planes, and the visit follows with the culled children skipped, or, both out, the thread
+// pops. The probe's own result is never pushed. A thread whose planes are still being built
+// is not free for the next packet, so planes always belong to the packet in the thread.
+//
 // abort_i (an error or a soft reset ended the frame): no new packet starts (rays are taken
 // and dropped), and every thread finishes at its next decision (instead of a visit or a pop);
 // requests already offered to a block are completed, so every handshake rule holds and idle_o
@@ -47,6 +58,9 @@ module trisect_sched #(
   parameter int unsigned NodeMshrs     = trisect_unit_pkg::CacheNodeMshrs,
   parameter int unsigned MulStages     = trisect_pkg::IuMulStages,
   parameter int unsigned IuTagBits     = trisect_pkg::IuTagBits,
+  // Frustum culling on (the top decides: IuCull and ProbeMin <= P); a probe needs ProbeMin rays.
+  parameter bit          Culling       = 1'b0,
+  parameter int unsigned ProbeMin      = 2,
   parameter int unsigned CoordBits     = 16,
   parameter int unsigned PixelBits     = 32,
   parameter int unsigned AddrBits      = 32,
@@ -69,6 +83,7 @@ module trisect_sched #(
   input  logic [AddrBits-1:0]               node_base_i,
   input  logic [31:0]                       scene_nodes_i,
   input  logic [31:0]                       scene_triangles_i,
+  input  trisect_fp_pkg::fp_t               scene_bound_i,  // SCENE_BOUND; 0: no culling
   input  logic                              abort_i,
   output logic                              idle_o,         // every thread free, no packet loading
   output logic                              scene_error_o,  // pulse: a thread killed by a scene check
@@ -84,6 +99,16 @@ module trisect_sched #(
   input  trisect_fp_pkg::fp_t [2:0]         ray_inv_i,
   input  logic [2:0]                        ray_par_i,
   input  logic [2:0]                        ray_free_i,
+  // frustum builder (trisect_frustum, tag = thread; its output is always taken)
+  output logic                              fb_in_valid_o,
+  input  logic                              fb_in_ready_i,
+  output logic [TidBits-1:0]                fb_in_tag_o,
+  output trisect_fp_pkg::fp_t [3:0][2:0]    fb_corner_o,
+  output trisect_fp_pkg::fp_t               fb_mag_o,
+  input  logic                              fb_out_valid_i,
+  input  logic [TidBits-1:0]                fb_out_tag_i,
+  input  logic                              fb_out_ok_i,
+  input  trisect_fp_pkg::fp_t [3:0][3:0]    fb_plane_i,
   // node cache (trisect_cache, id = thread)
   output logic                              nc_req_valid_o,
   input  logic                              nc_req_ready_i,
@@ -145,7 +170,7 @@ module trisect_sched #(
   output logic [TidBits-1:0]                tri_rd_thread_o,
   output logic [TriBits-1:0]                tri_rd_tri_o,
   input  logic [287:0]                      tri_rd_data_i,
-  // intersection unit (trisect_iu; triangle tests only)
+  // intersection unit (trisect_iu; triangle tests and culling requests)
   output logic                              iu_valid_o,
   input  logic                              iu_ready_i,
   output logic [IuTagBits-1:0]              iu_tag_o,
@@ -157,6 +182,10 @@ module trisect_sched #(
   output trisect_fp_pkg::fp_t [2:0]         iu_v1_o,
   output trisect_fp_pkg::fp_t [2:0]         iu_v2_o,
   output logic [31:0]                       iu_id_o,
+  output logic                              iu_cull_o,
+  output trisect_fp_pkg::fp_t [3:0][3:0]    iu_plane_o,
+  output trisect_fp_pkg::fp_t [2:0]         iu_lo_o,
+  output trisect_fp_pkg::fp_t [2:0]         iu_hi_o,
   input  logic                              iu_out_valid_i,
   output logic                              iu_out_ready_o,
   input  logic [IuTagBits-1:0]              iu_out_tag_i,
@@ -190,8 +219,8 @@ module trisect_sched #(
   localparam logic [2:0]  StHit = 3'd0, StMiss = 3'd1, StMerge = 3'd2;
 
   typedef enum logic [3:0] {
-    TFree, TLoad, TNodeQ, TNodeWait, TTuQ, TStep, TLeafQ, TLeafWait, TIuQ, TTest, TPopQ,
-    TPopWait, TFinQ, TFin
+    TFree, TLoad, TNodeQ, TNodeWait, TTuQ, TStep, TCullQ, TCullWait, TLeafQ, TLeafWait, TIuQ,
+    TTest, TPopQ, TPopWait, TFinQ, TFin
   } tstate_e;
 
   // ---------------------------------------------------------------- helpers
@@ -279,6 +308,15 @@ module trisect_sched #(
   fp_t [Threads-1:0][P-1:0]             tb_q, ts_q;
   logic [Threads-1:0][P-1:0]            hit_q;
   logic [Threads-1:0][P-1:0][31:0]      prim_q;
+  // frustum culling (all constant without Culling)
+  fp_t [Threads-1:0][3:0][3:0]          fr_q;       // the corners (in plane k's n) while loading, then the planes
+  logic [Threads-1:0]                   fok_q;      // the planes are usable
+  logic [Threads-1:0]                   fbusy_q;    // queued for the builder or in it
+  logic [Threads-1:0]                   many_q;     // the visit has >= ProbeMin rays
+  logic [Threads-1:0][P-1:0]            lead_q;     // its lowest ray
+  logic [Threads-1:0]                   probed_q;   // this visit's leader probe was sent
+  logic [Threads-1:0]                   inprobe_q;  // the visit in trisect_tu_ctrl is the probe
+  logic [Threads-1:0][1:0]              culled_q;   // children outside the planes
 
   logic [Threads-1:0] free_mask;
   logic               free_any;
@@ -287,7 +325,7 @@ module trisect_sched #(
     free_any = 1'b0;
     free_tid = '0;
     for (int t = Threads - 1; t >= 0; t--) begin
-      free_mask[t] = st_q[t] == TFree;
+      free_mask[t] = st_q[t] == TFree && !fbusy_q[t];
       if (free_mask[t]) begin
         free_any = 1'b1;
         free_tid = TidBits'(t);
@@ -325,6 +363,47 @@ module trisect_sched #(
       ld_ray_q    <= ld_ray + 1'b1;
     end
   end
+
+  // ---------------------------------------------------------------- frustum builder
+  // A packet of two rows and two columns at least gets planes. Its corner rays 0, w - 1,
+  // n - 1 and n - w (in order around it) are kept in the thread's plane slots as they load;
+  // after the last ray the thread waits in the builder's queue.
+  logic [Threads-1:0]   fr_push;
+  logic                 frq_valid, frq_pop;
+  logic [TidBits-1:0]   frq_head;
+  logic [CountBits-1:0] ld_n;
+  logic [SideBits-1:0]  ld_w;
+  logic                 bound_ok;
+  assign ld_n     = ld_active_q ? cnt_q[ld_tid] : ray_count_i;
+  assign ld_w     = ld_active_q ? wp_q[ld_tid] : ld_wp;
+  assign bound_ok = {scene_bound_i.exp, scene_bound_i.man} != '0;
+  always_comb begin
+    for (int unsigned t = 0; t < Threads; t++) begin
+      fr_push[t] = Culling && ld_into && ray_last_i && !abort_i && ld_tid == TidBits'(t) &&
+                   32'(ld_w) >= 2 && 32'(ld_n) > 32'(ld_w) && bound_ok;
+    end
+  end
+
+  // The planes' magnitude bound (model::frustum_magnitude): the largest |coordinate| of the
+  // scene bound and the origin, NaN as +inf.
+  function automatic logic [30:0] magnitude(input logic [30:0] a);  // |v|: exponent and mantissa
+    return (a >= 31'h7f80_0000) ? 31'h7f80_0000 : a;
+  endfunction
+  logic [30:0] mag;
+  always_comb begin
+    mag = magnitude({scene_bound_i.exp, scene_bound_i.man});
+    for (int unsigned i = 0; i < 3; i++) begin
+      if (magnitude({origin_i[i].exp, origin_i[i].man}) > mag) mag = magnitude({origin_i[i].exp, origin_i[i].man});
+    end
+  end
+
+  assign fb_in_valid_o = frq_valid;
+  assign fb_in_tag_o   = frq_valid ? frq_head : '0;
+  assign fb_mag_o      = frq_valid ? fp_t'({1'b0, mag}) : '0;
+  always_comb begin
+    for (int unsigned k = 0; k < 4; k++) fb_corner_o[k] = frq_valid ? fr_q[frq_head][k][2:0] : '0;
+  end
+  assign frq_pop = frq_valid && fb_in_ready_i;
 
   // Ray state stores: written by the loader (port a), read on port b.
   logic [101:0] rs_rdata;
@@ -394,8 +473,11 @@ module trisect_sched #(
   assign tu_req_valid_o  = tq_valid || arr_any;
   assign tu_req_tid_o    = tu_req_valid_o ? tu_tid : '0;
   assign tu_req_node_o   = !tu_req_valid_o ? '0 : (tq_valid ? nline_q[tq_head] : arr_node[arr_tid]);
-  assign tu_req_mask_o   = tu_req_valid_o ? mask_q[tu_tid] : '0;
-  assign tu_req_culled_o = 2'b00;  // no frustum culling (docs/unit.md)
+  // A probe sends the leader alone; the visit after it the whole mask with the culled children.
+  logic tu_probe;
+  assign tu_probe        = Culling && tu_req_valid_o && fok_q[tu_tid] && many_q[tu_tid] && !probed_q[tu_tid];
+  assign tu_req_mask_o   = !tu_req_valid_o ? '0 : (tu_probe ? lead_q[tu_tid] : mask_q[tu_tid]);
+  assign tu_req_culled_o = (Culling && tu_req_valid_o) ? culled_q[tu_tid] : 2'b00;
   assign tu_fire         = tu_req_valid_o && tu_req_ready_i;
   assign tq_pop          = tu_fire && tq_valid;
 
@@ -422,7 +504,9 @@ module trisect_sched #(
   logic [TidBits-1:0] pq_head;
   logic               push_want, sel_push, st_fire, push_fire;
   logic [1:0]         lock_q;  // 0 none, 1 push held, 2 pop held
-  assign push_want      = tu_res_valid_i && tu_res_push_valid_i;
+  logic               res_probe;  // the result is a leader probe's: never pushed
+  assign res_probe      = Culling && tu_res_valid_i && inprobe_q[tu_res_tid_i];
+  assign push_want      = tu_res_valid_i && tu_res_push_valid_i && !res_probe;
   assign sel_push       = (lock_q == 2'd1) || (lock_q == 2'd0 && push_want);
   assign st_req_valid_o = sel_push ? push_want : pq_valid;
   assign st_req_op_o    = sel_push ? OpPush : OpPop;
@@ -442,7 +526,7 @@ module trisect_sched #(
 
   // Visit results: taken when no push is needed or the push goes to the stack now.
   logic res_take;
-  assign tu_res_ready_o = tu_res_valid_i && (!tu_res_push_valid_i || push_fire);
+  assign tu_res_ready_o = tu_res_valid_i && (!tu_res_push_valid_i || res_probe || push_fire);
   assign res_take       = tu_res_ready_o;
 
   // Pop responses: the rays of the entry still worth visiting (pop_visit).
@@ -473,33 +557,40 @@ module trisect_sched #(
   // A thread at the IU queue's head is taken when the feeder is idle; its tests are issued ray
   // by ray (ascending) over the leaf's triangles (ascending), each a triangle-buffer read and
   // a d read, the request to the IU the cycle after (held in f_hold_q while the IU is not
-  // ready). At most one request is between read and acceptance.
-  logic               iq_valid, iq_pop;
-  logic [TidBits-1:0] iq_head;
-  logic               f_busy_q, f_s1_q, f_hv_q;
-  logic [TidBits-1:0] f_tid_q;
+  // ready). At most one request is between read and acceptance. A thread at the culling
+  // queue's head goes first: its two requests (child 0, then 1) take the planes and the
+  // child's box from the thread's registers, which do not change while it waits.
+  logic               iq_valid, iq_pop, cq_valid, cq_pop;
+  logic [TidBits-1:0] iq_head, cq_head;
+  logic               f_busy_q, f_s1_q, f_hv_q, f_cull_q, f_s1_cull_q;
+  logic [TidBits-1:0] f_tid_q, f_s1_tid_q;
   logic [P-1:0]       f_rem_q;
-  logic [TriBits-1:0] f_tri_q;
+  logic [TriBits-1:0] f_tri_q;   // the triangle, or the child of a culling job
   logic [31:0]        f_id_q, f_s1_id_q;
-  logic               f_issue, f_last_issue, iu_acc;
-  logic [TriBits-1:0] f_n1;      // triangles of the leaf - 1
+  logic               f_issue, f_last_issue, iu_acc, f_s1_c_q;
+  logic [TriBits-1:0] f_n1;      // triangles of the leaf - 1 (culling: 1)
   typedef struct packed {
     fp_t [2:0]   d;
     logic [287:0] tris;
     logic [31:0] id;
+    logic        cull;
+    logic [TidBits-1:0] tid;     // culling: the thread and child the planes and box are of
+    logic        c;
   } iu_pay_t;
   iu_pay_t f_hold_q, f_pay;
   logic [IuTagBits-1:0] f_seq_q;
 
-  assign f_n1         = TriBits'(ref_q[f_tid_q][3:0] - 4'd1);
-  assign iq_pop       = iq_valid && !f_busy_q;
+  assign f_n1         = f_cull_q ? TriBits'(1) : TriBits'(ref_q[f_tid_q][3:0] - 4'd1);
+  assign cq_pop       = cq_valid && !f_busy_q;
+  assign iq_pop       = iq_valid && !f_busy_q && !cq_valid;
   assign iu_valid_o   = f_hv_q || f_s1_q;
   assign iu_acc       = iu_valid_o && iu_ready_i;
   assign f_issue      = f_busy_q && (!iu_valid_o || iu_acc);
-  assign f_last_issue = f_issue && f_tri_q == f_n1 && (f_rem_q & (f_rem_q - 1'b1)) == '0;
-  assign f_pay        = f_hv_q ? f_hold_q : '{d: d_rdata, tris: tri_rd_data_i, id: f_s1_id_q};
+  assign f_last_issue = f_issue && f_tri_q == f_n1 && (f_cull_q || (f_rem_q & (f_rem_q - 1'b1)) == '0);
+  assign f_pay        = f_hv_q ? f_hold_q : '{d: d_rdata, tris: tri_rd_data_i, id: f_s1_id_q,
+                                               cull: f_s1_cull_q, tid: f_s1_tid_q, c: f_s1_c_q};
 
-  assign tri_rd_req_o    = f_issue;
+  assign tri_rd_req_o    = f_issue && !f_cull_q;
   assign tri_rd_thread_o = f_tid_q;
   assign tri_rd_tri_o    = f_tri_q;
 
@@ -512,7 +603,7 @@ module trisect_sched #(
     .a_wdata_i(ray_d_i),
     .a_wmask_i(1'b1),
     .a_rdata_o(d_a_rdata_unused),
-    .b_req_i  (f_issue),
+    .b_req_i  (f_issue && !f_cull_q),
     .b_addr_i (waddr(f_tid_q, lowest(f_rem_q))),
     .b_rdata_o(d_rdata)
   );
@@ -527,16 +618,23 @@ module trisect_sched #(
       f_s1_q <= f_issue;
       f_hv_q <= iu_valid_o && !iu_acc;
       if (iu_acc) f_seq_q <= f_seq_q + 1'b1;
-      if (iq_pop) f_busy_q <= 1'b1;
+      if (iq_pop || cq_pop) f_busy_q <= 1'b1;
       else if (f_last_issue) f_busy_q <= 1'b0;
     end
   end
   always_ff @(posedge clk_i) begin
-    if (iq_pop) begin
-      f_tid_q <= iq_head;
-      f_rem_q <= mask_q[iq_head];
-      f_tri_q <= '0;
-      f_id_q  <= 32'(ref_q[iq_head][30:4]);
+    if (cq_pop) begin
+      f_cull_q <= 1'b1;
+      f_tid_q  <= cq_head;
+      f_rem_q  <= '0;
+      f_tri_q  <= '0;
+      f_id_q   <= '0;
+    end else if (iq_pop) begin
+      f_cull_q <= 1'b0;
+      f_tid_q  <= iq_head;
+      f_rem_q  <= mask_q[iq_head];
+      f_tri_q  <= '0;
+      f_id_q   <= 32'(ref_q[iq_head][30:4]);
     end else if (f_issue) begin
       if (f_tri_q == f_n1) begin
         f_tri_q <= '0;
@@ -547,24 +645,38 @@ module trisect_sched #(
         f_id_q  <= f_id_q + 32'd1;
       end
     end
-    if (f_issue) f_s1_id_q <= f_id_q;
+    if (f_issue) begin
+      f_s1_id_q   <= f_id_q;
+      f_s1_cull_q <= f_cull_q;
+      f_s1_tid_q  <= f_tid_q;
+      f_s1_c_q    <= f_tri_q[0];
+    end
     if (iu_valid_o && !iu_acc) f_hold_q <= f_pay;
   end
 
+  logic iu_test;
+  logic [191:0] cull_box;
+  assign iu_test    = iu_valid_o && !f_pay.cull;
+  assign iu_cull_o  = iu_valid_o && f_pay.cull;
+  assign cull_box   = nline_q[f_pay.tid][192 * f_pay.c +: 192];  // bvh.hpp: box c = lo.xyz, hi.xyz
   assign iu_tag_o   = iu_valid_o ? f_seq_q : '0;
-  assign iu_ray_o_o = iu_valid_o ? origin_i : '0;
-  assign iu_ray_d_o = iu_valid_o ? f_pay.d : '0;
+  assign iu_ray_o_o = iu_test ? origin_i : '0;
+  assign iu_ray_d_o = iu_test ? f_pay.d : '0;
   assign iu_tmin_o  = '0;                          // +0: the primary ray's tmin
-  assign iu_tmax_o  = iu_valid_o ? PosInf : '0;    // +inf: tmax
-  assign iu_v0_o    = iu_valid_o ? f_pay.tris[95:0] : '0;
-  assign iu_v1_o    = iu_valid_o ? f_pay.tris[191:96] : '0;
-  assign iu_v2_o    = iu_valid_o ? f_pay.tris[287:192] : '0;
-  assign iu_id_o    = iu_valid_o ? f_pay.id : '0;
+  assign iu_tmax_o  = iu_test ? PosInf : '0;       // +inf: tmax
+  assign iu_v0_o    = iu_test ? f_pay.tris[95:0] : '0;
+  assign iu_v1_o    = iu_test ? f_pay.tris[191:96] : '0;
+  assign iu_v2_o    = iu_test ? f_pay.tris[287:192] : '0;
+  assign iu_id_o    = iu_test ? f_pay.id : '0;
+  assign iu_plane_o = iu_cull_o ? fr_q[f_pay.tid] : '0;
+  assign iu_lo_o    = iu_cull_o ? cull_box[95:0] : '0;
+  assign iu_hi_o    = iu_cull_o ? cull_box[191:96] : '0;
 
   // ---------------------------------------------------------------- IU results
   // In request order, so a second iterator walks the same (thread, ray, triangle) sequence:
-  // the threads in feeder order (a FIFO), rays ascending, the leaf's triangles.
-  logic               r_valid, r_pop, r_started_q;
+  // the threads in feeder order (a FIFO), rays ascending, the leaf's triangles; a culling
+  // job's two results set its culled bits.
+  logic               r_valid, r_pop, r_started_q, r_cull, r_c_q;
   logic [TidBits-1:0] r_tid;
   logic [P-1:0]       r_rem_q, r_rem;
   logic [TriBits-1:0] r_tri_q;
@@ -573,14 +685,14 @@ module trisect_sched #(
   logic [IuTagBits-1:0] r_seq_q;
   logic [$clog2(Threads + 1)-1:0] r_count_unused;
 
-  trisect_fifo #(.Width(TidBits), .Depth(Threads)) u_res_threads (
+  trisect_fifo #(.Width(TidBits + 1), .Depth(Threads)) u_res_threads (
     .clk_i, .rst_ni,
     .alloc_i(1'b0), .early_i(1'b0),
-    .push_i (iq_pop),
-    .data_i (iq_head),
+    .push_i (iq_pop || cq_pop),
+    .data_i (cq_pop ? {1'b1, cq_head} : {1'b0, iq_head}),
     .pop_i  (r_pop),
     .valid_o(r_valid),
-    .data_o (r_tid),
+    .data_o ({r_cull, r_tid}),
     .count_o(r_count_unused)
   );
 
@@ -588,8 +700,16 @@ module trisect_sched #(
   assign r_rem      = r_started_q ? r_rem_q : mask_q[r_tid];
   assign r_ray      = lowest(r_rem);
   assign r_last_tri = r_tri_q == TriBits'(ref_q[r_tid][3:0] - 4'd1);
-  assign r_last     = r_last_tri && (r_rem & (r_rem - 1'b1)) == '0;
+  assign r_last     = r_cull ? r_c_q : r_last_tri && (r_rem & (r_rem - 1'b1)) == '0;
   assign r_pop      = iu_out_valid_i && r_last;
+
+  // The children of the culling thread's node that need no visit: empty (bvh.hpp: a leaf of
+  // count 0) or outside the planes (child 0's result came the cycle before at the latest).
+  logic [1:0] r_empty, r_out;
+  for (genvar c = 0; c < 2; c++) begin : gen_cull_empty
+    assign r_empty[c] = nline_q[r_tid][384 + 32 * c + 31] && nline_q[r_tid][384 + 32 * c +: 4] == 4'd0;
+  end
+  assign r_out = r_empty | {iu_out_outside_i, culled_q[r_tid][0]};
 
   // accept_hit: no hit yet, or strictly nearer, or as near with a smaller triangle index
   always_comb begin
@@ -605,9 +725,12 @@ module trisect_sched #(
       r_rem_q     <= '0;
       r_tri_q     <= '0;
       r_seq_q     <= '0;
+      r_c_q       <= 1'b0;
     end else if (iu_out_valid_i) begin
       r_seq_q <= r_seq_q + 1'b1;
-      if (r_last) begin
+      if (r_cull) begin
+        r_c_q <= !r_c_q;
+      end else if (r_last) begin
         r_started_q <= 1'b0;
         r_tri_q     <= '0;
       end else if (r_last_tri) begin
@@ -648,7 +771,7 @@ module trisect_sched #(
   fp_t                sc_y;
   trisect_fp_mul #(.Stages(MulStages), .TagBits(2 + TidBits + RayBits)) u_scale (
     .clk_i, .rst_ni,
-    .valid_i(iu_out_valid_i),
+    .valid_i(iu_out_valid_i && !r_cull),
     .a_i    (iu_out_t_i),
     .b_i    (SlabScale),
     .tag_i  ({r_acc, r_last, r_tid, r_ray}),
@@ -766,7 +889,10 @@ module trisect_sched #(
         TNodeWait: if (arr[t]) mv[t] = (tu_fire && tu_bypass && arr_tid == tt) ? to(TStep) : to(TTuQ);
         TTuQ:      if (tq_pop && tq_head == tt) mv[t] = to(TStep);
         TStep: begin
-          if (res_take && tu_res_tid_i == tt) begin
+          if (res_take && tu_res_tid_i == tt && res_probe) begin
+            // the leader visits a child: the whole visit; it visits none: culling
+            mv[t] = abort_i ? to(TFinQ) : tu_res_near_valid_i ? to(TTuQ) : to(TCullQ);
+          end else if (res_take && tu_res_tid_i == tt) begin
             if (tu_res_near_valid_i) begin
               mv[t]   = v_near.mv;
               kill[t] = v_near.bad;
@@ -774,6 +900,11 @@ module trisect_sched #(
               mv[t] = pop_again;
             end
           end
+        end
+        TCullQ:    if (cq_pop && cq_head == tt) mv[t] = to(TCullWait);
+        TCullWait: begin
+          if (iu_out_valid_i && r_cull && r_c_q && r_tid == tt)
+            mv[t] = (r_out == 2'b11) ? pop_again : abort_i ? to(TFinQ) : to(TTuQ);
         end
         TLeafQ:    if (lq_pop && lq_head == tt) mv[t] = to(TLeafWait);
         TLeafWait: begin
@@ -825,6 +956,10 @@ module trisect_sched #(
     .clk_i, .rst_ni, .push_i(entering(TNodeQ, mv)), .pop_i(nq_pop), .valid_o(nq_valid), .head_o(nq_head));
   trisect_tid_queue #(.Threads(Threads)) u_tu_q (
     .clk_i, .rst_ni, .push_i(entering(TTuQ, mv)), .pop_i(tq_pop), .valid_o(tq_valid), .head_o(tq_head));
+  trisect_tid_queue #(.Threads(Threads)) u_cull_q (
+    .clk_i, .rst_ni, .push_i(entering(TCullQ, mv)), .pop_i(cq_pop), .valid_o(cq_valid), .head_o(cq_head));
+  trisect_tid_queue #(.Threads(Threads)) u_fr_q (
+    .clk_i, .rst_ni, .push_i(fr_push), .pop_i(frq_pop), .valid_o(frq_valid), .head_o(frq_head));
   trisect_tid_queue #(.Threads(Threads)) u_leaf_q (
     .clk_i, .rst_ni, .push_i(entering(TLeafQ, mv)), .pop_i(lq_pop), .valid_o(lq_valid), .head_o(lq_head));
   trisect_tid_queue #(.Threads(Threads)) u_iu_q (
@@ -855,6 +990,10 @@ module trisect_sched #(
   logic [Threads-1:0][511:0]           nline_d;
   fp_t [Threads-1:0][P-1:0]            tb_d, ts_d;
   logic [Threads-1:0][P-1:0][31:0]     prim_d;
+  fp_t [Threads-1:0][3:0][3:0]         fr_d;
+  logic [Threads-1:0]                  fok_d, fbusy_d, probed_d, inprobe_d;
+  logic [Threads-1:0][1:0]             culled_d;
+  logic [Threads-1:0]                  newvis;  // a new mask: the next visit is a new node's
   always_comb begin
     ref_d     = ref_q;
     mask_d    = mask_q;
@@ -868,10 +1007,19 @@ module trisect_sched #(
     ts_d      = ts_q;
     hit_d     = hit_q;
     prim_d    = prim_q;
+    fr_d      = fr_q;
+    fok_d     = fok_q;
+    fbusy_d   = fbusy_q;
+    probed_d  = probed_q;
+    inprobe_d = inprobe_q;
+    culled_d  = culled_q;
+    newvis    = '0;
     if (ld_into) begin
       if (!ld_active_q) begin
         ref_d[ld_tid]  = 32'd0;  // the root is an inner node (bvh.hpp)
         mask_d[ld_tid] = P'((64'd1 << ray_count_i) - 64'd1);
+        newvis[ld_tid] = 1'b1;
+        fok_d[ld_tid]  = 1'b0;
         cnt_d[ld_tid]  = ray_count_i;
         pix0_d[ld_tid] = ld_pix0;
         wp_d[ld_tid]   = ld_wp;
@@ -887,13 +1035,40 @@ module trisect_sched #(
     for (int unsigned t = 0; t < Threads; t++) begin
       if (arr[t]) nline_d[t] = arr_node[t];
     end
-    if (res_take && tu_res_near_valid_i) begin
+    if (res_take && tu_res_near_valid_i && !res_probe) begin
       ref_d[tu_res_tid_i]  = tu_res_near_ref_i;
       mask_d[tu_res_tid_i] = tu_res_near_mask_i;
+      newvis[tu_res_tid_i] = 1'b1;
     end
     if (st_rsp_valid_i && !st_rsp_empty_i && rsp_vis != '0) begin
       ref_d[st_rsp_tid_i]  = rsp_ref;
       mask_d[st_rsp_tid_i] = rsp_vis;
+      newvis[st_rsp_tid_i] = 1'b1;
+    end
+    if (Culling) begin
+      if (ld_into) begin
+        if (32'(ld_ray) == 0) fr_d[ld_tid][0][2:0] = ray_d_i;
+        if (32'(ld_ray) + 1 == 32'(ld_w)) fr_d[ld_tid][1][2:0] = ray_d_i;
+        if (32'(ld_ray) + 1 == 32'(ld_n)) fr_d[ld_tid][2][2:0] = ray_d_i;
+        if (32'(ld_ray) + 32'(ld_w) == 32'(ld_n)) fr_d[ld_tid][3][2:0] = ray_d_i;
+      end
+      for (int unsigned t = 0; t < Threads; t++) begin
+        if (fr_push[t]) fbusy_d[t] = 1'b1;
+        if (newvis[t]) begin
+          probed_d[t] = 1'b0;
+          culled_d[t] = 2'b00;
+        end
+      end
+      if (fb_out_valid_i) begin
+        fr_d[fb_out_tag_i]    = fb_plane_i;
+        fok_d[fb_out_tag_i]   = fb_out_ok_i;
+        fbusy_d[fb_out_tag_i] = 1'b0;
+      end
+      if (tu_fire) begin
+        inprobe_d[tu_tid] = tu_probe;
+        if (tu_probe) probed_d[tu_tid] = 1'b1;
+      end
+      if (iu_out_valid_i && r_cull) culled_d[r_tid][r_c_q] = iu_out_outside_i;
     end
     if (r_acc) begin
       tb_d[r_tid][r_ray]   = iu_out_t_i;
@@ -917,6 +1092,23 @@ module trisect_sched #(
     ts_q      <= ts_d;
     hit_q     <= hit_d;
     prim_q    <= prim_d;
+    fr_q      <= fr_d;
+    probed_q  <= probed_d;
+    inprobe_q <= inprobe_d;
+    culled_q  <= culled_d;
+    for (int unsigned t = 0; t < Threads; t++) begin
+      many_q[t] <= Culling && 32'($countones(mask_d[t])) >= ProbeMin;
+      lead_q[t] <= mask_d[t] & (~mask_d[t] + 1'b1);
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    if (!rst_ni) begin
+      fok_q   <= '0;
+      fbusy_q <= '0;
+    end else begin
+      fok_q   <= fok_d;
+      fbusy_q <= fbusy_d;
+    end
   end
 
   logic [Threads-1:0] kill_q;
@@ -925,11 +1117,17 @@ module trisect_sched #(
     else kill_q <= kill;
   end
   assign scene_error_o = kill_q != '0;
-  assign idle_o        = free_mask == '1 && !ld_active_q;
+  // Planes still being built do not keep the unit busy: the next frame's reset clears them.
+  always_comb begin
+    idle_o = !ld_active_q;
+    for (int unsigned t = 0; t < Threads; t++) begin
+      if (st_q[t] != TFree) idle_o = 1'b0;
+    end
+  end
 
-  // The IU's culling outputs are unused (no culling request is ever sent).
+  // The IU's mode echo and tag are checked by assertions only; a bound is a magnitude.
   logic unused;
-  assign unused = ^{iu_out_cull_i, iu_out_outside_i, iu_out_tag_i, r_seq_q, rs_a_rdata_unused,
+  assign unused = ^{iu_out_cull_i, iu_out_tag_i, scene_bound_i.sign, r_seq_q, rs_a_rdata_unused,
                     d_a_rdata_unused, uv_a_rdata_unused, r_count_unused, f_id_q[31], StMiss, StMerge};
 
 `ifndef SYNTHESIS
@@ -937,6 +1135,8 @@ module trisect_sched #(
     assert (Threads >= 1 && PacketWidth >= 1 && PacketWidth <= 8)
       else $fatal(1, "trisect_sched: Threads >= 1, PacketWidth 1..8");
     assert (MaxLeaf >= 1 && MaxLeaf <= 15) else $fatal(1, "trisect_sched: MaxLeaf 1..15");
+    assert (!Culling || (P >= 4 && ProbeMin >= 2 && ProbeMin <= P))
+      else $fatal(1, "trisect_sched: culling needs packets of 2 x 2 rays or more and 2 <= ProbeMin <= P");
     assert (NodeLineBytes >= 64 && NodeLineBytes % 64 == 0)
       else $fatal(1, "trisect_sched: a node (64 bytes) must fit one node-cache line");
   end
@@ -999,12 +1199,18 @@ module trisect_sched #(
         else $error("trisect_sched: pop response for thread %0d not popping", st_rsp_tid_i);
       assert (!leaf_done_valid_i || st_q[leaf_done_thread_i] == TLeafWait)
         else $error("trisect_sched: leaf done for thread %0d not waiting", leaf_done_thread_i);
-      assert (!iu_out_valid_i || (r_valid && st_q[r_tid] == TTest))
-        else $error("trisect_sched: IU result without a testing thread");
+      assert (!iu_out_valid_i || (r_valid && st_q[r_tid] == (r_cull ? TCullWait : TTest)))
+        else $error("trisect_sched: IU result without a testing or culling thread");
       assert (!iu_out_valid_i || iu_out_tag_i == r_seq_q) else $error("trisect_sched: IU results out of order");
-      assert (!iu_out_valid_i || !iu_out_cull_i) else $error("trisect_sched: a culling result");
-      assert (!iu_out_valid_i || iu_out_id_i == 32'(ref_q[r_tid][30:4]) + 32'(r_tri_q))
+      assert (!iu_out_valid_i || iu_out_cull_i == r_cull) else $error("trisect_sched: IU result of the other mode");
+      assert (!iu_out_valid_i || r_cull || iu_out_id_i == 32'(ref_q[r_tid][30:4]) + 32'(r_tri_q))
         else $error("trisect_sched: IU result for another triangle");
+      assert (!cq_valid || st_q[cq_head] == TCullQ) else $error("trisect_sched: culling queue head not in TCullQ");
+      assert (!frq_valid || fbusy_q[frq_head]) else $error("trisect_sched: frustum queue head not waiting for planes");
+      assert (!fb_out_valid_i || fbusy_q[fb_out_tag_i])
+        else $error("trisect_sched: planes for thread %0d, which waits for none", fb_out_tag_i);
+      assert (!(tu_probe && tu_fire) || $onehot(tu_req_mask_o)) else $error("trisect_sched: a probe of more than the leader");
+      assert (Culling || (!cq_valid && !frq_valid && !tu_probe)) else $error("trisect_sched: culling without Culling");
       assert (!sc_valid || st_q[sc_tid] == TTest) else $error("trisect_sched: scaled t of a thread not testing");
       assert (!(ray_valid_i && ray_ready_o && !ld_active_q && !abort_i) || ray_first_i)
         else $error("trisect_sched: a packet's first ray without ray_first_i");
@@ -1013,17 +1219,19 @@ module trisect_sched #(
         else $error("trisect_sched: packet ray count out of range");
       /* verilator lint_on CMPCONST */
       assert (!(ld_into && ld_active_q) || !ray_first_i) else $error("trisect_sched: a new packet while loading");
-      assert (!f_busy_q || st_q[f_tid_q] == TTest) else $error("trisect_sched: feeder on a thread not testing");
+      assert (!f_busy_q || st_q[f_tid_q] == (f_cull_q ? TCullWait : TTest))
+        else $error("trisect_sched: feeder on a thread not testing or culling");
       assert (!s_busy_q || st_q[s_tid_q] == TFin) else $error("trisect_sched: sender on a thread not finishing");
       assert (!$isunknown({ray_ready_o, nc_req_valid_o, nc_req_addr_o, nc_req_id_o, tu_req_valid_o, tu_req_tid_o,
                            tu_req_mask_o, tu_res_ready_o, st_req_valid_o, st_req_op_o, st_req_tid_o,
                            leaf_valid_o, leaf_thread_o, leaf_first_o, leaf_count_o, tri_rd_req_o,
-                           iu_valid_o, iu_tag_o, rec_valid_o, idle_o, scene_error_o}))
+                           iu_valid_o, iu_tag_o, iu_cull_o, rec_valid_o, idle_o, scene_error_o, fb_in_valid_o}))
         else $error("trisect_sched: an output is X");
       if (tu_req_valid_o) assert (!$isunknown(tu_req_node_o)) else $error("trisect_sched: node line X");
       if (st_req_valid_o) assert (!$isunknown(st_req_entry_o)) else $error("trisect_sched: stack entry X");
-      if (iu_valid_o) assert (!$isunknown({iu_ray_d_o, iu_v0_o, iu_v1_o, iu_v2_o, iu_id_o}))
+      if (iu_valid_o) assert (!$isunknown({iu_ray_d_o, iu_v0_o, iu_v1_o, iu_v2_o, iu_id_o, iu_plane_o, iu_lo_o, iu_hi_o}))
         else $error("trisect_sched: IU request X");
+      if (fb_in_valid_o) assert (!$isunknown({fb_in_tag_o, fb_corner_o, fb_mag_o})) else $error("trisect_sched: frustum input X");
       if (rec_valid_o) assert (!$isunknown({rec_pixel_o, rec_t_o, rec_u_o, rec_v_o, rec_prim_o}))
         else $error("trisect_sched: record X");
     end

@@ -172,8 +172,11 @@ module trisect_stack #(
     o_cur  = tid_ok ? oc_q[req_tid_i] : '0;
     is_push  = req_op_i == OpPush;
     is_pop   = req_op_i == OpPop;
-    push_over  = is_push && 32'(s_cur) == Depth;
-    push_spill = is_push && !push_over && 32'(o_cur) == OnChip;
+    // From per-thread flags selected by the thread (a 1-bit select after the compares, rather
+    // than the compares after the pointers' select): the requester's thread comes late in the
+    // cycle, and these decide req_ready_o.
+    push_over  = is_push && tid_ok && full_t[req_tid_i];
+    push_spill = is_push && tid_ok && spills_t[req_tid_i];
     push_wr    = is_push && !push_over;
     pop_empty  = is_pop && s_cur == '0;
     pop_hit    = is_pop && s_cur != '0 && o_cur != '0;
@@ -186,13 +189,10 @@ module trisect_stack #(
     if (32'(s_cur) < 32'(n_req)) n_req = OcBits'(s_cur);
     if (32'(hi_req) < 32'(n_req)) n_req = OcBits'(hi_req);
 
-    // The ready from per-thread flags selected by the thread (a 1-bit select after the
-    // compares, rather than the compares after the pointers' select): the requester's thread
-    // comes late in the cycle.
     req_ready_o = !(tid_ok && busy_q[req_tid_i]) &&
-                  !(is_push && !full_t[req_tid_i] && b1_valid_q) &&
-                  !((is_pop || (is_push && spills_t[req_tid_i])) && int_read) &&
-                  !(is_push && spills_t[req_tid_i] && sq_full);
+                  !(push_wr && b1_valid_q) &&
+                  !((is_pop || push_spill) && int_read) &&
+                  !(push_spill && sq_full);
   end
   assign accept = req_valid_i && req_ready_o && tid_ok;
 

@@ -447,13 +447,13 @@ def test_simulator_only_settings_get_no_hardware_figure(argv, setting, tmp_path,
     assert data["simulator_only"] == [setting] and data["area"] is None
     assert "normalized_fps_per_mm2" not in data["metrics"] and data["metrics"]["fps"] > 0
     assert simulator_only(load_config()) == [] and simulator_only(load_config("fold1")) == []
-    # packets that frustum-cull: not in the RTL unit yet (its scheduler never culls)
-    assert "frustum culling" in simulator_only(load_config("paper"))[0]
+    # the paper's organisation (frustum culling) is in the RTL unit
+    assert simulator_only(load_config("paper")) == [] and simulator_only(load_config("packets4")) == []
     assert main(["sim", "--list-configs"]) == EXIT_OK
     listing = capsys.readouterr().out
     assert "dual-tu" in listing and "[simulator only: sim.traversal_units = 2" in listing
     only = {ln.split()[0] for ln in listing.splitlines() if "simulator only" in ln}
-    assert only == {"bus40", "dual-tu", "packets4", "paper"}, listing
+    assert only == {"bus40", "dual-tu"}, listing
 
 
 def test_cli_sim_bad_input(capsys, tmp_path):

@@ -48,6 +48,15 @@ struct VerilatedTop {
 // at the second edge.
 inline constexpr int kPowerUpEdges = 2;
 
+// reset(top, cycles) with the inputs as they are, then the clock low and the inputs of the
+// first cycle evaluated.
+template <class Top>
+void reset_and_start(Top* top, int cycles) {
+  reset(top, cycles);
+  top->clk_i = 0;
+  top->eval();
+}
+
 // The context takes the command line (its +verilator+... arguments); the registers without
 // reset start from values seeded by `xrand` (randomize_unreset_state); then the top is made and
 // taken through the power-up reset. The harness's own reset follows, with the assertions on.
@@ -60,15 +69,7 @@ VerilatedTop<Top> make_top(int argc, char** argv, std::uint64_t xrand) {
   v.top = std::make_unique<Top>(v.ctx.get());
   if constexpr (requires { v.top->rst_ni; }) {  // a top without a reset has no power-up state
     v.ctx->assertOn(false);
-    v.top->rst_ni = 0;
-    for (int i = 0; i < kPowerUpEdges; ++i) {
-      v.top->clk_i = 0;
-      v.top->eval();
-      v.top->clk_i = 1;
-      v.top->eval();
-    }
-    v.top->clk_i = 0;
-    v.top->eval();
+    reset_and_start(v.top.get(), kPowerUpEdges);
     v.ctx->assertOn(true);
   }
   return v;
@@ -79,15 +80,6 @@ template <class Top>
 void clock_edge(Top* top) {
   top->clk_i = 1;
   top->eval();
-  top->clk_i = 0;
-  top->eval();
-}
-
-// reset(top, cycles) with the inputs as they are, then the clock low and the inputs of the
-// first cycle evaluated.
-template <class Top>
-void reset_and_start(Top* top, int cycles) {
-  reset(top, cycles);
   top->clk_i = 0;
   top->eval();
 }

@@ -17,6 +17,7 @@
 
 #include "sim/cache.hpp"
 #include "sim/dram.hpp"
+#include "sim/frustum_ref.hpp"
 #include "sim/leaf_ref.hpp"
 #include "sim/raygen_ref.hpp"
 #include "sim/result_ref.hpp"
@@ -34,8 +35,6 @@ std::string unit_engine_unsupported(const SimConfig& cfg) {
   if (cfg.sim.units != 1) return "sim.units > 1";
   if (cfg.sim.traversal_units != 1) return "sim.traversal_units > 1";
   if (cfg.sim.leaf_overlap) return "sim.leaf_overlap";
-  if (cfg.iu.cull && cfg.packet_rays() > 1 && cfg.packet_rays() > cfg.tu_latency())
-    return "frustum culling (iu.cull with more rays per packet than the traversal latency)";
   if (cfg.sim.threads < 1 || cfg.sim.threads > 64) return "sim.threads outside 1..64";
   // The geometry limits of the RTL's blocks beyond what the simulator validates (each is an
   // elaboration error there: trisect_cache, trisect_sched, trisect_stack).
@@ -199,7 +198,8 @@ class BeatMem {
 };
 
 enum St : std::uint8_t {
-  TFree, TLoad, TNodeQ, TNodeWait, TTuQ, TStep, TLeafQ, TLeafWait, TIuQ, TTest, TPopQ, TPopWait, TFinQ, TFin
+  TFree, TLoad, TNodeQ, TNodeWait, TTuQ, TStep, TCullQ, TCullWait, TLeafQ, TLeafWait, TIuQ, TTest, TPopQ,
+  TPopWait, TFinQ, TFin
 };
 // The queue of a state (-1: none).
 constexpr int queue_of(St s) {
@@ -210,23 +210,30 @@ constexpr int queue_of(St s) {
     case TIuQ: return 3;
     case TPopQ: return 4;
     case TFinQ: return 5;
+    case TCullQ: return 6;
     default: return -1;
   }
 }
-constexpr int kQNode = 0, kQTu = 1, kQLeaf = 2, kQIu = 3, kQPop = 4, kQFin = 5;
+constexpr int kQNode = 0, kQTu = 1, kQLeaf = 2, kQIu = 3, kQPop = 4, kQFin = 5, kQCull = 6;
 
 struct Thread {
   St st = TFree;
   std::uint32_t ref = 0;
   std::uint64_t mask = 0;
   std::uint32_t ray0 = 0, nrays = 0;  // into packet_rays_
+  std::uint32_t wp = 0;               // rays per packet row
   std::uint64_t arrive = 0;           // TNodeWait: the cycle the line arrives
   std::uint64_t start = 0;
+  // frustum culling (trisect_sched's fr_q, fok_q, fbusy_q, probed_q, inprobe_q, culled_q)
+  model::Frustum fr{};
+  bool fok = false, fbusy = false, probed = false, inprobe = false;
+  unsigned culled = 0;
 };
 
 struct IuReq {
   std::uint32_t tid, ray, prim;
   bool last;
+  bool cull = false;  // a culling request of child `ray`
 };
 
 class Unit {
@@ -381,8 +388,22 @@ void Unit::make_packets() {
 SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
   const std::uint32_t T = T_, P = P_;
   const std::uint64_t total = rays_.size();
-  std::array<std::deque<std::uint32_t>, 6> q;
+  std::array<std::deque<std::uint32_t>, 7> q;
   std::vector<St> st_d(T);
+
+  // Frustum culling (trisect_rtu's Culling): a probe needs probe_min rays.
+  const std::uint32_t probe_min = std::max(cfg_.sim.cull_min_rays, cfg_.tu_latency() + 1);
+  const bool culling = cfg_.iu.cull && probe_min <= P;
+  // SCENE_BOUND as the frame harness writes it (trisect.hw.frame): 0 would mean no culling.
+  const model::Vec3 zero{0, 0, 0};
+  const bool bound_ok = model::frustum_magnitude(zero, bvh_.bounds) != 0;
+  const unsigned fb_latency = frustum::latency(cfg_.iu.add_stages, cfg_.iu.mul_stages);
+  std::deque<std::uint32_t> fq;  // the builder's queue of threads
+  bool fb_busy = false, fb_ok = false;
+  std::uint64_t fb_done = 0;
+  std::uint32_t fb_tid = 0;
+  model::Frustum fb_planes{};
+  std::uint64_t culls = 0, probes = 0, cull_skips = 0, culled_children = 0;
 
   // loader
   bool ld_active = false;
@@ -394,7 +415,7 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
   // stack port lock: 0 none, 1 push held, 2 pop held
   unsigned lock = 0;
   // IU feeder
-  bool f_busy = false, f_s1 = false, f_hv = false;
+  bool f_busy = false, f_s1 = false, f_hv = false, f_cull = false;
   std::uint32_t f_tid = 0, f_tri = 0;
   std::uint64_t f_rem = 0;
   IuReq f_s1_req{}, f_hold_req{};
@@ -440,8 +461,9 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
 
     // ---- ray loader ----
     int free_tid = -1;
+    int fq_push = -1;
     for (std::uint32_t t = 0; t < T; ++t)
-      if (th_[t].st == TFree) {
+      if (th_[t].st == TFree && !th_[t].fbusy) {
         free_tid = int(t);
         break;
       }
@@ -461,6 +483,10 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
         t.ref = 0;
         t.mask = rg.ray.count >= 64 ? ~0ull : (1ull << rg.ray.count) - 1;
         t.start = now;
+        t.wp = std::min<std::uint32_t>(w_ - rg.ray.x, cfg_.sim.packet_width);
+        t.fok = false;
+        t.probed = false;
+        t.culled = 0;
         if (rg.ray.count != t.nrays) throw std::logic_error("unit engine: packet size differs from the generator's");
       }
       const std::uint32_t id = packet_rays_[t.ray0 + r];
@@ -470,13 +496,18 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
       ++rays_in;
       if (rg.ray.last) st_d[tid] = visit(0);
       else st_d[tid] = TLoad;
+      if (rg.ray.last && culling && t.wp >= 2 && t.nrays > t.wp && bound_ok) {
+        t.fbusy = true;
+        fq_push = int(tid);
+      }
       ld_active = !rg.ray.last;
       ld_tid_q = tid;
       ld_ray_q = r + 1;
     }
 
     // ---- stack port (request: the visit result's push, or the pop queue's head) ----
-    const bool push_want = tuo.res_valid && tuo.res.push_valid;
+    const bool res_probe = culling && tuo.res_valid && th_[tuo.res.tid].inprobe;
+    const bool push_want = tuo.res_valid && tuo.res.push_valid && !res_probe;
     const bool sel_push = lock == 1 || (lock == 0 && push_want);
     verif::stack::In sin;
     sin.base = layout_.stack_base;
@@ -543,6 +574,8 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
         if (vis) {
           t.ref = ref;
           t.mask = vis;
+          t.probed = false;
+          t.culled = 0;
           st_d[tid] = visit(ref);
         } else {
           st_d[tid] = TPopQ;
@@ -593,24 +626,38 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
       tin.req_valid = tq_valid || arr_tid >= 0;
       if (tin.req_valid) {
         const std::uint32_t tid = tq_valid ? q[kQTu].front() : std::uint32_t(arr_tid);
+        Thread& t = th_[tid];
+        // A leader probe: the lowest ray alone (trisect_sched tu_probe).
+        const bool probe = culling && t.fok && std::uint32_t(std::popcount(t.mask)) >= probe_min && !t.probed;
         tin.req.tid = tid;
-        tin.req.node = bvh_.nodes[th_[tid].ref];
-        tin.req.mask = th_[tid].mask;
-        tin.req.culled = 0;
+        tin.req.node = bvh_.nodes[t.ref];
+        tin.req.mask = probe ? t.mask & (~t.mask + 1) : t.mask;
+        tin.req.culled = t.culled;
         if (tuo.req_ready) {
           st_d[tid] = TStep;
           if (tq_valid) q[kQTu].pop_front();
           ++node_visits;
+          t.inprobe = probe;
+          if (probe) {
+            t.probed = true;
+            ++probes;
+          }
         }
       }
       if (rs_prev) tin.rs = ray_in(rs_prev_tid, rs_prev_ray);
-      tin.res_ready = tuo.res_valid && (!tuo.res.push_valid || push_fire);
-      if (tin.res_ready) {
+      tin.res_ready = tuo.res_valid && (!tuo.res.push_valid || res_probe || push_fire);
+      if (tin.res_ready && res_probe) {
+        // the leader visits a child: the whole visit; none: the IU culls both children
+        if (th_[tuo.res.tid].st != TStep) throw std::logic_error("unit engine: probe result for a thread not stepping");
+        st_d[tuo.res.tid] = tuo.res.near_valid ? TTuQ : TCullQ;
+      } else if (tin.res_ready) {
         Thread& t = th_[tuo.res.tid];
         if (t.st != TStep) throw std::logic_error("unit engine: visit result for a thread not stepping");
         if (tuo.res.near_valid) {
           t.ref = tuo.res.near_ref;
           t.mask = tuo.res.near_mask;
+          t.probed = false;
+          t.culled = 0;
           st_d[tuo.res.tid] = visit(t.ref);
         } else {
           st_d[tuo.res.tid] = TPopQ;
@@ -631,14 +678,19 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
       const IuReq cur = f_hv ? f_hold_req : f_s1_req;
       if (iu_acc) {
         iu_pipe.push_back({now + iu_lat, cur});
-        ++iu_tests;
+        if (cur.cull) ++culls;
+        else ++iu_tests;
       }
       const bool f_issue = f_busy && (!iu_valid || iu_acc);
-      const std::uint32_t n = f_busy ? bvh::leaf_count(th_[f_tid].ref) : 0;
-      const bool f_last_issue = f_issue && f_tri + 1 == n && (f_rem & (f_rem - 1)) == 0;
-      const bool iq_pop = !q[kQIu].empty() && !f_busy;
+      // a culling job: child 0, then child 1
+      const std::uint32_t n = !f_busy ? 0 : f_cull ? 2 : bvh::leaf_count(th_[f_tid].ref);
+      const bool f_last_issue = f_issue && f_tri + 1 == n && (f_cull || (f_rem & (f_rem - 1)) == 0);
+      const bool cq_pop = !q[kQCull].empty() && !f_busy;
+      const bool iq_pop = !q[kQIu].empty() && !f_busy && q[kQCull].empty();
       IuReq issued{};
-      if (f_issue) {
+      if (f_issue && f_cull) {
+        issued = IuReq{f_tid, f_tri, 0, f_last_issue, true};
+      } else if (f_issue) {
         const unsigned r = std::countr_zero(f_rem);
         issued = IuReq{f_tid, r, bvh::leaf_first(th_[f_tid].ref) + f_tri, f_last_issue};
       }
@@ -647,11 +699,21 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
       f_s1 = f_issue;
       if (f_issue) f_s1_req = issued;
       iu_phase = cfg_.iu.fold == 2 && iu_acc;
-      if (iq_pop) {
+      if (cq_pop) {
+        const std::uint32_t tid = q[kQCull].front();
+        q[kQCull].pop_front();
+        st_d[tid] = TCullWait;
+        f_busy = true;
+        f_cull = true;
+        f_tid = tid;
+        f_rem = 0;
+        f_tri = 0;
+      } else if (iq_pop) {
         const std::uint32_t tid = q[kQIu].front();
         q[kQIu].pop_front();
         st_d[tid] = TTest;
         f_busy = true;
+        f_cull = false;
         f_tid = tid;
         f_rem = th_[tid].mask;
         f_tri = 0;
@@ -665,7 +727,28 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
         if (f_last_issue) f_busy = false;
       }
       // results of this cycle (in request order)
-      if (!iu_pipe.empty() && iu_pipe.front().first == now) {
+      if (!iu_pipe.empty() && iu_pipe.front().first == now && iu_pipe.front().second.cull) {
+        // a child box against the thread's planes; after child 1 the decision (r_out)
+        const IuReq& rq = iu_pipe.front().second;
+        Thread& t = th_[rq.tid];
+        if (t.st != TCullWait) throw std::logic_error("unit engine: culling result for a thread not culling");
+        const bvh::Node& node = bvh_.nodes[t.ref];
+        model::Box box;
+        for (int i = 0; i < 3; ++i) {
+          box.lo[i] = node.box[rq.ray][i];
+          box.hi[i] = node.box[rq.ray][3 + i];
+        }
+        if (model::cull_ref(t.fr, box).outside) t.culled |= 1u << rq.ray;
+        if (rq.ray == 1) {
+          unsigned out = t.culled;
+          for (unsigned c = 0; c < 2; ++c)
+            if (bvh::is_leaf(node.child[c]) && bvh::leaf_count(node.child[c]) == 0) out |= 1u << c;
+          culled_children += std::popcount(t.culled);
+          if (out == 3u) ++cull_skips;
+          st_d[rq.tid] = out == 3u ? TPopQ : TTuQ;
+        }
+        iu_pipe.pop_front();
+      } else if (!iu_pipe.empty() && iu_pipe.front().first == now) {
         const IuReq& rq = iu_pipe.front().second;
         const std::uint32_t id = packet_rays_[th_[rq.tid].ray0 + rq.ray];
         bvh::test_triangle<H>(bvh_, rays_[id], rq.prim, hits_[id]);
@@ -764,6 +847,30 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
       mem_.write_clock(now, wo, req_valid, len, data_valid);
     }
 
+    // ---- frustum builder (its output always taken; in_ready the cycle after) ----
+    if (culling) {
+      const bool fb_ready = !fb_busy;
+      if (fb_busy && now == fb_done) {
+        Thread& t = th_[fb_tid];
+        t.fr = fb_planes;
+        t.fok = fb_ok;
+        t.fbusy = false;
+        fb_busy = false;
+      }
+      if (fb_ready && !fq.empty()) {
+        fb_tid = fq.front();
+        fq.pop_front();
+        const Thread& t = th_[fb_tid];
+        auto dir = [&](std::uint32_t r) { return rays_[packet_rays_[t.ray0 + r]].d; };
+        const std::array<model::Vec3, 4> c = {dir(0), dir(t.wp - 1), dir(t.nrays - 1), dir(t.nrays - t.wp)};
+        const model::Vec3& o = rays_[packet_rays_[t.ray0]].o;
+        fb_ok = model::packet_frustum<R>(c, o, model::frustum_magnitude(o, bvh_.bounds), fb_planes);
+        fb_busy = true;
+        fb_done = now + fb_latency;
+      }
+      if (fq_push >= 0) fq.push_back(std::uint32_t(fq_push));
+    }
+
     // ---- next states; queue entries in thread order ----
     for (std::uint32_t t = 0; t < T; ++t) {
       if (st_d[t] != th_[t].st) {
@@ -796,8 +903,11 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
   }
   tot.emplace_back("tu.steps", steps);
   tot.emplace_back("iu.tests", iu_tests);
-  tot.emplace_back("iu.culls", 0);
-  tot.emplace_back("iu.busy_cycles", iu_tests * cfg_.iu.fold);
+  tot.emplace_back("iu.culls", culls);
+  tot.emplace_back("iu.busy_cycles", (iu_tests + culls) * cfg_.iu.fold);
+  tot.emplace_back("sched.probes", probes);
+  tot.emplace_back("sched.cull_skips", cull_skips);
+  tot.emplace_back("sched.culled_children", culled_children);
   tot.emplace_back("sched.node_visits", node_visits);
   tot.emplace_back("sched.leaf_visits", leaf_visits);
   tot.emplace_back("sched.pushes", pushes);

@@ -11,7 +11,7 @@ DATA_BITS = 32
 # (offset, name, access, reset, value mask, doc)
 WORDS = (
     (0x000, 'ID', 'RO', 0x54524953, 0xffffffff, 'identifies the unit'),
-    (0x004, 'VERSION', 'RO', 0x00000002, 0xffffffff, 'register-map version: MAJOR changes break drivers, MINOR ones add registers'),
+    (0x004, 'VERSION', 'RO', 0x00000003, 0xffffffff, 'register-map version: MAJOR changes break drivers, MINOR ones add registers'),
     (0x008, 'CTRL', 'RW/W1P', 0x00000000, 0x00000007, 'starts a frame, resets the unit, enables the interrupt'),
     (0x00c, 'STATUS', 'RO/W1C', 0x00000000, 0x00000f07, 'frame state; DONE and ERROR are also cleared by an accepted START'),
     (0x040, 'FRAME_WIDTH', 'RW', 0x00000000, 0x0000ffff, 'pixels per row'),
@@ -41,6 +41,7 @@ WORDS = (
     (0x0a0, 'STACK_BASE_LO', 'RW', 0x00000000, 0xffffffff, 'byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start (bits 31:0)'),
     (0x0a4, 'STACK_BASE_HI', 'RW', 0x00000000, 0xffffffff, 'byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start (bits 63:32)'),
     (0x0a8, 'SCENE_VERTICES', 'RW', 0x00000000, 0xffffffff, 'vertices in the vertex array (bounds the vertex indices the unit follows)'),
+    (0x0ac, 'SCENE_BOUND', 'RW', 0x00000000, 0xffffffff, "largest |coordinate| of the scene's bounding box (binary32; +inf or NaN: no culling); frustum culling is sound only if no vertex lies beyond it; 0 (reset): the unit never culls"),
     (0x100, 'CYCLES_LO', 'RO', 0x00000000, 0xffffffff, 'clock cycles since the last START (busy and idle) (low half; latches HI)'),
     (0x104, 'CYCLES_HI', 'RO', 0x00000000, 0xffffffff, 'clock cycles since the last START (busy and idle) (high half, as latched)'),
     (0x108, 'BUSY_CYCLES_LO', 'RO', 0x00000000, 0xffffffff, "cycles with STATUS.BUSY set: the frame's cycles (low half; latches HI)"),
@@ -86,7 +87,7 @@ REGISTERS = {
         'MAGIC': {'lsb': 0, 'width': 32, 'access': 'ro', 'reset': 0x54524953, 'doc': 'ASCII "TRIS" (0x54 \'T\' in the top byte)'},
     }},
     'VERSION': {'offset': 0x004, 'doc': 'register-map version: MAJOR changes break drivers, MINOR ones add registers', 'fields': {
-        'MINOR': {'lsb': 0, 'width': 16, 'access': 'ro', 'reset': 0x2, 'doc': 'minor version'},
+        'MINOR': {'lsb': 0, 'width': 16, 'access': 'ro', 'reset': 0x3, 'doc': 'minor version'},
         'MAJOR': {'lsb': 16, 'width': 16, 'access': 'ro', 'reset': 0x0, 'doc': 'major version'},
     }},
     'CTRL': {'offset': 0x008, 'doc': 'starts a frame, resets the unit, enables the interrupt', 'fields': {
@@ -136,6 +137,7 @@ CONFIG = {
     'SCENE_TRIANGLES': {'offsets': (0x09c,), 'width': 32, 'align': 1, 'float': False, 'doc': 'triangles in the triangle-index array'},
     'STACK_BASE': {'offsets': (0x0a0, 0x0a4,), 'width': 64, 'align': 1, 'float': False, 'doc': 'byte address of the traversal-stack spill area (threads x stack depth x entry bytes); aligned to the refill burst (4 KiB always is), checked by the unit at start'},
     'SCENE_VERTICES': {'offsets': (0x0a8,), 'width': 32, 'align': 1, 'float': False, 'doc': 'vertices in the vertex array (bounds the vertex indices the unit follows)'},
+    'SCENE_BOUND': {'offsets': (0x0ac,), 'width': 32, 'align': 1, 'float': True, 'doc': "largest |coordinate| of the scene's bounding box (binary32; +inf or NaN: no culling); frustum culling is sound only if no vertex lies beyond it; 0 (reset): the unit never culls"},
 }
 
 COUNTER_INC_WIDTH = 8

@@ -259,6 +259,16 @@ def registers(camera_frame: dict, width: int, height: int, lay: Layout, counts: 
     return {k: v for k, v in r.items() if k in config_words()}
 
 
+def scene_bound(coords) -> int:
+    """SCENE_BOUND: the binary32 bits of the largest |coordinate| of the scene's bounding box
+    (a (lo, hi) pair, or any array of coordinates, e.g. the vertex array), NaN as +inf:
+    model::frustum_magnitude's bound, which the frustum planes' margin needs."""
+    flat = np.concatenate([np.asarray(c, dtype=np.float32).ravel() for c in coords]) \
+        if isinstance(coords, tuple) else np.asarray(coords, dtype=np.float32).ravel()
+    mags = flat.view(np.uint32) & np.uint32(0x7FFFFFFF)
+    return int(np.minimum(mags, np.uint32(0x7F800000)).max(initial=0))
+
+
 def config_words() -> set[str]:
     """Names of the configuration words of the register map (trisect._regs, generated)."""
     return {w[1] for w in _regs.WORDS if w[2] == "RW"}
@@ -324,7 +334,9 @@ def run_frame(scene=None, camera=None, width: int = 32, height: int = 24, *, ima
     lay = layout(image, width, height, stack_bytes(params))
     counts = {"SCENE_NODES": len(image["nodes"]) // CONFIG["bvh"]["node_bytes"],
               "SCENE_TRIANGLES": len(image["tri_indices"]) // CONFIG["bvh"]["index_bytes"],
-              "SCENE_VERTICES": len(image["vertices"]) // CONFIG["bvh"]["vertex_bytes"]}
+              "SCENE_VERTICES": len(image["vertices"]) // CONFIG["bvh"]["vertex_bytes"],
+              "SCENE_BOUND": scene_bound(scene.bounds if scene is not None else
+                                         np.frombuffer(image["vertices"], dtype="<f4"))}
     regs = registers(camera_frame, width, height, lay, counts)
     for k, v in (reg_overrides or {}).items():
         if k not in config_words():

@@ -1,6 +1,7 @@
 """`verilator --lint-only -Wall` of every top of the core file's lint target: the
-intersection unit in each IU configuration (trisect._config.IU_CONFIGS) and the traversal
-node step. Clean means no warning at all (the only waivers are in rtl/lint.vlt)."""
+intersection unit in each IU configuration (trisect._config.IU_CONFIGS), the traversal
+node step, the blocks, and the whole unit in the default configuration and in the paper's
+(frustum culling built). Clean means no warning at all (the only waivers are in rtl/lint.vlt)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -11,6 +12,7 @@ from trisect.hw.synth.process import run_logged
 from trisect.hw.verilator import build_root, param_args, verilator
 
 IU_TOP = "trisect_iu"
+RTU_TOP = "trisect_rtu"
 
 
 @dataclass
@@ -24,11 +26,16 @@ class LintResult:
 
 def lint_runs() -> list[tuple[str, str, dict]]:
     """(name, top, parameters) of each lint run: every top of the lint target, the IU once
-    per configuration."""
+    per configuration, the unit in the default and the paper's configuration."""
+    from trisect.config import load_config
+    from trisect.hw.frame import parameters_for
+
     runs = []
     for top in sources.toplevels("lint"):
         if top == IU_TOP:
             runs += [(name, top, params) for name, params in IU_CONFIGS.items()]
+        elif top == RTU_TOP:
+            runs += [(top, top, {}), (f"{top}_paper", top, parameters_for(load_config("paper")))]
         else:
             runs.append((top, top, {}))
     return runs
