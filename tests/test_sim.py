@@ -76,7 +76,10 @@ def _check_scene(name: str, width: int, height: int, variants: list[list[str]]) 
 
 def test_default_scene_bit_identical():
     # The generated scene needs no files: always runs.
+    # culling on the unit engine (the RTL's leader probe) and, with two TUs, on the exploration
+    # engine (leader-first)
     _check_scene("default", 160, 120, [[], ["sim.packet_width=4", "sim.cull_min_rays=9", "sim.threads=8"],
+                                       ["sim.packet_width=4", "sim.cull_min_rays=9", "sim.traversal_units=2"],
                                        ["sim.packet_width=1", "sim.stack_entries=2", "sim.traversal_units=2"],
                                        ["iu.fold=1", "sim.units=4", "cache.vertex.replacement=random"],
                                        ["sim.leaf_overlap=true", "sim.stack_entries=1"]])

@@ -3,7 +3,8 @@
 0. Whole frames (docs/simulator.md "Following the RTL"): small frames through the unit
    rtl/trisect_rtu.sv in Verilator (`trisect rtl frame`'s harness) and through the
    simulator's core at the same DRAM timing (the configuration's sim.clock_mhz) report the
-   same frame cycles and the same value of every counter both have (test_frame_*).
+   same frame cycles and the same value of every counter both have (test_frame_*), the
+   paper's organisation (frustum culling) included.
 
 The simulator's IU against the RTL IU (rtl/trisect_iu.sv):
 
@@ -151,18 +152,25 @@ needs_frame = pytest.mark.skipif(not (ROOT / "rtl" / "trisect_rtu.sv").exists() 
 
 # fold1 and mshr8 (eight MSHRs, 16 fill entries per cache) are other builds of the unit (minutes
 # cold each): with TRISECT_FULL_TESTS=1 only.
+# paper: the unit with frustum culling (4x4 packets, trisect_frustum, the leader probe).
 CASES = [("default", "default", 32, 24), ("office", "default", 32, 24), ("bunny", "default", 32, 16),
+         ("default", "paper", 32, 24),
          *([("default", "fold1", 32, 24), ("default", "mshr8", 32, 24)] if harness_util.FULL else [])]
 
 
-def _frame_compare(scene_name: str, config: str | None, w: int, h: int):
+def _frame_run(scene_name: str, config: str | None, w: int, h: int, **kw):
     cfg = load_config(None if config == "default" else config)
     assert not simulator_only(cfg)
     mesh, camera, _ = resolve(scene_name, None)
     params = fr.parameters_for(cfg)
     run = fr.run_frame(trisect.Scene.from_mesh(mesh), camera, w, h, params=params, dram=fr.dram_timing(cfg),
-                       exe=fr.build_frame(params, **QUIET), label=f"test_sim_rtl_{scene_name}_{config}", **QUIET)
+                       exe=fr.build_frame(params, **QUIET), label=f"test_sim_rtl_{scene_name}_{config}", **kw, **QUIET)
     assert run.status == "done" and run.result["pass"], run.result.get("first_mismatch")
+    return run, mesh, camera, cfg
+
+
+def _frame_compare(scene_name: str, config: str | None, w: int, h: int):
+    run, mesh, camera, cfg = _frame_run(scene_name, config, w, h)
     return fr.against_simulator(run, simulate(mesh, camera, cfg, w, h)["stats"])
 
 
@@ -175,6 +183,14 @@ def test_frame_simulator_equals_rtl(scene_name, config, w, h):
     differ = {k: v for k, v in got.items() if v[0] != v[1]}
     assert not differ, f"{scene_name} {config} {w}x{h}: RTL vs simulator {differ}"
     assert got["TU_STEPS"][0] > 0 and got["IU_TESTS"][0] > 0 and got["cycles"][0] > 1000
+    assert (got["IU_CULLS"][0] > 0) == (config == "paper"), got["IU_CULLS"]
+
+
+@needs_frame
+def test_frame_without_scene_bound_never_culls():
+    """SCENE_BOUND 0 (its reset value) turns culling off: no culling request, the same pixels."""
+    run, *_ = _frame_run("default", "paper", 32, 24, reg_overrides={"SCENE_BOUND": 0})
+    assert run.result["counters"]["IU_CULLS"] == 0 and run.result["counters"]["IU_TESTS"] > 0
 
 
 def test_frame_comparison_is_not_vacuous():
