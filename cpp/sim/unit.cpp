@@ -699,23 +699,15 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
       f_s1 = f_issue;
       if (f_issue) f_s1_req = issued;
       iu_phase = cfg_.iu.fold == 2 && iu_acc;
-      if (cq_pop) {
-        const std::uint32_t tid = q[kQCull].front();
-        q[kQCull].pop_front();
-        st_d[tid] = TCullWait;
+      if (cq_pop || iq_pop) {  // a culling job (ahead) or a leaf's tests
+        auto& fq_in = q[cq_pop ? kQCull : kQIu];
+        const std::uint32_t tid = fq_in.front();
+        fq_in.pop_front();
+        st_d[tid] = cq_pop ? TCullWait : TTest;
         f_busy = true;
-        f_cull = true;
+        f_cull = cq_pop;
         f_tid = tid;
-        f_rem = 0;
-        f_tri = 0;
-      } else if (iq_pop) {
-        const std::uint32_t tid = q[kQIu].front();
-        q[kQIu].pop_front();
-        st_d[tid] = TTest;
-        f_busy = true;
-        f_cull = false;
-        f_tid = tid;
-        f_rem = th_[tid].mask;
+        f_rem = cq_pop ? 0 : th_[tid].mask;
         f_tri = 0;
       } else if (f_issue) {
         if (f_tri + 1 == n) {
