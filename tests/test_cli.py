@@ -267,9 +267,13 @@ def test_help_gives_the_exit_codes_the_commands_return(capsys):
         assert words in " ".join(capsys.readouterr().out.split()), argv
 
 
-def test_setting_without_rtl_parameter_is_simulator_only(tmp_path, capsys):
-    """sim.cull_min_rays has no parameter in the RTL top: the run is simulator only (cycles, no
+def test_setting_without_rtl_parameter_is_simulator_only(tmp_path, capsys, monkeypatch):
+    """A setting the RTL top has no parameter for (here sim.cull_min_rays, its parameter taken
+    away: today every runtime key of the unit has one) makes the run simulator only (cycles, no
     area), not refused as a unit the hardware lookup cannot name."""
+    from trisect.hw import frame as fr
+    known = [p for p in fr.top_parameters() if p != "SimCullMinRays"]
+    monkeypatch.setattr(fr, "top_parameters", lambda: known)
     st = tmp_path / "s.json"
     for extra in ([], ["--clock-mhz", "100"]):
         assert cli.main(["sim", "--set", "sim.cull_min_rays=3", "--width", "16", "--height", "12", "--no-progress",

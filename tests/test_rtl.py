@@ -117,7 +117,7 @@ def test_lint_covers_every_configuration_and_top():
     names = [r[0] for r in lint.lint_runs()]
     assert names == [*IU_CONFIGS, "trisect_tu_step", "trisect_sram", "trisect_cache", "trisect_ctrl_regs",
                      "trisect_mem_port", "trisect_tu_ctrl", "trisect_raygen", "trisect_frustum", "trisect_result_wr",
-                     "trisect_leaf_fetch", "trisect_stack", "trisect_rtu"]
+                     "trisect_leaf_fetch", "trisect_stack", "trisect_rtu", "trisect_rtu_paper"]
 
 
 @needs_verilator
@@ -300,7 +300,7 @@ def test_frame_clock_out_of_the_timing_range_is_a_usage_error(capsys):
     (["--wave", "0:5", "--wave-file", "{tmp}/w.vcd"], "give a name ending in .fst"),
     (["{tmp}/m.obj", "--stats", "{tmp}/m.obj"], "is the input"),
     (["--config", "{tmp}/c.toml", "-o", "{tmp}/x.png", "--stats", "{tmp}/c.toml"], "is the input"),
-    (["--config", "paper"], "sim.cull_min_rays = 9 (the RTL has 2: no parameter of trisect_rtu)"),
+    (["--config", "dual-tu"], "sim.traversal_units = 2 (the RTL has 1)"),
 ])
 def test_frame_refuses_before_building(argv, message, tmp_path, capsys):
     (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
@@ -335,14 +335,14 @@ def test_every_setting_the_unit_has_no_parameter_for_is_simulator_only():
     from trisect.hw import frame as fr
 
     cfg = load_config(None, parse_set(["sim.cull_min_rays=3", "sim.threads=4"]))
-    assert fr.not_in_rtl(cfg) == ["sim.cull_min_rays = 3 (the RTL has 2: no parameter of trisect_rtu)"]
-    known = set(fr.top_parameters()) - {"SimThreads"}
+    assert fr.not_in_rtl(cfg) == []  # today every runtime key of the unit is a parameter of the top
+    known = set(fr.top_parameters()) - {"SimThreads", "SimCullMinRays"}
     assert fr.unparameterized(cfg, known) == [
         "sim.threads = 4 (the RTL has 8: no parameter of trisect_rtu)",
         "sim.cull_min_rays = 3 (the RTL has 2: no parameter of trisect_rtu)"]
     assert fr.not_in_rtl(load_config()) == [] and fr.parameters_for(load_config("mshr2"))
     with pytest.raises(UserError, match="simulator only"):
-        fr.parameters_for(cfg)
+        fr.parameters_for(cfg, known)
 
 
 def _descendants(pid: int) -> list[int]:

@@ -22,7 +22,7 @@ import pytest
 from interrupt_util import assert_clean_interrupt, interrupt_once_a_tool_runs, running_in_group
 
 from trisect import cli
-from trisect._config import CONFIG, IU_CONFIGS
+from trisect._config import CONFIG, IU_CONFIGS, tu_latency
 from trisect.cli.synth import parse_configs, unit_params
 from trisect.errors import UserError
 from trisect.hw import doc_figures, results, sources
@@ -295,7 +295,7 @@ def test_fp_units_gate_level_equivalence(tmp_path):
     ["synth", "unit", "-P", "Fold=2"],
     ["synth", "unit", "--lib", "tsmc7"],
     ["synth", "unit", "--config", "no-such-config"],
-    ["synth", "unit", "--config", "paper"],  # frustum culling: simulator only
+    ["synth", "unit", "--config", "dual-tu"],  # two traversal units: simulator only
     ["synth", "--config", "mshr2"],
     ["synth", "depth", "--depths", "2/2"],
     ["synth", "depth", "--depths", "0/2/3"],
@@ -541,6 +541,7 @@ def test_design_names_and_parameters_come_from_the_configuration():
 
 UNIT_BLOCKS = ("u_ctrl", "u_raygen", "u_mem", "u_node_cache", "u_index_cache", "u_vertex_cache",
                "u_leaf", "u_tu_ctrl", "u_stack", "u_iu", "u_result", "u_sched")
+CULLING_BLOCKS = ("u_frustum",)  # only in a unit that culls (the paper's organisation)
 
 
 def test_unit_design_takes_the_configured_sizes_and_the_macro_define():
@@ -681,7 +682,11 @@ def test_stored_unit_entries_add_up_per_block():
     areas = {n: m.area_um2 for n, m in sram.macros().items()}
     for lib, e in _unit_entries():
         inst = e["per_instance"]
-        assert set(UNIT_BLOCKS) | {"(top-level logic)"} == set(inst), (lib, sorted(inst))
+        p = e["params"]
+        probe_min = max(p["SimCullMinRays"], tu_latency(p["IuAddStages"], p["IuMulStages"]) + 1)  # trisect_rtu
+        culls = p["IuCull"] == 1 and probe_min <= p["SimPacketWidth"] ** 2
+        blocks = set(UNIT_BLOCKS) | (set(CULLING_BLOCKS) if culls else set())
+        assert blocks | {"(top-level logic)"} == set(inst), (lib, sorted(inst))
         assert sum(b["area_um2"] for b in inst.values()) == pytest.approx(e["area_um2"], abs=1.0)
         assert sum(b["flops"] for b in inst.values()) == e["flops"]
         m = e["macros"]
@@ -689,7 +694,6 @@ def test_stored_unit_entries_add_up_per_block():
         assert m["area_um2"] == pytest.approx(sum(areas[t] * n for t, n in m["per_type"].items()), abs=1.0)
         assert e["total_area_um2"] == pytest.approx(e["area_um2"] + m["area_um2"], abs=1.0)
         assert m["estimated"] == (lib != "sky130hd")
-        p = e["params"]
         for name, key in (("u_node_cache", "Node"), ("u_index_cache", "Index"), ("u_vertex_cache", "Vertex")):
             sets = p[f"Cache{key}SizeBytes"] // p[f"Cache{key}LineBytes"] // p[f"Cache{key}Ways"]
             banks = p[f"Cache{key}Banks"]
@@ -698,7 +702,7 @@ def test_stored_unit_entries_add_up_per_block():
         assert e["critical_path"]["through"] and e["macro_timing"]["fmax_mhz"] > 0
         bp = e["block_paths"]  # the worst path ending in each block; the slowest is the unit's
         assert max(b["worst_path_ns"] for b in bp.values()) == pytest.approx(e["critical_path_ns"], abs=1e-3)
-        assert set(bp) <= set(UNIT_BLOCKS) | {"(top-level logic)", "(wrapper)"}, sorted(bp)
+        assert set(bp) <= blocks | {"(top-level logic)", "(wrapper)"}, sorted(bp)
         md = "\n".join(report.unit_markdown(results.load("synth.json")))
         for b in UNIT_BLOCKS:
             assert f"| {b} |" in md

@@ -19,7 +19,7 @@ LOG=out/reproduce
 STEPS=(
   "fp|host FP path vs integer reference, REC table size and error (docs/fp-semantics.md)|$T bench fp"
   "embree|agreement with Embree on the six scenes, build and render time ratios (docs/scenes.md)|$T bench embree"
-  "lint|Verilator -Wall on the four IU configurations, the TU node step, every block of the unit and the top trisect_rtu|$T rtl lint"
+  "lint|Verilator -Wall on the four IU configurations, the TU node step, every block of the unit and the top trisect_rtu (default and paper configurations)|$T rtl lint"
   "cosim|RTL vs model, full vector counts (docs/rtl.md)|$T rtl cosim --full"
   "resources|FP units per IU configuration vs the paper's 24 / 23 / 6|$T rtl resources --json $LOG/resources.json"
   "synth|SKY130 HD / SG13G2 area and clock, IU configurations + TU node step and the frustum builder (src/trisect/data/results/)|$T synth --jobs $JOBS && $T synth module --module trisect_frustum"

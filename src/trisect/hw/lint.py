@@ -7,7 +7,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from trisect._config import IU_CONFIGS
+from trisect.config import load_config
 from trisect.hw import sources
+from trisect.hw.frame import parameters_for
 from trisect.hw.synth.process import run_logged
 from trisect.hw.verilator import build_root, param_args, verilator
 
@@ -27,9 +29,6 @@ class LintResult:
 def lint_runs() -> list[tuple[str, str, dict]]:
     """(name, top, parameters) of each lint run: every top of the lint target, the IU once
     per configuration, the unit in the default and the paper's configuration."""
-    from trisect.config import load_config
-    from trisect.hw.frame import parameters_for
-
     runs = []
     for top in sources.toplevels("lint"):
         if top == IU_TOP:

@@ -251,11 +251,12 @@ BLOCK_PATH_ENDPOINTS = 20000  # endpoints whose worst path the whole unit's STA 
 
 
 def _block_of(instance: str) -> str:
-    """The instance of the top a cell (u_dut/<block>/...) belongs to."""
+    """The instance of the top a cell (u_dut/<block>/...) belongs to; a block inside a generate
+    scope (u_dut/gen_frustum.u_frustum/...) by its instance name, as the area report names it."""
     parts = instance.split("/")
     if parts[0] != "u_dut":
         return "(wrapper)"
-    return parts[1] if len(parts) > 2 else "(top-level logic)"
+    return parts[1].rsplit(".", 1)[-1] if len(parts) > 2 else "(top-level logic)"
 
 
 def block_paths(ends: Path, period_ns: float) -> dict:
