@@ -732,9 +732,7 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
         }
         if (model::cull_ref(t.fr, box).outside) t.culled |= 1u << rq.ray;
         if (rq.ray == 1) {
-          unsigned out = t.culled;
-          for (unsigned c = 0; c < 2; ++c)
-            if (bvh::is_leaf(node.child[c]) && bvh::leaf_count(node.child[c]) == 0) out |= 1u << c;
+          const unsigned out = t.culled | (~bvh::live_children(node) & 3u);  // culled or empty
           culled_children += std::popcount(t.culled);
           if (out == 3u) ++cull_skips;
           st_d[rq.tid] = out == 3u ? TPopQ : TTuQ;
