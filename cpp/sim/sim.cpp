@@ -722,21 +722,25 @@ SimResult Simulator::run(const Progress& progress, const Interrupt& interrupt) {
       u.iu.register_stats(reg, p + "iu");
     }
   }
-  reg.add_real("config.threads", cfg_.sim.threads);
-  reg.add_real("config.packet_width", cfg_.sim.packet_width);
-  reg.add_real("config.fold", cfg_.iu.fold);
-  reg.add_real("config.iu_latency", cfg_.iu_latency());
-  reg.add_real("config.cull_latency", cfg_.cull_latency());
-  reg.add_real("config.tu_latency", cfg_.tu_latency());
-  reg.add_real("config.dram_latency_cycles", cfg_.dram_latency_cycles());
-  reg.add_real("config.dram_bytes_per_cycle", double(cfg_.dram_millibytes_per_cycle()) / 1000.0);
-  reg.add_real("config.clock_mhz", cfg_.sim.clock_mhz);
+  register_config_stats(reg, cfg_);
   res.stats_json = reg.json();
   res.hits = std::move(hits_);
   return res;
 }
 
 }  // namespace
+
+void register_config_stats(StatRegistry& reg, const SimConfig& cfg) {
+  reg.add_real("config.threads", cfg.sim.threads);
+  reg.add_real("config.packet_width", cfg.sim.packet_width);
+  reg.add_real("config.fold", cfg.iu.fold);
+  reg.add_real("config.iu_latency", cfg.iu_latency());
+  reg.add_real("config.cull_latency", cfg.cull_latency());
+  reg.add_real("config.tu_latency", cfg.tu_latency());
+  reg.add_real("config.dram_latency_cycles", cfg.dram_latency_cycles());
+  reg.add_real("config.dram_bytes_per_cycle", double(cfg.dram_millibytes_per_cycle()) / 1000.0);
+  reg.add_real("config.clock_mhz", cfg.sim.clock_mhz);
+}
 
 SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays, std::uint32_t width,
                         std::uint32_t height, const SimConfig& cfg, const Progress& progress,

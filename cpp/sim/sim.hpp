@@ -18,6 +18,7 @@
 #include "model/intersect.hpp"
 #include "render/camera.hpp"
 #include "sim/config.hpp"
+#include "sim/stats.hpp"
 
 namespace trisect::sim {
 
@@ -43,5 +44,8 @@ SimResult simulate(const bvh::Bvh& bvh, const render::Camera& camera, const SimC
 SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays, std::uint32_t width,
                         std::uint32_t height, const SimConfig& cfg, const Progress& progress = {},
                         const Interrupt& interrupt = {});
+
+// The configuration quantities both engines report (config.*), derived ones included.
+void register_config_stats(StatRegistry& reg, const SimConfig& cfg);
 
 }  // namespace trisect::sim

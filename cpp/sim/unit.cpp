@@ -914,15 +914,7 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
   tot.emplace_back("units", 1);
   StatRegistry reg;
   for (const auto& [n, v] : tot) reg.add(n, &v);
-  reg.add_real("config.threads", cfg_.sim.threads);
-  reg.add_real("config.packet_width", cfg_.sim.packet_width);
-  reg.add_real("config.fold", cfg_.iu.fold);
-  reg.add_real("config.iu_latency", cfg_.iu_latency());
-  reg.add_real("config.cull_latency", cfg_.cull_latency());
-  reg.add_real("config.tu_latency", cfg_.tu_latency());
-  reg.add_real("config.dram_latency_cycles", cfg_.dram_latency_cycles());
-  reg.add_real("config.dram_bytes_per_cycle", double(cfg_.dram_millibytes_per_cycle()) / 1000.0);
-  reg.add_real("config.clock_mhz", cfg_.sim.clock_mhz);
+  register_config_stats(reg, cfg_);
   reg.add_real("config.unit_engine", 1);
   res.stats_json = reg.json();
   res.hits = std::move(hits_);
