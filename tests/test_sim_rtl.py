@@ -23,6 +23,7 @@ import random
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 import harness_util
@@ -184,6 +185,26 @@ def test_frame_simulator_equals_rtl(scene_name, config, w, h):
     assert not differ, f"{scene_name} {config} {w}x{h}: RTL vs simulator {differ}"
     assert got["TU_STEPS"][0] > 0 and got["IU_TESTS"][0] > 0 and got["cycles"][0] > 1000
     assert (got["IU_CULLS"][0] > 0) == (config == "paper"), got["IU_CULLS"]
+
+
+@needs_frame
+def test_culling_frame_under_memory_jitter_and_reset():
+    """The culling unit (plane slots, frustum builder, leader probe, culling queue) under random
+    AXI latency and backpressure, and across a reset in the middle of the frame: the records
+    never change; the reset restarts from scratch (the same cycles again)."""
+    ref, *_ = _frame_run("default", "paper", 32, 24)
+    assert ref.result["counters"]["IU_CULLS"] > 0
+    for bp, x, seed in ((40, 30, 11), (70, 120, 12)):
+        print(f"backpressure {bp} %, extra latency {x}, jitter seed {seed}")
+        run, *_ = _frame_run("default", "paper", 32, 24, backpressure=bp, extra_latency=x, jitter_seed=seed)
+        assert np.array_equal(run.records, ref.records)
+        assert run.result["cycles"] > ref.result["cycles"] and run.result["counters"]["IU_CULLS"] > 0
+    for at in (ref.result["cycles"] // 3, 2 * ref.result["cycles"] // 3):
+        run, *_ = _frame_run("default", "paper", 32, 24, reset_at=at)
+        assert run.result["reset"]["done"] and run.result["reset"]["records_before"] < 32 * 24
+        assert np.array_equal(run.records, ref.records)
+        assert run.result["cycles"] == ref.result["cycles"]
+        assert run.result["counters"] == ref.result["counters"]
 
 
 @needs_frame
