@@ -297,16 +297,6 @@ inline unsigned live_children(const Node& node) {
   return m;
 }
 
-// Child c's box as the culling test takes it.
-inline model::Box child_box(const Node& node, int c) {
-  model::Box box;
-  for (int i = 0; i < 3; ++i) {
-    box.lo[i] = node.box[c][i];
-    box.hi[i] = node.box[c][3 + i];
-  }
-  return box;
-}
-
 // Closest hit of one ray: depth-first, near child first, per-ray stack of
 // cfg::kTraversalStackDepth entries (ref, tnear). The root (node 0) is always an inner node.
 // Packet mode (cull != NoCull): a node whose live children are all outside the packet

@@ -380,7 +380,7 @@ void Simulator::advance(Unit& u, std::uint32_t uid, std::uint32_t tid, std::uint
       const std::uint32_t live = bvh::live_children(node);
       for (int c = 0; c < 2; ++c) {
         if (!(live >> c & 1)) continue;
-        if (model::cull<A>(pk.frustum, bvh::child_box(node, c)).outside) t.culled |= 1u << c;
+        if (model::cull<A>(pk.frustum, child_box(node, c)).outside) t.culled |= 1u << c;
       }
       await_ops(t, std::popcount(live), Phase::kCulled);
       u.iu_q.push(tid);

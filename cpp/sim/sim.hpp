@@ -45,6 +45,16 @@ SimResult simulate_rays(const bvh::Bvh& bvh, const std::vector<model::Ray>& rays
                         std::uint32_t height, const SimConfig& cfg, const Progress& progress = {},
                         const Interrupt& interrupt = {});
 
+// Child c's box of a node as the culling test takes it (both engines' culling requests).
+inline model::Box child_box(const bvh::Node& node, int c) {
+  model::Box box;
+  for (int i = 0; i < 3; ++i) {
+    box.lo[i] = node.box[c][i];
+    box.hi[i] = node.box[c][3 + i];
+  }
+  return box;
+}
+
 // The configuration quantities both engines report (config.*), derived ones included.
 void register_config_stats(StatRegistry& reg, const SimConfig& cfg);
 

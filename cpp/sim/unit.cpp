@@ -725,7 +725,7 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
         Thread& t = th_[rq.tid];
         if (t.st != TCullWait) throw std::logic_error("unit engine: culling result for a thread not culling");
         const bvh::Node& node = bvh_.nodes[t.ref];
-        if (model::cull_ref(t.fr, bvh::child_box(node, static_cast<int>(rq.ray))).outside) t.culled |= 1u << rq.ray;
+        if (model::cull_ref(t.fr, child_box(node, static_cast<int>(rq.ray))).outside) t.culled |= 1u << rq.ray;
         if (rq.ray == 1) {
           const unsigned out = t.culled | (~bvh::live_children(node) & 3u);  // culled or empty
           culled_children += std::popcount(t.culled);
