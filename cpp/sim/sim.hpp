@@ -18,9 +18,10 @@
 #include "model/intersect.hpp"
 #include "render/camera.hpp"
 #include "sim/config.hpp"
-#include "sim/stats.hpp"
 
 namespace trisect::sim {
+
+class StatRegistry;  // sim/stats.hpp
 
 struct SimResult {
   std::vector<bvh::HitRecord> hits;  // one per pixel, row-major; prim is the BVH-order index
