@@ -93,6 +93,8 @@ module trisect_leaf_fetch #(
   localparam int unsigned NCand    = 2 * NVtx;                // vertex line candidates
   localparam int unsigned IOff     = $clog2(ILineBytes);
   localparam int unsigned VOff     = $clog2(VLineBytes);
+  localparam int unsigned IWords   = ILineBytes / 4;
+  localparam int unsigned VWords   = VLineBytes / 4;
   localparam int unsigned ILines   = (ILineBytes - 4 + 12 * MaxLeaf - 1) / ILineBytes + 1;
   localparam int unsigned IJBits   = (ILines > 1) ? $clog2(ILines) : 1;
   localparam int unsigned JBits    = $clog2(NCand);           // vertex list entry
@@ -140,16 +142,33 @@ module trisect_leaf_fetch #(
   function automatic logic [AddrBits-1:0] times12(input logic [31:0] x);
     return (AddrBits'(x) << 3) + (AddrBits'(x) << 2);
   endfunction
-  // [k] = the number of ones among x[0 .. k-1], by a parallel prefix (Kogge-Stone) sum
-  function automatic logic [NCand-1:0][JBits-1:0] prefix_count(input logic [NCand-1:0] x);
-    logic [NCand-1:0][JBits-1:0] s, n;
-    for (int unsigned k = 0; k < NCand; k++) s[k] = (k == 0) ? '0 : JBits'(x[k-1]);
-    for (int unsigned d = 1; d < NCand; d = 2 * d) begin
-      n = s;
-      for (int unsigned k = 0; k < NCand; k++) if (k >= d) n[k] = s[k] + s[k-d];
-      s = n;
+  // An index line rotated down by r words ([k] = word k + r mod IWords): the words of a leaf,
+  // which start at word r of its first line, then sit at fixed positions (word w at w mod
+  // IWords of its line), one log shifter per line source instead of a word mux per index word.
+  function automatic logic [IWords-1:0][31:0] rotate_index(input logic [IWords-1:0][31:0] x,
+                                                           input logic [IOff-3:0] r);
+    logic [IWords-1:0][31:0] y;
+    for (int unsigned b = 0; b < IOff - 2; b++) begin
+      for (int unsigned k = 0; k < IWords; k++) y[k] = r[b] ? x[(k + (1 << b)) % IWords] : x[k];
+      x = y;
     end
-    return s;
+    return x;
+  endfunction
+  // The three words of a vertex that starts at word p of a vertex line ([d] = word p + d mod
+  // VWords: a word past the line's end is that word of the next line, which gets the same
+  // window). A pruned log shifter: the stage of shift 2^b keeps the 2^b + 2 words the smaller
+  // shifts can still reach.
+  function automatic logic [2:0][31:0] vertex_window(input logic [VWords-1:0][31:0] x,
+                                                     input logic [VOff-3:0] p);
+    logic [VWords-1:0][31:0] y;
+    for (int b = int'(VOff) - 3; b >= 0; b--) begin
+      y = x;
+      for (int unsigned k = 0; k < VWords; k++) begin
+        if (k < (1 << b) + 2) y[k] = p[b] ? x[(k + (1 << b)) % VWords] : x[k];
+      end
+      x = y;
+    end
+    return x[2:0];
   endfunction
 
   assign iq_ne = iq_head_q != iq_tail_q;
@@ -192,21 +211,25 @@ module trisect_leaf_fetch #(
   assign ic_acc         = iq_ne && ic_req_ready_i;
   assign ic_last        = ic_acc && ij_q == ih_last;
 
-  // ---- vertex stage: the issuer holds one slot's list (loaded from the vertex queue head) ----
-  // The request's line comes from a register (vline_q: the lowest remaining candidate's), so
-  // the vertex cache's tag lookup starts at a flip-flop; after an accept it takes the next
-  // lowest candidate's line, found from rem_q alone.
+  // ---- vertex stage: the issuer holds one slot's candidates (loaded from the vertex queue head) ----
+  // The list is deduplicated as it is issued: when a line is accepted as entry vj, every
+  // remaining candidate with that line takes entry vj (jmap) and leaves rem_q, so the lowest
+  // remaining candidate is always the next new line (the reference's list, in its order) with
+  // one line comparator per candidate rather than one per pair. The request's line comes from a
+  // register (vline_q: the lowest remaining candidate's), so the vertex cache's tag lookup
+  // starts at a flip-flop.
   logic                cur_valid_q;
   logic [SlotBits-1:0] cur_q;
-  logic [NCand-1:0]    rem_q;                    // list entries not yet accepted (by candidate)
+  logic [NCand-1:0]    rem_q;                    // candidates whose line is not yet accepted
   logic [JBits-1:0]    vj_q;                     // next list entry number
   logic [NCand-1:0][VLAddr-1:0] cline_q;
   logic [VLAddr-1:0]   vline_q;                  // = cline_q[lowest set bit of rem_q]
-  logic [$clog2(NCand)-1:0] vc_n;                // candidate after the lowest
-  logic [NCand-1:0]    rem_next;
+  logic [$clog2(NCand)-1:0] vc_n;                // the lowest candidate left after an accept
+  logic [NCand-1:0]    same_line, rem_next;
   logic                vc_acc, vc_last, load;
   always_comb begin
-    rem_next = rem_q & (rem_q - 1'b1);           // the lowest set bit cleared
+    for (int unsigned c = 0; c < NCand; c++) same_line[c] = rem_q[c] && cline_q[c] == vline_q;
+    rem_next = rem_q & ~same_line;               // the requested line's candidates cleared
     vc_n = '0;
     for (int c = int'(NCand) - 1; c >= 0; c--) begin
       if (rem_next[c]) vc_n = $clog2(NCand)'(c);
@@ -219,17 +242,11 @@ module trisect_leaf_fetch #(
   assign vc_last        = vc_acc && rem_next == '0;
   assign load           = vq_ne && (!cur_valid_q || vc_last);
 
-  // The list of the vertex queue head: candidates 2 (3 t + k) + h, h = 1 only if the vertex
-  // crosses into a second line; a candidate is a new list entry unless an earlier valid one
-  // has its line; jmap = the entry of its line: the number of new candidates before the first
-  // valid candidate with its line (itself if none), a prefix count (log depth, not a chain).
+  // The candidates of the vertex queue head: 2 (3 t + k) + h, h = 1 only if the vertex
+  // crosses into a second line.
   logic [NCand-1:0][VLAddr-1:0] b_line;
-  logic [NCand-1:0]    b_valid, b_new;
-  logic [NCand-1:0][JBits-1:0] b_jmap;
+  logic [NCand-1:0]    b_valid;
   logic                b_err;
-  logic [NCand-1:0][NCand-1:0] b_match;              // [c][c2]: c2 < c, valid, same line
-  logic [NCand-1:0][NCand-1:0] b_first;              // the first such c2
-  logic [NCand-1:0][JBits-1:0] b_before;             // new candidates before c
   always_comb begin
     b_err = 1'b0;
     for (int unsigned v = 0; v < NVtx; v++) begin
@@ -241,22 +258,6 @@ module trisect_leaf_fetch #(
       b_valid[2*v]     = live;
       b_valid[2*v+1]   = live && endoff[VOff];
       if (live && bad_q[vq_h][v]) b_err = 1'b1;
-    end
-    for (int unsigned c = 0; c < NCand; c++) begin
-      automatic logic seen = 1'b0;
-      for (int unsigned c2 = 0; c2 < NCand; c2++) begin
-        b_match[c][c2] = c2 < c && b_valid[c2] && b_line[c2] == b_line[c];
-        b_first[c][c2] = b_match[c][c2] && !seen;
-        seen           = seen || b_match[c][c2];
-      end
-      b_new[c] = b_valid[c] && b_match[c] == '0;
-    end
-    b_before = prefix_count(b_new);
-    for (int unsigned c = 0; c < NCand; c++) begin
-      b_jmap[c] = (b_match[c] == '0) ? b_before[c] : '0;
-      for (int unsigned c2 = 0; c2 < NCand; c2++) begin
-        if (b_first[c][c2]) b_jmap[c] |= b_before[c2];
-      end
     end
   end
 
@@ -329,26 +330,31 @@ module trisect_leaf_fetch #(
     end
   end
 
-  // ---- where each captured word sits: list entry and word offset in the line ----
+  // ---- where each captured word sits: its list entry, and its word in the arriving line ----
+  // A hit's line is for one slot (rotated once, by that slot's offset); a fill may serve
+  // several slots (rotated per slot).
   logic [IJBits-1:0] iw_j [Slots][NIdx];
-  logic [IOff-3:0]   iw_off [Slots][NIdx];
   logic [JBits-1:0]  vw_j [Slots][NVtx][3];
-  logic [VOff-3:0]   vw_off [Slots][NVtx][3];
+  logic [IWords-1:0][31:0] irot_rsp;
+  logic [Slots-1:0][IWords-1:0][31:0] irot_fill;
+  logic [Slots-1:0][NVtx-1:0][2:0][31:0] vwin_rsp, vwin_fill;
   always_comb begin
+    irot_rsp = rotate_index(ic_rsp_data_i, a0_q[irsp_s][IOff-1:2]);
     for (int unsigned s = 0; s < Slots; s++) begin
       // index word w at (offset of the first line) + 4 w
+      irot_fill[s] = rotate_index(ifl, a0_q[s][IOff-1:2]);
       for (int unsigned w = 0; w < NIdx; w++) begin
         automatic logic [IOff+8:0] pos = (IOff+9)'(a0_q[s][IOff-1:0]) + (IOff+9)'(4 * w);
-        iw_j[s][w]   = IJBits'(pos >> IOff);
-        iw_off[s][w] = pos[IOff-1:2];
+        iw_j[s][w] = IJBits'(pos >> IOff);
       end
       // word d of vertex v at its address + 4 d: in the vertex's first or second line
       for (int unsigned v = 0; v < NVtx; v++) begin
         automatic logic [VOff-1:0] vlo = va_q[s][v][VOff-1:0];
+        vwin_rsp[s][v]  = vertex_window(vc_rsp_data_i, vlo[VOff-1:2]);
+        vwin_fill[s][v] = vertex_window(vfl, vlo[VOff-1:2]);
         for (int unsigned d = 0; d < 3; d++) begin
           automatic logic [VOff:0] pos = (VOff+1)'(vlo) + (VOff+1)'(4 * d);
-          vw_j[s][v][d]   = jmap_q[s][2 * v + 32'(pos[VOff])];
-          vw_off[s][v][d] = pos[VOff-1:2];
+          vw_j[s][v][d] = jmap_q[s][2 * v + 32'(pos[VOff])];
         end
       end
     end
@@ -406,7 +412,7 @@ module trisect_leaf_fetch #(
         end else begin
           st_q[vq_h]  <= SVtxIss;
           cur_valid_q <= 1'b1;
-          rem_q       <= b_new;
+          rem_q       <= b_valid;
           vj_q        <= '0;
         end
       end else if (vc_last) begin
@@ -437,11 +443,15 @@ module trisect_leaf_fetch #(
     if (load) begin
       err_q[vq_h] <= b_err;
       cur_q       <= vq_h;
-      cline_q      <= b_line;
-      vline_q      <= b_line[0];               // candidate 0 (vertex 0's first line) is always new
-      jmap_q[vq_h] <= b_jmap;
+      cline_q <= b_line;
+      vline_q <= b_line[0];                    // candidate 0 (vertex 0's first line) is always new
     end else if (vc_acc) begin
       vline_q <= cline_q[vc_n];
+    end
+    // A candidate's entry is set when its line is accepted, before that line can arrive (hit
+    // latency >= 1); until then its words may capture another entry's line, overwritten later.
+    if (vc_acc) begin
+      for (int unsigned c = 0; c < NCand; c++) if (same_line[c]) jmap_q[cur_q][c] <= vj_q;
     end
     if (leaf_acc) err_q[free_slot] <= 1'b0;
     if (ic_acc) begin
@@ -457,16 +467,15 @@ module trisect_leaf_fetch #(
       if (to_cq[s]) cq_q[ring_idx(cq_pos[s])] <= SlotBits'(s);
       for (int unsigned w = 0; w < NIdx; w++) begin
         if (iar_r[s][iw_j[s][w]] || iar_f[s][iw_j[s][w]]) begin
-          automatic logic [31:0] idx = iar_r[s][iw_j[s][w]] ? ic_rsp_data_i[32'(iw_off[s][w]) * 32 +: 32]
-                                                            : ifl[32'(iw_off[s][w]) * 32 +: 32];
+          automatic logic [31:0] idx = iar_r[s][iw_j[s][w]] ? irot_rsp[w % IWords] : irot_fill[s][w % IWords];
           va_q[s][w]  <= vertex_base_i + times12(idx);
           bad_q[s][w] <= idx >= vertex_count_i;
         end
       end
       for (int unsigned v = 0; v < NVtx; v++) begin
         for (int unsigned d = 0; d < 3; d++) begin
-          if (var_r[s][vw_j[s][v][d]]) vtx_q[s][v / 3][3 * (v % 3) + d] <= vc_rsp_data_i[32'(vw_off[s][v][d]) * 32 +: 32];
-          else if (var_f[s][vw_j[s][v][d]]) vtx_q[s][v / 3][3 * (v % 3) + d] <= vfl[32'(vw_off[s][v][d]) * 32 +: 32];
+          if (var_r[s][vw_j[s][v][d]]) vtx_q[s][v / 3][3 * (v % 3) + d] <= vwin_rsp[s][v][d];
+          else if (var_f[s][vw_j[s][v][d]]) vtx_q[s][v / 3][3 * (v % 3) + d] <= vwin_fill[s][v][d];
         end
       end
     end
