@@ -282,11 +282,13 @@ module trisect_sched #(
   } visit_t;
   function automatic visit_t visit(input logic [31:0] r, input logic abort);
     visit_t v;
+    trisect_node_pkg::node_ref_t nr;
     logic [32:0] end_tri;
-    end_tri = 33'(r[30:4]) + 33'(r[3:0]);
-    if (!r[31]) v.bad = r >= scene_nodes_i;
-    else        v.bad = r[3:0] == 4'd0 || 32'(r[3:0]) > MaxLeaf || end_tri > 33'(scene_triangles_i);
-    v.mv = (v.bad || abort) ? to(TFinQ) : r[31] ? to(TLeafQ) : to(TNodeQ);
+    nr      = trisect_node_pkg::node_ref_t'(r);
+    end_tri = 33'(nr.first) + 33'(nr.count);
+    if (!nr.leaf) v.bad = r >= scene_nodes_i;
+    else          v.bad = nr.count == 4'd0 || 32'(nr.count) > MaxLeaf || end_tri > 33'(scene_triangles_i);
+    v.mv = (v.bad || abort) ? to(TFinQ) : nr.leaf ? to(TLeafQ) : to(TNodeQ);
     return v;
   endfunction
 
@@ -703,11 +705,11 @@ module trisect_sched #(
   assign r_last     = r_cull ? r_c_q : r_last_tri && (r_rem & (r_rem - 1'b1)) == '0;
   assign r_pop      = iu_out_valid_i && r_last;
 
-  // The children of the culling thread's node that need no visit: empty (bvh.hpp: a leaf of
-  // count 0) or outside the planes (child 0's result came the cycle before at the latest).
+  // The children of the culling thread's node that need no visit: empty (the padding leaf) or
+  // outside the planes (child 0's result came the cycle before at the latest).
   logic [1:0] r_empty, r_out;
   for (genvar c = 0; c < 2; c++) begin : gen_cull_empty
-    assign r_empty[c] = nline_q[r_tid][384 + 32 * c + 31] && nline_q[r_tid][384 + 32 * c +: 4] == 4'd0;
+    assign r_empty[c] = trisect_node_pkg::is_empty(trisect_node_pkg::child_ref(nline_q[r_tid], c));
   end
   assign r_out = r_empty | {iu_out_outside_i, culled_q[r_tid][0]};
 

@@ -109,18 +109,18 @@ module trisect_tu_ctrl #(
   assign req_ready_o = credits_q < CntBits'(Threads);
   assign req_fire    = req_valid_i && req_ready_o;
 
-  // bvh.hpp: a leaf (bit 31) of count 0 (bits 3:0) is the padding child, never visited.
+  // The padding child (an empty leaf) is never visited.
   logic [1:0] req_empty;
   for (genvar c = 0; c < 2; c++) begin : gen_empty
-    assign req_empty[c] = req_node_i[384 + 32 * c + 31] && (req_node_i[384 + 32 * c +: 4] == 4'd0);
+    assign req_empty[c] = trisect_node_pkg::is_empty(trisect_node_pkg::child_ref(req_node_i, c));
   end
   logic unused_pad;
   assign unused_pad = ^req_node_i[511:448];  // the node's 8 zero bytes
 
   always_ff @(posedge clk_i) begin
     if (req_fire) begin
-      v_box_q[wptr_q]   <= req_node_i[383:0];
-      v_child_q[wptr_q] <= req_node_i[447:384];
+      v_box_q[wptr_q]   <= req_node_i[trisect_node_pkg::BoxBits-1:0];
+      v_child_q[wptr_q] <= req_node_i[trisect_node_pkg::BoxBits +: 64];
       v_tid_q[wptr_q]   <= req_tid_i;
       v_mask_q[wptr_q]  <= (req_mask_i == '0) ? P'(1) : req_mask_i;
       v_skip_q[wptr_q]  <= req_empty | req_culled_i | {2{req_mask_i == '0}};
