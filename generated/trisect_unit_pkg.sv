@@ -1,6 +1,17 @@
 // generated from config/trisect.toml by tools/gen_config.py: do not edit
 package trisect_unit_pkg;
 
+  // ---- derived quantities of the whole unit (tools/gen_config.py DERIVED, scope unit) ----
+  // Rays a visit needs before its leader probes alone (trisect_rtu's ProbeMin): at least sim.cull_min_rays and more than the node step's latency, since a probe costs a round trip through the node step that fewer rays would not win back.
+  function automatic int unsigned probe_min(input int unsigned cull_min_rays, input int unsigned tu_latency);
+    return ((cull_min_rays > tu_latency) ? cull_min_rays : (tu_latency + 1));
+  endfunction
+
+  // 1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_min rays; else no culling logic exists, the IU's culling datapath included.
+  function automatic int unsigned culling_built(input int unsigned iu_cull, input int unsigned probe_min, input int unsigned packet_width);
+    return (((iu_cull != 0) && (probe_min <= (packet_width * packet_width))) ? 1 : 0);
+  endfunction
+
   // ---- sizes of the unit's blocks (config/trisect.toml, used_by = ["unit", ...]) ----
   localparam int unsigned BvhMaxLeafSize = 6;
   localparam int unsigned BvhNodeBytes = 64;

@@ -139,8 +139,8 @@ module trisect_rtu
   localparam int unsigned EntryBits = 32 + 33 * P;
   localparam int unsigned AW        = 32;  // the unit's byte addresses (stack, caches: 32 bits)
   localparam int unsigned TuLat     = trisect_pkg::tu_latency(IuAddStages, IuMulStages);
-  localparam int unsigned ProbeMin  = (SimCullMinRays > TuLat) ? SimCullMinRays : TuLat + 1;
-  localparam bit          Culling   = IuCull != 0 && ProbeMin <= P;
+  localparam int unsigned ProbeMin  = trisect_unit_pkg::probe_min(SimCullMinRays, TuLat);
+  localparam bit          Culling   = trisect_unit_pkg::culling_built(IuCull, ProbeMin, SimPacketWidth) != 0;
   localparam int unsigned CoordBits = 16;  // FRAME_WIDTH / FRAME_HEIGHT
   localparam int unsigned PixelBits = 32;
   localparam int unsigned RefillBytes =

@@ -149,6 +149,7 @@ def test_dump_round_trips():
     ("traversal.latency", {"derived": "tu_latency(iu.add_stages)"}, "takes 2 arguments"),
     ("traversal.latency", {"derived": "latency_of(iu.add_stages)"}, "derived must be one of"),
     ("traversal.latency", {"default": 9}, "a derived key has no default"),
+    ("traversal.latency", {"derived": "probe_min(sim.cull_min_rays, iu.add_stages)"}, "a unit-scope function"),
     ("rec.c0_frac_bits", {"default": 1}, "overflow their 1-bit field"),
     ("cache.index.ways", {"max": 512}, r"\[cache\.\*\]: sub-tables must have the same keys"),
     ("cache.vertex.mshrs", {"unit": "lines"}, "only default and doc may differ"),
@@ -199,6 +200,37 @@ def test_tu_latency_and_tag_count_python_equal_cpp():
     iu = CONFIG["iu"]
     assert CONFIG["traversal"]["latency"] == _config.tu_latency(iu["add_stages"], iu["mul_stages"])
     assert iu["tags"] == 2 ** iu["tag_bits"]
+
+
+def test_unit_rules_python_equal_cpp():
+    """probe_min and culling_built (unit scope: trisect_unit_pkg, trisect_unit_config.hpp)."""
+    lats = sorted({_config.tu_latency(a, m) for a in _range("iu.add_stages") for m in _range("iu.mul_stages")})
+    for c in _range("sim.cull_min_rays"):
+        for lat in lats:
+            pm = _config.probe_min(c, lat)
+            assert pm == _core.cfg_probe_min(c, lat) == max(c, lat + 1), (c, lat)
+            for cull in (0, 1):
+                for w in _range("sim.packet_width"):
+                    built = _config.culling_built(cull, pm, w)
+                    assert built == _core.cfg_culling_built(cull, pm, w) == int(cull == 1 and pm <= w * w)
+    # The default organisation (2 x 2 rays, node step of 9 cycles) builds no culling; the paper's does.
+    lat = CONFIG["traversal"]["latency"]
+    assert _config.culling_built(1, _config.probe_min(2, lat), 2) == 0
+    assert _config.culling_built(1, _config.probe_min(9, lat), 4) == 1
+
+
+def test_unit_rules_stay_out_of_the_datapaths_files():
+    """A unit-scope rule is emitted only where the whole unit reads it: the datapaths' package and
+    header, which key their synthesis and netlist-harness results, do not name it."""
+    out = gen_config.render_all()
+    unit = [n for n, d in gen_config.DERIVED.items() if d.scope == "unit"]
+    core = [n for n, d in gen_config.DERIVED.items() if d.scope == "core"]
+    assert unit and core
+    for name in unit:
+        assert f" {name}(" in out["unit_sv"] and f" {name}(" in out["unit_hpp"] and f"def {name}(" in out["py"]
+        assert f" {name}(" not in out["sv"] and f" {name}(" not in out["hpp"]
+    for name in core:
+        assert f" {name}(" in out["sv"] and f" {name}(" in out["hpp"] and f" {name}(" not in out["unit_sv"]
 
 
 def test_simulator_timing_uses_the_derived_functions():

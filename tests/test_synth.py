@@ -22,7 +22,7 @@ import pytest
 from interrupt_util import assert_clean_interrupt, interrupt_once_a_tool_runs, running_in_group
 
 from trisect import cli
-from trisect._config import CONFIG, IU_CONFIGS, tu_latency
+from trisect._config import CONFIG, IU_CONFIGS, culling_built, probe_min, tu_latency
 from trisect.cli.synth import parse_configs, unit_params
 from trisect.errors import UserError
 from trisect.hw import doc_figures, results, sources
@@ -683,8 +683,8 @@ def test_stored_unit_entries_add_up_per_block():
     for lib, e in _unit_entries():
         inst = e["per_instance"]
         p = e["params"]
-        probe_min = max(p["SimCullMinRays"], tu_latency(p["IuAddStages"], p["IuMulStages"]) + 1)  # trisect_rtu
-        culls = p["IuCull"] == 1 and probe_min <= p["SimPacketWidth"] ** 2
+        pmin = probe_min(p["SimCullMinRays"], tu_latency(p["IuAddStages"], p["IuMulStages"]))
+        culls = culling_built(p["IuCull"], pmin, p["SimPacketWidth"]) == 1
         blocks = set(UNIT_BLOCKS) | (set(CULLING_BLOCKS) if culls else set())
         assert blocks | {"(top-level logic)"} == set(inst), (lib, sorted(inst))
         assert sum(b["area_um2"] for b in inst.values()) == pytest.approx(e["area_um2"], abs=1.0)

@@ -3,7 +3,9 @@
 config/trisect.toml (the single source of truth): values, key descriptors, the simulator's
 per-run key table, the derived quantities and the reciprocal table. trisect_pkg holds the
 keys the datapaths' RTL reads (used_by lists "rtl"), trisect_unit_pkg the sizes of the whole
-ray tracing unit's blocks (used_by lists "unit": threads, packets, stacks, caches, tiles); sibling sub-tables with the same keys ([cache.node],
+ray tracing unit's blocks (used_by lists "unit": threads, packets, stacks, caches, tiles) and
+the unit's own derived rules, which trisect_unit_config.hpp gives the C++ unit simulator;
+sibling sub-tables with the same keys ([cache.node],
 [cache.index], ...) are emitted through one C++ struct and one Python descriptor per key.
 
     python tools/gen_config.py           # write generated files
@@ -33,6 +35,7 @@ OUTPUTS = {
     "hpp": ROOT / "generated" / "trisect_config.hpp",
     "sv": ROOT / "generated" / "trisect_pkg.sv",
     "unit_sv": ROOT / "generated" / "trisect_unit_pkg.sv",
+    "unit_hpp": ROOT / "generated" / "trisect_unit_config.hpp",
     "py": ROOT / "src" / "trisect" / "_config.py",
 }
 HEADER = "generated from config/trisect.toml by tools/gen_config.py: do not edit"
@@ -48,7 +51,10 @@ class ConfigFileError(Exception):
 # ---- derived quantities ---------------------------------------------------------------------
 # Each is written once here, in a small subset of Python expressions (integers, + - * <<,
 # comparisons, and/or, `a if c else b`), and translated into a Python function, a C++ constexpr
-# function (trisect::cfg) and an SV function (trisect_pkg). `lets` are named steps in order.
+# function (trisect::cfg) and an SV function. `lets` are named steps in order. Scope "core":
+# trisect_pkg and trisect_config.hpp, which the datapaths (IU, TU, FP units) and their netlist
+# harnesses read; scope "unit": trisect_unit_pkg and trisect_unit_config.hpp, read by the
+# whole unit only, so that a unit-level rule keys no datapath result.
 
 @dataclass(frozen=True)
 class Derived:
@@ -56,6 +62,7 @@ class Derived:
     lets: tuple[tuple[str, str], ...]
     result: str
     doc: str
+    scope: str = "core"
 
 
 DERIVED = {
@@ -85,7 +92,27 @@ DERIVED = {
         lets=(),
         result="1 << tag_bits",
         doc="Thread tags (rays or packets in flight) a tag of tag_bits bits can name."),
+    "probe_min": Derived(
+        params=("cull_min_rays", "tu_latency"),
+        lets=(),
+        result="cull_min_rays if cull_min_rays > tu_latency else tu_latency + 1",
+        doc="Rays a visit needs before its leader probes alone (trisect_rtu's ProbeMin): at least "
+            "sim.cull_min_rays and more than the node step's latency, since a probe costs a round "
+            "trip through the node step that fewer rays would not win back.",
+        scope="unit"),
+    "culling_built": Derived(
+        params=("iu_cull", "probe_min", "packet_width"),
+        lets=(),
+        result="1 if iu_cull != 0 and probe_min <= packet_width * packet_width else 0",
+        doc="1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a "
+            "packet of packet_width^2 rays can hold a probe's probe_min rays; else no culling "
+            "logic exists, the IU's culling datapath included.",
+        scope="unit"),
 }
+
+
+def _derived_of(scope: str) -> dict[str, Derived]:
+    return {name: d for name, d in DERIVED.items() if d.scope == scope}
 
 _BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.LShift: "<<"}
 _CMPOPS = {ast.Eq: "==", ast.NotEq: "!=", ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">="}
@@ -194,6 +221,9 @@ def _parse_derived(path: str, text: str) -> tuple[str, tuple[str, ...]]:
     args = tuple(ast.unparse(a) for a in call.args)
     if len(args) != len(DERIVED[call.func.id].params):
         raise ConfigFileError(f"{path}: {call.func.id} takes {len(DERIVED[call.func.id].params)} arguments")
+    if DERIVED[call.func.id].scope != "core":
+        raise ConfigFileError(f"{path}: {call.func.id} is a unit-scope function; a key can derive only from "
+                              f"core ones ({', '.join(_derived_of('core'))})")
     return call.func.id, args
 
 
@@ -417,7 +447,7 @@ def gen_hpp(keys: list[Key], tables) -> str:
             inits = ", ".join(f".{k.name} = {_cpp_literal(k, k.default)}" for k in ks)
             out.append(f"inline constexpr {g.struct} k{_camel(g.parent + (t,))} = {{{inits}}};")
     out += ["", "// ---- derived quantities (tools/gen_config.py DERIVED) ----"]
-    for name, d in DERIVED.items():
+    for name, d in _derived_of("core").items():
         out += [_derived_cpp(name, d), ""]
     for k in keys:
         if k.derived:
@@ -572,7 +602,7 @@ def gen_sv(keys: list[Key], tables) -> str:
     and the reciprocal table."""
     camel_of = {k.path: k.camel for k in keys}
     out = ["  // ---- derived quantities (tools/gen_config.py DERIVED) ----"]
-    for name, d in DERIVED.items():
+    for name, d in _derived_of("core").items():
         out += [_derived_sv(name, d), ""]
     out.append("  // ---- values the RTL reads (config/trisect.toml, used_by = [\"rtl\", ...]) ----")
     for k in keys:
@@ -605,7 +635,10 @@ def gen_unit_sv(keys: list[Key]) -> str:
     A choice key becomes the index of its value among the choices (how the RTL takes it, e.g.
     trisect_cache's Replacement), with the choices in a comment. The frame harness overrides
     them per named configuration (`-G`), exactly as the simulator's runtime keys are set."""
-    out = ["  // ---- sizes of the unit's blocks (config/trisect.toml, used_by = [\"unit\", ...]) ----"]
+    out = ["  // ---- derived quantities of the whole unit (tools/gen_config.py DERIVED, scope unit) ----"]
+    for name, d in _derived_of("unit").items():
+        out += [_derived_sv(name, d), ""]
+    out.append("  // ---- sizes of the unit's blocks (config/trisect.toml, used_by = [\"unit\", ...]) ----")
     for k in keys:
         if "unit" not in k.used_by:
             continue
@@ -619,6 +652,17 @@ def gen_unit_sv(keys: list[Key]) -> str:
         else:
             raise ConfigFileError(f"{k.path}: used_by \"unit\" needs an int, bool or choice key")
     return sv_package("trisect_unit_pkg", [HEADER], out)
+
+
+def gen_unit_hpp() -> str:
+    """trisect_unit_config.hpp: the unit-scope derived quantities for the unit's simulator
+    (the whole unit's rules; the datapaths' harnesses do not include it)."""
+    out = [f"// {HEADER}", "#pragma once", "", "#include <cstdint>", "", "namespace trisect::cfg {", "",
+           "// ---- derived quantities of the whole unit (tools/gen_config.py DERIVED, scope unit) ----"]
+    for name, d in _derived_of("unit").items():
+        out += [_derived_cpp(name, d), ""]
+    out += ["}  // namespace trisect::cfg", ""]
+    return "\n".join(out)
 
 
 def _py_descriptor(k: Key) -> dict:
@@ -700,7 +744,7 @@ def render_all(text: str | None = None) -> dict[str, str]:
     check_supported(values)
     tables = rec_tables(values)
     return {"hpp": gen_hpp(keys, tables), "sv": gen_sv(keys, tables), "unit_sv": gen_unit_sv(keys),
-            "py": gen_py(keys, tables)}
+            "unit_hpp": gen_unit_hpp(), "py": gen_py(keys, tables)}
 
 
 def main() -> int:

@@ -24,6 +24,7 @@
 #include "sim/stack_ref.hpp"
 #include "sim/stats.hpp"
 #include "sim/tu_ctrl_ref.hpp"
+#include "trisect_unit_config.hpp"
 
 namespace trisect::sim {
 
@@ -392,8 +393,8 @@ SimResult Unit::run(const Progress& progress, const Interrupt& interrupt) {
   std::vector<St> st_d(T);
 
   // Frustum culling (trisect_rtu's Culling): a probe needs probe_min rays.
-  const std::uint32_t probe_min = std::max(cfg_.sim.cull_min_rays, cfg_.tu_latency() + 1);
-  const bool culling = cfg_.iu.cull && probe_min <= P;
+  const std::uint32_t probe_min = cfg::probe_min(cfg_.sim.cull_min_rays, cfg_.tu_latency());
+  const bool culling = cfg::culling_built(cfg_.iu.cull, probe_min, cfg_.sim.packet_width) != 0;
   // SCENE_BOUND as the frame harness writes it (trisect.hw.frame): 0 would mean no culling.
   const model::Vec3 zero{0, 0, 0};
   const bool bound_ok = model::frustum_magnitude(zero, bvh_.bounds) != 0;

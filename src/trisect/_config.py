@@ -166,6 +166,16 @@ def tag_count(tag_bits: int) -> int:
     return 1 << tag_bits
 
 
+def probe_min(cull_min_rays: int, tu_latency: int) -> int:
+    """Rays a visit needs before its leader probes alone (trisect_rtu's ProbeMin): at least sim.cull_min_rays and more than the node step's latency, since a probe costs a round trip through the node step that fewer rays would not win back."""
+    return cull_min_rays if cull_min_rays > tu_latency else tu_latency + 1
+
+
+def culling_built(iu_cull: int, probe_min: int, packet_width: int) -> int:
+    """1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_min rays; else no culling logic exists, the IU's culling datapath included."""
+    return 1 if iu_cull != 0 and probe_min <= packet_width * packet_width else 0
+
+
 def iu_config_name(fold: int, cull: int) -> str:
     """The one spelling of an IU configuration (RTL parameters Fold, Cull)."""
     return f"iu_fold{int(fold)}_cull{int(cull)}"
