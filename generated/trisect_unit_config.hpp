@@ -11,9 +11,9 @@ constexpr std::uint32_t probe_min(std::uint32_t cull_min_rays, std::uint32_t tu_
   return ((cull_min_rays > tu_latency) ? cull_min_rays : (tu_latency + 1u));
 }
 
-// 1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_min rays; else no culling logic exists, the IU's culling datapath included.
-constexpr std::uint32_t culling_built(std::uint32_t iu_cull, std::uint32_t probe_min, std::uint32_t packet_width) {
-  return (((iu_cull != 0u) && (probe_min <= (packet_width * packet_width))) ? 1u : 0u);
+// 1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_rays (probe_min) rays; else no culling logic exists, the IU's culling datapath included.
+constexpr std::uint32_t culling_built(std::uint32_t iu_cull, std::uint32_t probe_rays, std::uint32_t packet_width) {
+  return (((iu_cull != 0u) && (probe_rays <= (packet_width * packet_width))) ? 1u : 0u);
 }
 
 }  // namespace trisect::cfg

@@ -7,9 +7,9 @@ package trisect_unit_pkg;
     return ((cull_min_rays > tu_latency) ? cull_min_rays : (tu_latency + 1));
   endfunction
 
-  // 1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_min rays; else no culling logic exists, the IU's culling datapath included.
-  function automatic int unsigned culling_built(input int unsigned iu_cull, input int unsigned probe_min, input int unsigned packet_width);
-    return (((iu_cull != 0) && (probe_min <= (packet_width * packet_width))) ? 1 : 0);
+  // 1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_rays (probe_min) rays; else no culling logic exists, the IU's culling datapath included.
+  function automatic int unsigned culling_built(input int unsigned iu_cull, input int unsigned probe_rays, input int unsigned packet_width);
+    return (((iu_cull != 0) && (probe_rays <= (packet_width * packet_width))) ? 1 : 0);
   endfunction
 
   // ---- sizes of the unit's blocks (config/trisect.toml, used_by = ["unit", ...]) ----

@@ -101,11 +101,11 @@ DERIVED = {
             "trip through the node step that fewer rays would not win back.",
         scope="unit"),
     "culling_built": Derived(
-        params=("iu_cull", "probe_min", "packet_width"),
+        params=("iu_cull", "probe_rays", "packet_width"),
         lets=(),
-        result="1 if iu_cull != 0 and probe_min <= packet_width * packet_width else 0",
+        result="1 if iu_cull != 0 and probe_rays <= packet_width * packet_width else 0",
         doc="1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a "
-            "packet of packet_width^2 rays can hold a probe's probe_min rays; else no culling "
+            "packet of packet_width^2 rays can hold a probe's probe_rays (probe_min) rays; else no culling "
             "logic exists, the IU's culling datapath included.",
         scope="unit"),
 }

@@ -245,7 +245,7 @@ void bind_sim(nb::module_& m) {
         "trisect::cfg::tag_count (the generated C++ of the derived quantity).");
   m.def("cfg_probe_min", &cfg::probe_min, nb::arg("cull_min_rays"), nb::arg("tu_latency"),
         "trisect::cfg::probe_min (the generated C++ of the unit's derived quantity).");
-  m.def("cfg_culling_built", &cfg::culling_built, nb::arg("iu_cull"), nb::arg("probe_min"),
+  m.def("cfg_culling_built", &cfg::culling_built, nb::arg("iu_cull"), nb::arg("probe_rays"),
         nb::arg("packet_width"), "trisect::cfg::culling_built (the generated C++ of the unit's derived quantity).");
   m.def("sim_iu_schedule", &iu_schedule, nb::arg("config"), nb::arg("requests"),
         "The simulator's intersection unit on a timed stream [(offer_cycle, is_cull)]: "

@@ -171,9 +171,9 @@ def probe_min(cull_min_rays: int, tu_latency: int) -> int:
     return cull_min_rays if cull_min_rays > tu_latency else tu_latency + 1
 
 
-def culling_built(iu_cull: int, probe_min: int, packet_width: int) -> int:
-    """1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_min rays; else no culling logic exists, the IU's culling datapath included."""
-    return 1 if iu_cull != 0 and probe_min <= packet_width * packet_width else 0
+def culling_built(iu_cull: int, probe_rays: int, packet_width: int) -> int:
+    """1 if the unit builds frustum culling (trisect_rtu's Culling): iu.cull is set and a packet of packet_width^2 rays can hold a probe's probe_rays (probe_min) rays; else no culling logic exists, the IU's culling datapath included."""
+    return 1 if iu_cull != 0 and probe_rays <= packet_width * packet_width else 0
 
 
 def iu_config_name(fold: int, cull: int) -> str:
