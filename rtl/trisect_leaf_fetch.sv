@@ -112,6 +112,7 @@ module trisect_leaf_fetch #(
   logic [ThrBits-1:0]       thr_q [Slots];
   logic [CntBits-1:0]       cnt_q [Slots];
   logic [AddrBits-1:0]      a0_q [Slots];          // index byte address of the first triangle
+  logic [AddrBits-IOff-1:0] inl_q [Slots];         // index line of the slot's next request
   logic                     err_q [Slots];
   // per index word: its vertex's byte address (vertex_base + 12 index) and whether the index
   // is outside the vertex array, computed as the word is captured (the control registers are
@@ -192,6 +193,8 @@ module trisect_leaf_fetch #(
     end
   end
   logic leaf_acc;
+  logic [AddrBits-1:0] a0_new;
+  assign a0_new       = index_base_i + times12(32'(leaf_first_i));
   assign leaf_ready_o = free_any;
   assign leaf_acc     = leaf_valid_i && free_any;
 
@@ -206,7 +209,9 @@ module trisect_leaf_fetch #(
     ih_last = IJBits'(ih_span >> IOff);
   end
   assign ic_req_valid_o = iq_ne;
-  assign ic_req_addr_o  = {a0_q[iq_h][AddrBits-1:IOff] + (AddrBits-IOff)'(ij_q), IOff'(0)};
+  // From a register (counted up per accepted line), so the index cache's tag lookup starts at
+  // a flip-flop rather than after a line adder.
+  assign ic_req_addr_o  = {inl_q[iq_h], IOff'(0)};
   assign ic_req_id_o    = IdBits'({iq_h, JBits'(ij_q)});
   assign ic_acc         = iq_ne && ic_req_ready_i;
   assign ic_last        = ic_acc && ij_q == ih_last;
@@ -438,8 +443,10 @@ module trisect_leaf_fetch #(
     if (leaf_acc) begin
       thr_q[free_slot] <= leaf_thread_i;
       cnt_q[free_slot] <= leaf_count_i;
-      a0_q[free_slot]  <= index_base_i + times12(32'(leaf_first_i));
+      a0_q[free_slot]  <= a0_new;
+      inl_q[free_slot] <= a0_new[AddrBits-1:IOff];
     end
+    if (ic_acc) inl_q[iq_h] <= inl_q[iq_h] + 1'b1;
     if (load) begin
       err_q[vq_h] <= b_err;
       cur_q       <= vq_h;

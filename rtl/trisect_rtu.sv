@@ -161,7 +161,7 @@ module trisect_rtu
   cfg_t        cfg;
   logic        start_pulse, soft_reset, done, error;
   error_code_e error_code;
-  logic [NumCntInputs-1:0][CntIncWidth-1:0] cnt_inc;
+  logic [NumCntInputs-1:0][CntIncWidth-1:0] cnt_inc_d, cnt_inc_q;
 
   logic rst_n_q;  // rst_ni one cycle late (frame control, below)
   // The slave's and the memory port's handshake outputs, before the reset gate (below).
@@ -184,7 +184,7 @@ module trisect_rtu
     .done_i       (done),
     .error_i      (error),
     .error_code_i (error_code),
-    .cnt_inc_i    (cnt_inc)
+    .cnt_inc_i    (cnt_inc_q)
   );
 
   // ================================================================ frame control
@@ -674,31 +674,39 @@ module trisect_rtu
   );
 
   // ================================================================ performance counters
-  // Each cnt_inc_i entry: the increment of this cycle (config/registers.toml [counters]).
+  // Each cnt_inc_i entry: the increment of a cycle (config/registers.toml [counters]), handed to
+  // the slave one cycle later: the events are handshakes decided late in their cycle (a cache's
+  // hit or miss), which the counters' 64-bit adders would otherwise follow in the same cycle. A
+  // counter is read over AXI-Lite at least a cycle after the frame's last event (the done
+  // interrupt, then STATUS, comes first), so what a host reads is unchanged.
   logic [8:0] spill_bytes;
   always_comb begin
     spill_bytes = '0;
     if (wr_data_valid[0] && wr_data_ready[0]) spill_bytes = 9'($countones(wr_strb[0]));
   end
   always_comb begin
-    cnt_inc = '0;
-    cnt_inc[CntInNodeCacheHits]          = CntIncWidth'(nc_req_valid && nc_req_ready && nc_status == 3'd0);
-    cnt_inc[CntInNodeCacheMisses]        = CntIncWidth'(nc_req_valid && nc_req_ready && nc_status == 3'd1);
-    cnt_inc[CntInNodeCacheBankConflicts] = CntIncWidth'(nc_req_valid && nc_status == 3'd3);
-    cnt_inc[CntInIndexCacheHits]          = CntIncWidth'(ic_req_valid && ic_req_ready && ic_status == 3'd0);
-    cnt_inc[CntInIndexCacheMisses]        = CntIncWidth'(ic_req_valid && ic_req_ready && ic_status == 3'd1);
-    cnt_inc[CntInIndexCacheBankConflicts] = CntIncWidth'(ic_req_valid && ic_status == 3'd3);
-    cnt_inc[CntInVertexCacheHits]          = CntIncWidth'(vc_req_valid && vc_req_ready && vc_status == 3'd0);
-    cnt_inc[CntInVertexCacheMisses]        = CntIncWidth'(vc_req_valid && vc_req_ready && vc_status == 3'd1);
-    cnt_inc[CntInVertexCacheBankConflicts] = CntIncWidth'(vc_req_valid && vc_status == 3'd3);
+    cnt_inc_d = '0;
+    cnt_inc_d[CntInNodeCacheHits]          = CntIncWidth'(nc_req_valid && nc_req_ready && nc_status == 3'd0);
+    cnt_inc_d[CntInNodeCacheMisses]        = CntIncWidth'(nc_req_valid && nc_req_ready && nc_status == 3'd1);
+    cnt_inc_d[CntInNodeCacheBankConflicts] = CntIncWidth'(nc_req_valid && nc_status == 3'd3);
+    cnt_inc_d[CntInIndexCacheHits]          = CntIncWidth'(ic_req_valid && ic_req_ready && ic_status == 3'd0);
+    cnt_inc_d[CntInIndexCacheMisses]        = CntIncWidth'(ic_req_valid && ic_req_ready && ic_status == 3'd1);
+    cnt_inc_d[CntInIndexCacheBankConflicts] = CntIncWidth'(ic_req_valid && ic_status == 3'd3);
+    cnt_inc_d[CntInVertexCacheHits]          = CntIncWidth'(vc_req_valid && vc_req_ready && vc_status == 3'd0);
+    cnt_inc_d[CntInVertexCacheMisses]        = CntIncWidth'(vc_req_valid && vc_req_ready && vc_status == 3'd1);
+    cnt_inc_d[CntInVertexCacheBankConflicts] = CntIncWidth'(vc_req_valid && vc_status == 3'd3);
     // one R beat per cycle at most (the readers share rd_data)
-    cnt_inc[CntInDramReadBytes]  = (rd_valid != '0) ? CntIncWidth'(MemStrb) : '0;
-    cnt_inc[CntInDramWriteBytes] = CntIncWidth'(32'(inc_bytes) + 32'(spill_bytes));
-    cnt_inc[CntInTuSteps]        = CntIncWidth'(rs_req);
-    cnt_inc[CntInIuTests]        = CntIncWidth'(iu_valid && iu_ready && !iu_cull);
-    cnt_inc[CntInIuCulls]        = CntIncWidth'(iu_valid && iu_ready && iu_cull);
-    cnt_inc[CntInRays]           = CntIncWidth'(ray_valid && ray_ready);
-    cnt_inc[CntInResultHits]     = CntIncWidth'(inc_hits);
+    cnt_inc_d[CntInDramReadBytes]  = (rd_valid != '0) ? CntIncWidth'(MemStrb) : '0;
+    cnt_inc_d[CntInDramWriteBytes] = CntIncWidth'(32'(inc_bytes) + 32'(spill_bytes));
+    cnt_inc_d[CntInTuSteps]        = CntIncWidth'(rs_req);
+    cnt_inc_d[CntInIuTests]        = CntIncWidth'(iu_valid && iu_ready && !iu_cull);
+    cnt_inc_d[CntInIuCulls]        = CntIncWidth'(iu_valid && iu_ready && iu_cull);
+    cnt_inc_d[CntInRays]           = CntIncWidth'(ray_valid && ray_ready);
+    cnt_inc_d[CntInResultHits]     = CntIncWidth'(inc_hits);
+  end
+  always_ff @(posedge clk_i) begin
+    if (!rst_n_q) cnt_inc_q <= '0;
+    else          cnt_inc_q <= cnt_inc_d;
   end
 
   logic unused;

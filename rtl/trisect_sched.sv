@@ -747,16 +747,30 @@ module trisect_sched #(
     end
   end
 
-  // u, v of the records: written by accepted results, read by the record sender.
+  // u, v of the records: written by accepted results, read by the record sender. The write
+  // is registered first (accept_hit decides late in the cycle and every bit of the store
+  // has its enable); the sender reads a thread's u, v only after its last result has been
+  // through the scaled-t multiplier and the stack, cycles later (asserted below).
   logic [63:0] uv_rdata, uv_a_rdata_unused;
   logic        s_issue;
   logic [WBits-1:0] s_addr;
+  logic        uv_we_q;
+  logic [WBits-1:0] uv_wa_q;
+  logic [63:0] uv_wd_q;
+  always_ff @(posedge clk_i) begin
+    if (!rst_ni) uv_we_q <= 1'b0;
+    else         uv_we_q <= r_acc;
+  end
+  always_ff @(posedge clk_i) begin
+    uv_wa_q <= waddr(r_tid, r_ray);
+    uv_wd_q <= {iu_out_v_i, iu_out_u_i};
+  end
   trisect_sram #(.Words(Words), .Width(64), .Ports(2)) u_uv_store (
     .clk_i,
-    .a_req_i  (r_acc),
+    .a_req_i  (uv_we_q),
     .a_we_i   (1'b1),
-    .a_addr_i (waddr(r_tid, r_ray)),
-    .a_wdata_i({iu_out_v_i, iu_out_u_i}),
+    .a_addr_i (uv_wa_q),
+    .a_wdata_i(uv_wd_q),
     .a_wmask_i(1'b1),
     .a_rdata_o(uv_a_rdata_unused),
     .b_req_i  (s_issue),
@@ -1214,6 +1228,8 @@ module trisect_sched #(
       assert (!(tu_probe && tu_fire) || $onehot(tu_req_mask_o)) else $error("trisect_sched: a probe of more than the leader");
       assert (Culling || (!cq_valid && !frq_valid && !tu_probe)) else $error("trisect_sched: culling without Culling");
       assert (!sc_valid || st_q[sc_tid] == TTest) else $error("trisect_sched: scaled t of a thread not testing");
+      assert (!(s_issue && uv_we_q && s_addr == uv_wa_q))
+        else $error("trisect_sched: a record's u, v read in the cycle of its registered write");
       assert (!(ray_valid_i && ray_ready_o && !ld_active_q && !abort_i) || ray_first_i)
         else $error("trisect_sched: a packet's first ray without ray_first_i");
       /* verilator lint_off CMPCONST */  // constant for P = 1

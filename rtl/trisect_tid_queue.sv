@@ -2,8 +2,14 @@
 // thread waits in one queue at most. Several threads may enter in one cycle (push_i is a
 // mask, bit t = thread t enters); they enter in thread order, as the simulator's wake-up
 // queue orders the events of one cycle (cpp/sim/sim.cpp: (cycle, unit, thread)). One pop per
-// cycle (the head). The head reads 0 while the queue is empty. The head comes from a register
-// (a copy of the head entry), so the requests it selects start at a flip-flop.
+// cycle (the head). The head reads 0 while the queue is empty.
+//
+// Kept as membership bits and an age matrix (older_q[t][u]: member u entered before member t)
+// rather than a ring of ids: an entering thread's row is its pushes' 2:1 select, with no
+// prefix count of the mask, no place adder and no slot decoder after push_i, which comes late
+// in the scheduler's cycle (a visit result through the stack's ready). The head is a register
+// (computed from the next membership and ages), so the requests it selects start at a
+// flip-flop.
 module trisect_tid_queue #(
   parameter int unsigned Threads = 8,
   localparam int unsigned TidBits = (Threads > 1) ? $clog2(Threads) : 1
@@ -16,107 +22,77 @@ module trisect_tid_queue #(
   output logic [TidBits-1:0] head_o
 );
 
-  // A ring of 2^TidBits >= Threads slots; the count has one bit more.
-  localparam int unsigned Slots = 1 << TidBits;
+  logic [Threads-1:0]              member_q, member_d;
+  logic [Threads-1:0][Threads-1:0] older_q, older_d;
+  logic [TidBits-1:0]              head_q, head_d;
+  logic                            valid_q, valid_d;
+  logic                            pop;
 
-  logic [Slots-1:0][TidBits-1:0] buf_q;
-  logic [TidBits-1:0]            head_q, tail_q;
-  logic [TidBits-1:0]            head_val_q, head_val_d;  // buf_q[head_q] while not empty, else 0
-  logic [TidBits:0]              count_q, pushes;
-  logic [Threads-1:0][TidBits:0] rank;  // entering threads below t
-  logic                          pop;
+  assign valid_o = valid_q;
+  assign head_o  = head_q;
+  assign pop     = pop_i && valid_q;
 
-  // rank[t]: the entering threads below t, as a prefix count over the mask (log depth; a running
-  // sum would chain Threads adders).
   always_comb begin
-    logic [Threads-1:0][TidBits:0] incl;  // entering threads up to and including t
-    for (int unsigned t = 0; t < Threads; t++) incl[t] = (TidBits+1)'(push_i[t]);
-    for (int unsigned step = 1; step < Threads; step *= 2) begin
-      for (int t = int'(Threads) - 1; t >= int'(step); t--) incl[t] = incl[t] + incl[t - int'(step)];
-    end
-    for (int unsigned t = 0; t < Threads; t++) rank[t] = incl[t] - (TidBits+1)'(push_i[t]);
-    pushes = incl[Threads-1];
-  end
-
-  assign valid_o = count_q != '0;
-  assign pop     = pop_i && valid_o;
-  assign head_o  = head_val_q;
-
-  // The next head: the old entry after the head (pop) or the head itself while old entries
-  // remain, else the lowest entering thread (the first in thread order), else none.
-  logic [TidBits-1:0] head_nx;  // wraps at 2^TidBits
-  assign head_nx = head_q + 1'b1;
-  always_comb begin
-    head_val_d = '0;
-    if (count_q > (TidBits+1)'(pop)) begin
-      head_val_d = pop ? buf_q[head_nx] : head_val_q;
-    end else begin
-      for (int t = int'(Threads) - 1; t >= 0; t--) if (push_i[t]) head_val_d = TidBits'(t);
-    end
-  end
-
-  always_ff @(posedge clk_i) begin
-    if (!rst_ni) begin
-      head_q     <= '0;
-      tail_q     <= '0;
-      count_q    <= '0;
-      head_val_q <= '0;
-    end else begin
-      head_val_q <= head_val_d;
-      if (pop) head_q <= head_nx;
-      tail_q  <= tail_q + TidBits'(pushes);
-      count_q <= count_q + pushes - (TidBits+1)'(pop);
-    end
-  end
-
-  // The entries written this cycle, assembled with blocking assignments (several writes at
-  // computed indices: one non-blocking write per entry in a loop is what simulators may merge).
-  logic [Slots-1:0][TidBits-1:0] buf_d;
-  // Each slot takes the one entering thread whose place it is (at most one: the places of one
-  // cycle are distinct), selected in parallel rather than by a chain of Threads writes.
-  always_comb begin
-    logic [TidBits-1:0] slot;  // the index wraps at 2^TidBits: computed at that width
-    logic [Slots-1:0]   taken;
-    logic [Slots-1:0][TidBits-1:0] tid;
-    taken = '0;
-    tid   = '0;
+    member_d = member_q;
+    if (pop) member_d[head_q] = 1'b0;
+    member_d = member_d | push_i;
     for (int unsigned t = 0; t < Threads; t++) begin
-      slot = tail_q + TidBits'(rank[t]);
-      for (int unsigned k = 0; k < Slots; k++) begin
-        if (push_i[t] && slot == TidBits'(k)) begin
-          taken[k] = 1'b1;
-          tid[k]   = tid[k] | TidBits'(t);
+      for (int unsigned u = 0; u < Threads; u++) begin
+        if (push_i[t]) begin
+          // everyone already waiting is older; of this cycle's entries, the lower threads
+          older_d[t][u] = push_i[u] ? (u < t) : member_q[u] && !(pop && head_q == TidBits'(u));
+        end else begin
+          // an entering thread is younger than every waiting one
+          older_d[t][u] = push_i[u] ? 1'b0 : older_q[t][u];
         end
       end
     end
-    for (int unsigned k = 0; k < Slots; k++) buf_d[k] = taken[k] ? tid[k] : buf_q[k];
-  end
-  always_ff @(posedge clk_i) begin
-    buf_q <= buf_d;
   end
 
-`ifndef SYNTHESIS
-  // Which threads are in the queue: a thread enters at most once (it waits in one queue at
-  // most), the count never exceeds Threads, a pop finds something.
-  logic [Threads-1:0] member_q;
+  // The next head: the member with no older member (exactly one while the queue is not empty).
+  always_comb begin
+    valid_d = member_d != '0;
+    head_d  = '0;
+    for (int unsigned t = 0; t < Threads; t++) begin
+      if (member_d[t] && (older_d[t] & member_d) == '0) head_d = head_d | TidBits'(t);
+    end
+  end
+
   always_ff @(posedge clk_i) begin
     if (!rst_ni) begin
       member_q <= '0;
+      older_q  <= '0;
+      head_q   <= '0;
+      valid_q  <= 1'b0;
     end else begin
-      member_q <= (member_q & ~(pop ? Threads'(1) << head_o : '0)) | push_i;
+      member_q <= member_d;
+      older_q  <= older_d;
+      head_q   <= head_d;
+      valid_q  <= valid_d;
+    end
+  end
+
+`ifndef SYNTHESIS
+  // Reference: the queue as a list of ids, pushed one by one in thread order. The head must be
+  // its first entry; a thread enters at most once (it waits in one queue at most).
+  int unsigned ref_q[$];
+  always_ff @(posedge clk_i) begin
+    if (!rst_ni) begin
+      ref_q.delete();
+    end else begin
+      if (pop) void'(ref_q.pop_front());
+      for (int unsigned t = 0; t < Threads; t++) if (push_i[t]) ref_q.push_back(t);
     end
   end
   always_ff @(posedge clk_i) begin
     if (rst_ni) begin
       assert ((push_i & member_q & ~(pop ? Threads'(1) << head_o : '0)) == '0)
         else $error("trisect_tid_queue: a thread enters a queue it is already in");
-      assert (32'(count_q) + 32'(pushes) - 32'(pop) <= Threads)
-        else $error("trisect_tid_queue: overflow");
       assert (!pop_i || valid_o) else $error("trisect_tid_queue: pop of an empty queue");
-      assert (32'(count_q) == 32'($countones(member_q)))
-        else $error("trisect_tid_queue: count and members disagree");
-      assert (!valid_o || member_q[head_o]) else $error("trisect_tid_queue: head not a member");
-      assert (head_o == (valid_o ? buf_q[head_q] : '0)) else $error("trisect_tid_queue: head register != head entry");
+      assert (valid_o == (ref_q.size() != 0)) else $error("trisect_tid_queue: valid != reference");
+      assert (!valid_o || 32'(head_o) == ref_q[0]) else $error("trisect_tid_queue: head != the reference's first");
+      assert (valid_o || head_o == '0) else $error("trisect_tid_queue: head of an empty queue not 0");
+      assert (32'($countones(member_q)) == ref_q.size()) else $error("trisect_tid_queue: members != reference");
     end
   end
 `endif

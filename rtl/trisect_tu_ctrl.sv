@@ -294,9 +294,14 @@ module trisect_tu_ctrl #(
     end
   end
 
-  logic out_valid;
-  assign out_valid = ocount_q != '0;
+  // The result valid and the head's payload come straight from flip-flops (the payload is zeroed
+  // in its register when the buffer empties, not gated at the output): they are the first inputs
+  // of the scheduler's push/pop decision, which then goes through the stack's ready.
+  logic                out_valid, out_valid_q;
+  logic [CntBits-1:0]  ocount_d;
+  assign out_valid = out_valid_q;
   assign res_fire  = out_valid && res_ready_i;
+  assign ocount_d  = ocount_q + CntBits'(finish) - CntBits'(res_fire);
 
   // The head entry (the one at orptr_q) mirrored in registers, so that the result outputs come
   // from flip-flops: read through the pointer, the Threads:1 multiplexers and the buffer tree of
@@ -317,14 +322,23 @@ module trisect_tu_ctrl #(
       head_tn_d  = head_tn_q;
       if (collect && owptr_q == orptr_q) head_tn_d[c_ray_q] = c_tnear_q[s_d];
     end
+    if (ocount_d == '0) head_hdr_d = '0;
   end
   always_ff @(posedge clk_i) begin
-    head_hdr_q <= head_hdr_d;
-    head_tn_q  <= head_tn_d;
+    if (!rst_ni) begin
+      head_hdr_q  <= '0;
+      out_valid_q <= 1'b0;
+    end else begin
+      head_hdr_q  <= head_hdr_d;
+      out_valid_q <= ocount_d != '0;
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    head_tn_q <= head_tn_d;
   end
 
   res_hdr_t hdr_o;
-  assign hdr_o = out_valid ? head_hdr_q : '0;
+  assign hdr_o = head_hdr_q;  // zero while the buffer is empty
   assign res_valid_o      = out_valid;
   assign res_tid_o        = hdr_o.tid;
   assign res_near_valid_o = hdr_o.near_valid;
@@ -368,7 +382,7 @@ module trisect_tu_ctrl #(
         owptr_q <= next_ptr(owptr_q);
       end
       if (res_fire) orptr_q <= next_ptr(orptr_q);
-      ocount_q <= ocount_q + CntBits'(finish) - CntBits'(res_fire);
+      ocount_q <= ocount_d;
     end
   end
 
@@ -418,7 +432,9 @@ module trisect_tu_ctrl #(
         assert (res_valid_o) else $error("trisect_tu_ctrl: result withdrawn before ready");
         assert (res_pay_q == res_pay) else $error("trisect_tu_ctrl: result payload changed while waiting");
       end
-      // The head registers mirror the head entry.
+      // The head registers mirror the head entry; empty, the valid is low and the header zero.
+      assert (out_valid_q == (ocount_q != '0)) else $error("trisect_tu_ctrl: result valid register != count");
+      assert (out_valid || head_hdr_q == '0) else $error("trisect_tu_ctrl: header not zero while empty");
       if (out_valid) begin
         assert (head_hdr_q == o_hdr_q[orptr_q]) else $error("trisect_tu_ctrl: head header differs from its entry");
         for (int r = 0; r < int'(P); r++) begin
